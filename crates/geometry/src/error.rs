@@ -1,0 +1,143 @@
+//! The error type of this crate.
+//!
+//! Errors are concrete and can grow: match on [`GeometryError::kind`]. Every variant that is
+//! about a specific point, face or line names it.
+
+use std::path::PathBuf;
+
+/// An error from building, reading or generating a point set.
+#[derive(Debug, thiserror::Error)]
+#[error("{kind}")]
+pub struct GeometryError {
+    kind: Box<GeometryErrorKind>,
+}
+
+impl GeometryError {
+    /// What went wrong.
+    pub fn kind(&self) -> &GeometryErrorKind {
+        &self.kind
+    }
+}
+
+impl From<GeometryErrorKind> for GeometryError {
+    fn from(kind: GeometryErrorKind) -> Self {
+        GeometryError {
+            kind: Box::new(kind),
+        }
+    }
+}
+
+/// The kinds of [`GeometryError`].
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum GeometryErrorKind {
+    /// A point set needs at least one point.
+    #[error("the point set is empty")]
+    Empty,
+    /// Positions and normals (or another per-point array) differ in length.
+    #[error("{what} has {found} entries but there are {expected} points")]
+    LengthMismatch {
+        /// Which array is too short or too long.
+        what: &'static str,
+        /// The number of points.
+        expected: usize,
+        /// The length found.
+        found: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("point {index} has a non-finite coordinate {value:?}")]
+    NonFinitePosition {
+        /// The point.
+        index: usize,
+        /// Its coordinates.
+        value: [f64; 3],
+    },
+    /// A normal is zero, NaN or infinite.
+    #[error("point {index} has a zero or non-finite normal {value:?}")]
+    BadNormal {
+        /// The point.
+        index: usize,
+        /// The normal as given.
+        value: [f64; 3],
+    },
+    /// A neighbour index is not a point of the set.
+    #[error("point {index} lists neighbour {neighbor}, but there are only {len} points")]
+    NeighborOutOfRange {
+        /// The point whose list is wrong.
+        index: usize,
+        /// The offending neighbour.
+        neighbor: usize,
+        /// The number of points.
+        len: usize,
+    },
+    /// A point lists itself as a neighbour.
+    #[error("point {index} lists itself as a neighbour")]
+    SelfLoop {
+        /// The point.
+        index: usize,
+    },
+    /// `j` is a neighbour of `i` but not the other way round.
+    #[error("point {index} lists neighbour {neighbor}, but {neighbor} does not list {index}")]
+    AsymmetricEdge {
+        /// The point whose list has the edge.
+        index: usize,
+        /// The neighbour whose list lacks it.
+        neighbor: usize,
+    },
+    /// More points than a `u32` index can address.
+    #[error("{len} points is more than fcgrasp can index (at most {max})")]
+    TooManyPoints {
+        /// The number asked for.
+        len: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// An operating-system error reading or writing a file.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A file could not be parsed.
+    #[error("{}: {location}: {message}", path.display())]
+    Parse {
+        /// The file (or `<memory>`).
+        path: PathBuf,
+        /// Where in the file: `line N`, `byte N`, or `header`.
+        location: String,
+        /// What was expected and what was found.
+        message: String,
+    },
+    /// A file format could not be recognised from the extension or contents.
+    #[error("{}: unknown file format ({hint})", path.display())]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+        /// What was looked at.
+        hint: String,
+    },
+    /// A mesh face refers to a vertex that does not exist or repeats one.
+    #[error("face {face} is invalid: {message}")]
+    BadFace {
+        /// The face's position in the file's face list.
+        face: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// An operation needs a closed (watertight, consistently oriented) mesh.
+    #[error("the mesh is not closed: {reason}")]
+    NotClosed {
+        /// Why, e.g. `edge (3, 7) has 1 face`.
+        reason: String,
+    },
+    /// A generator or builder parameter is out of range.
+    #[error("invalid parameter {name}: {message}")]
+    InvalidParameter {
+        /// The parameter.
+        name: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
+}

@@ -1,0 +1,209 @@
+//! Dense linear programs behind one small trait.
+//!
+//! Every LP fcgrasp solves has the shape
+//!
+//! ```text
+//!     maximise   c . x
+//!     subject to A x <= b,      x in R^n free (no sign constraints)
+//! ```
+//!
+//! with a dense row-major `A` (`m x n`). The ray-shooting test of the closure crate has
+//! `n = 6`, `m` from 7 to a few hundred, and `b > 0` (so `x = 0` is feasible), but nothing in
+//! this crate assumes that; backends must handle any finite input.
+//!
+//! The trait [`LpSolver`] has two required methods ([`LpSolver::name`] and
+//! [`LpSolver::solve`]). The solver writes into a caller-owned [`Solution`] using a
+//! caller-owned [`LpSolver::Workspace`], so a hot loop that reuses both allocates nothing
+//! after warm-up. "Unbounded" and "infeasible" are answers ([`LpStatus`]), not errors;
+//! [`LpError`] is for malformed input and solver failure.
+//!
+//! Architecture invariant: this crate knows nothing about grasps or wrenches.
+#![deny(missing_docs)]
+
+use std::fmt;
+
+/// A dense LP `max c.x s.t. A x <= b`, `x` free, borrowing its data.
+#[derive(Clone, Copy)]
+pub struct DenseLp<'a> {
+    num_vars: usize,
+    objective: &'a [f64],
+    constraints: &'a [f64],
+    rhs: &'a [f64],
+}
+
+impl fmt::Debug for DenseLp<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("DenseLp")
+            .field("num_vars", &self.num_vars)
+            .field("num_rows", &self.num_rows())
+            .finish()
+    }
+}
+
+impl<'a> DenseLp<'a> {
+    /// Checks the dimensions (`objective.len() == n`, `constraints.len() == m n`,
+    /// `rhs.len() == m`) and that every number is finite.
+    pub fn new(
+        objective: &'a [f64],
+        constraints: &'a [f64],
+        rhs: &'a [f64],
+    ) -> Result<Self, LpError> {
+        let n = objective.len();
+        if n == 0 {
+            return Err(LpError::invalid("the LP has no variables"));
+        }
+        if constraints.len() != rhs.len() * n {
+            return Err(LpError::invalid(format!(
+                "A has {} entries, expected {} rows x {} variables = {}",
+                constraints.len(),
+                rhs.len(),
+                n,
+                rhs.len() * n
+            )));
+        }
+        let finite = |s: &[f64]| s.iter().all(|v| v.is_finite());
+        if !finite(objective) || !finite(constraints) || !finite(rhs) {
+            return Err(LpError::invalid("the LP has a non-finite coefficient"));
+        }
+        Ok(DenseLp {
+            num_vars: n,
+            objective,
+            constraints,
+            rhs,
+        })
+    }
+
+    /// The number of variables `n`.
+    #[inline]
+    pub fn num_vars(&self) -> usize {
+        self.num_vars
+    }
+
+    /// The number of constraint rows `m`.
+    #[inline]
+    pub fn num_rows(&self) -> usize {
+        self.rhs.len()
+    }
+
+    /// The objective `c`.
+    #[inline]
+    pub fn objective(&self) -> &'a [f64] {
+        self.objective
+    }
+
+    /// Row `i` of `A`.
+    #[inline]
+    pub fn row(&self, i: usize) -> &'a [f64] {
+        &self.constraints[i * self.num_vars..(i + 1) * self.num_vars]
+    }
+
+    /// `A` in row-major order.
+    #[inline]
+    pub fn constraints(&self) -> &'a [f64] {
+        self.constraints
+    }
+
+    /// The right-hand side `b`.
+    #[inline]
+    pub fn rhs(&self) -> &'a [f64] {
+        self.rhs
+    }
+}
+
+/// How an LP ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LpStatus {
+    /// An optimal `x` was found; [`Solution::x`] and [`Solution::value`] hold it.
+    #[default]
+    Optimal,
+    /// The objective is unbounded above on the feasible set.
+    Unbounded,
+    /// No `x` satisfies `A x <= b`.
+    Infeasible,
+}
+
+/// The result of a solve, owned by the caller and reused across solves.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Solution {
+    /// The outcome.
+    pub status: LpStatus,
+    /// `c . x` at the optimum (meaningful only when `status` is `Optimal`).
+    pub value: f64,
+    /// The optimal point, `n` entries (meaningful only when `status` is `Optimal`).
+    pub x: Vec<f64>,
+    /// Optimal dual values `y >= 0`, one per row, with `A^T y = c` and `b . y = value`, when
+    /// the backend provides them; empty otherwise.
+    pub duals: Vec<f64>,
+}
+
+/// A backend that solves [`DenseLp`]s.
+///
+/// Required: [`name`](Self::name) and [`solve`](Self::solve). Implementations are cheap to
+/// clone and share between threads; per-thread scratch memory lives in the
+/// [`Workspace`](Self::Workspace).
+pub trait LpSolver: Send + Sync {
+    /// Reusable scratch memory. `Default` gives an empty one that grows on first use.
+    type Workspace: Default + Send;
+
+    /// A short, stable name such as `"builtin"` or `"minilp"`.
+    fn name(&self) -> &'static str;
+
+    /// Solves `lp`, writing the outcome into `out` (overwriting all of it).
+    ///
+    /// Returns an error only for solver failure (numerical breakdown, iteration limit,
+    /// a backend error); unbounded and infeasible LPs are `Ok` with that [`LpStatus`].
+    fn solve(
+        &self,
+        lp: &DenseLp<'_>,
+        ws: &mut Self::Workspace,
+        out: &mut Solution,
+    ) -> Result<(), LpError>;
+}
+
+/// An LP failure: malformed input or a solver that could not finish.
+#[derive(Debug, thiserror::Error)]
+#[error("{kind}")]
+pub struct LpError {
+    kind: LpErrorKind,
+}
+
+impl LpError {
+    /// What went wrong.
+    pub fn kind(&self) -> &LpErrorKind {
+        &self.kind
+    }
+
+    /// A malformed-input error.
+    pub fn invalid(message: impl Into<String>) -> Self {
+        LpError {
+            kind: LpErrorKind::InvalidInput(message.into()),
+        }
+    }
+
+    /// A solver failure reported by backend `backend`.
+    pub fn solver(backend: &'static str, message: impl Into<String>) -> Self {
+        LpError {
+            kind: LpErrorKind::Solver {
+                backend,
+                message: message.into(),
+            },
+        }
+    }
+}
+
+/// The kinds of [`LpError`].
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LpErrorKind {
+    /// Dimensions do not match or a coefficient is not finite.
+    #[error("invalid LP: {0}")]
+    InvalidInput(String),
+    /// The backend failed (numerical trouble, iteration limit, internal error).
+    #[error("LP backend {backend} failed: {message}")]
+    Solver {
+        /// The backend's [`LpSolver::name`].
+        backend: &'static str,
+        /// Its message.
+        message: String,
+    },
+}

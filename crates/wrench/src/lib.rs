@@ -1,0 +1,434 @@
+//! Contact models and primitive contact wrenches.
+//!
+//! # Frames and conventions
+//!
+//! Positions `r_i` are in the object frame (origin at the centre of mass, see
+//! `fcgrasp_geometry::PointSet`); `n_i` is the *outward* unit normal. A finger pushes along
+//! the inward normal `v_i = -n_i`. A wrench is a 6-vector `(f, tau / rho)` with the torque
+//! `tau = r x f` about the centre of mass divided by the torque scale `rho` (a length; see
+//! [`TorqueScale`]).
+//!
+//! **Frictionless** (thesis eq. 2.1): one primitive wrench per contact,
+//!
+//! ```text
+//!     w_i = ( v_i , (r_i x v_i) / rho )
+//! ```
+//!
+//! **Frictional**, Coulomb friction `mu` linearised by an `m`-sided cone inscribed in the
+//! true cone (eqs 2.5 to 2.9): `m` primitive wrenches per contact,
+//!
+//! ```text
+//!     t1   = unit(v_i x e_k)      e_k the coordinate axis of smallest |v_k| (lowest k on ties)
+//!     t2   = v_i x t1
+//!     s_ij = v_i + mu (cos(2 pi j / m) t1 + sin(2 pi j / m) t2),   j = 0 .. m-1
+//!     u_ij = ( s_ij , (r_i x s_ij) / rho )
+//!     w_ij = u_ij / ||u_ij||                                      (unit length, eq. 2.9)
+//! ```
+//!
+//! Each edge `s_ij` makes the angle `atan(mu)` with `v_i`; the polyhedral cone lies inside
+//! the circular one, so a grasp that is form-closure with it is form-closure with the true
+//! cone.
+//!
+//! Form-closure verdicts do not depend on `rho` (scaling the torque rows is an invertible
+//! linear map of wrench space); the search heuristics do, and the automatic choice
+//! ([`TorqueScale::Auto`], the object's radius) makes them independent of the object's units.
+//!
+//! # Example
+//! ```
+//! use fcgrasp_geometry::{Neighbors, PointSet};
+//! use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
+//! let set = PointSet::new(
+//!     vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]],
+//!     vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]],
+//!     Neighbors::empty(2).unwrap(),
+//! ).unwrap();
+//! let model = ContactModel::frictional(0.5, 8).unwrap();
+//! let table = WrenchTable::new(&set, model, TorqueScale::Auto).unwrap();
+//! assert_eq!(table.per_point(), 8);
+//! assert_eq!(table.point(1).len(), 8);
+//! ```
+//!
+//! Architecture invariant: this crate knows nothing about linear programming, search or rayon.
+#![deny(missing_docs)]
+
+use fcgrasp_geometry::math::{self, Vec3};
+use fcgrasp_geometry::PointSet;
+
+/// A 6-D wrench `(f_x, f_y, f_z, tau_x / rho, tau_y / rho, tau_z / rho)`.
+pub type Wrench = [f64; 6];
+
+/// The smallest number of friction-cone sides accepted.
+pub const MIN_CONE_SIDES: usize = 3;
+
+/// The largest number of friction-cone sides accepted (a sanity bound on table size).
+pub const MAX_CONE_SIDES: usize = 1024;
+
+/// How a finger touches the object.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ContactModel {
+    /// Force along the inward normal only; 7 contacts are necessary in 3-D.
+    Frictionless,
+    /// Coulomb friction with coefficient `mu > 0`, linearised by a `cone_sides`-sided cone.
+    Frictional {
+        /// The friction coefficient.
+        mu: f64,
+        /// The number of cone edges `m`.
+        cone_sides: usize,
+    },
+}
+
+impl ContactModel {
+    /// A validated frictional model: `mu` finite and `> 0`, `cone_sides` in
+    /// `MIN_CONE_SIDES..=MAX_CONE_SIDES`.
+    pub fn frictional(mu: f64, cone_sides: usize) -> Result<Self, WrenchError> {
+        let model = ContactModel::Frictional { mu, cone_sides };
+        model.validate()?;
+        Ok(model)
+    }
+
+    /// Checks the model's parameters.
+    pub fn validate(&self) -> Result<(), WrenchError> {
+        match *self {
+            ContactModel::Frictionless => Ok(()),
+            ContactModel::Frictional { mu, cone_sides } => {
+                if !(mu.is_finite() && mu > 0.0) {
+                    return Err(WrenchError::BadFriction(mu));
+                }
+                if !(MIN_CONE_SIDES..=MAX_CONE_SIDES).contains(&cone_sides) {
+                    return Err(WrenchError::BadConeSides(cone_sides));
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The number of primitive wrenches per contact: 1 or `m`.
+    pub fn wrenches_per_contact(&self) -> usize {
+        match *self {
+            ContactModel::Frictionless => 1,
+            ContactModel::Frictional { cone_sides, .. } => cone_sides,
+        }
+    }
+
+    /// The fewest contacts that can possibly be form-closure in 3-D: 7 frictionless
+    /// (Mishra et al.), 3 frictional (two point contacts cannot resist a torque about the
+    /// line through them).
+    pub fn min_contacts(&self) -> usize {
+        match self {
+            ContactModel::Frictionless => 7,
+            ContactModel::Frictional { .. } => 3,
+        }
+    }
+
+    /// True for [`ContactModel::Frictionless`].
+    pub fn is_frictionless(&self) -> bool {
+        matches!(self, ContactModel::Frictionless)
+    }
+}
+
+/// The torque scale `rho` dividing the torque rows of every wrench.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum TorqueScale {
+    /// `rho = max_i ||r_i||`, the object's radius about its centre of mass (1 when all
+    /// points sit at the centre). The default: it makes the heuristics unit-free.
+    #[default]
+    Auto,
+    /// A given `rho > 0`; `Fixed(1.0)` reproduces the thesis's wrenches verbatim.
+    Fixed(f64),
+}
+
+impl TorqueScale {
+    /// The value of `rho` for `set`.
+    pub fn resolve(&self, set: &PointSet) -> Result<f64, WrenchError> {
+        match *self {
+            TorqueScale::Auto => {
+                let r = set.radius();
+                Ok(if r > 0.0 && r.is_finite() { r } else { 1.0 })
+            }
+            TorqueScale::Fixed(rho) if rho.is_finite() && rho > 0.0 => Ok(rho),
+            TorqueScale::Fixed(rho) => Err(WrenchError::BadTorqueScale(rho)),
+        }
+    }
+}
+
+/// A wrench-model error.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum WrenchError {
+    /// The friction coefficient is not a finite positive number.
+    #[error("friction coefficient must be finite and > 0, got {0}")]
+    BadFriction(f64),
+    /// The cone has too few or too many sides.
+    #[error("friction cone needs {MIN_CONE_SIDES} to {MAX_CONE_SIDES} sides, got {0}")]
+    BadConeSides(usize),
+    /// The torque scale is not a finite positive number.
+    #[error("torque scale must be finite and > 0, got {0}")]
+    BadTorqueScale(f64),
+    /// The table would not fit in memory.
+    #[error("{points} points x {per_point} wrenches is too large a table")]
+    TooLarge {
+        /// The number of points.
+        points: usize,
+        /// Wrenches per point.
+        per_point: usize,
+    },
+}
+
+/// The two unit tangents `(t1, t2)` of the cone convention at inward normal `v` (unit).
+///
+/// `t1 = unit(v x e_k)` with `e_k` the axis of smallest `|v_k|` (lowest `k` on ties), and
+/// `t2 = v x t1`, so `(t1, t2, v)` is a right-handed orthonormal frame.
+pub fn tangent_frame(v: Vec3) -> (Vec3, Vec3) {
+    let mut k = 0;
+    for i in 1..3 {
+        if v[i].abs() < v[k].abs() {
+            k = i;
+        }
+    }
+    let mut e = [0.0; 3];
+    e[k] = 1.0;
+    // v is unit and e_k is its smallest component's axis, so |v x e_k| >= sqrt(2/3).
+    let t1 = math::normalize(math::cross(v, e)).unwrap_or([1.0, 0.0, 0.0]);
+    let t2 = math::cross(v, t1);
+    (t1, t2)
+}
+
+/// The `m` cone edges `s_ij` (not normalised) at inward normal `v`.
+pub fn cone_edges(v: Vec3, mu: f64, m: usize) -> impl Iterator<Item = Vec3> {
+    let (t1, t2) = tangent_frame(v);
+    (0..m).map(move |j| {
+        let a = 2.0 * std::f64::consts::PI * j as f64 / m as f64;
+        let (s, c) = a.sin_cos();
+        [
+            v[0] + mu * (c * t1[0] + s * t2[0]),
+            v[1] + mu * (c * t1[1] + s * t2[1]),
+            v[2] + mu * (c * t1[2] + s * t2[2]),
+        ]
+    })
+}
+
+/// The wrench `(f, (r x f) / rho)` of force `f` applied at `r`.
+#[inline]
+pub fn wrench_of(r: Vec3, f: Vec3, rho: f64) -> Wrench {
+    let t = math::cross(r, f);
+    [f[0], f[1], f[2], t[0] / rho, t[1] / rho, t[2] / rho]
+}
+
+/// Every point's primitive wrenches, computed once per object and contact model.
+///
+/// Layout: the `m` wrenches of point `i` are `wrenches[i m .. (i + 1) m]`, contiguous; the
+/// per-point sums `sum_j w_ij` sit in a second array so the search can update the centroid
+/// `P` of a grasp incrementally when one finger moves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WrenchTable {
+    model: ContactModel,
+    rho: f64,
+    per_point: usize,
+    wrenches: Vec<Wrench>,
+    sums: Vec<Wrench>,
+}
+
+impl WrenchTable {
+    /// Computes the table for `set` under `model` and torque scale `scale`.
+    pub fn new(
+        set: &PointSet,
+        model: ContactModel,
+        scale: TorqueScale,
+    ) -> Result<Self, WrenchError> {
+        model.validate()?;
+        let rho = scale.resolve(set)?;
+        let m = model.wrenches_per_contact();
+        let total = set.len().checked_mul(m).filter(|&t| t <= (1usize << 34));
+        let total = total.ok_or(WrenchError::TooLarge {
+            points: set.len(),
+            per_point: m,
+        })?;
+        let mut wrenches = Vec::with_capacity(total);
+        let mut sums = Vec::with_capacity(set.len());
+        for i in 0..set.len() {
+            let r = set.position(i);
+            let v = math::scale(set.normal(i), -1.0);
+            let start = wrenches.len();
+            match model {
+                ContactModel::Frictionless => wrenches.push(wrench_of(r, v, rho)),
+                ContactModel::Frictional { mu, cone_sides } => {
+                    for s in cone_edges(v, mu, cone_sides) {
+                        let u = wrench_of(r, s, rho);
+                        let len = u.iter().map(|x| x * x).sum::<f64>().sqrt();
+                        // |u| >= |s| >= 1 because s = v + (a vector orthogonal to v).
+                        wrenches.push(u.map(|x| x / len));
+                    }
+                }
+            }
+            let mut sum = [0.0; 6];
+            for w in &wrenches[start..] {
+                for k in 0..6 {
+                    sum[k] += w[k];
+                }
+            }
+            sums.push(sum);
+        }
+        Ok(WrenchTable {
+            model,
+            rho,
+            per_point: m,
+            wrenches,
+            sums,
+        })
+    }
+
+    /// The contact model the table was built for.
+    pub fn model(&self) -> ContactModel {
+        self.model
+    }
+
+    /// The torque scale `rho` used.
+    pub fn rho(&self) -> f64 {
+        self.rho
+    }
+
+    /// Wrenches per point (1 frictionless, `m` frictional).
+    #[inline]
+    pub fn per_point(&self) -> usize {
+        self.per_point
+    }
+
+    /// The number of points.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.sums.len()
+    }
+
+    /// True when the table has no points.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.sums.is_empty()
+    }
+
+    /// The primitive wrenches of point `i`.
+    #[inline]
+    pub fn point(&self, i: usize) -> &[Wrench] {
+        &self.wrenches[i * self.per_point..(i + 1) * self.per_point]
+    }
+
+    /// `sum_j w_ij` over the primitive wrenches of point `i`.
+    #[inline]
+    pub fn sum(&self, i: usize) -> &Wrench {
+        &self.sums[i]
+    }
+
+    /// All primitive wrenches, point by point.
+    pub fn all(&self) -> &[Wrench] {
+        &self.wrenches
+    }
+
+    /// Appends the primitive wrenches of the points of `grasp` to `out` (cleared first).
+    pub fn gather(&self, grasp: &[usize], out: &mut Vec<Wrench>) {
+        out.clear();
+        for &i in grasp {
+            out.extend_from_slice(self.point(i));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fcgrasp_geometry::Neighbors;
+
+    fn one_point(r: Vec3, n: Vec3) -> PointSet {
+        PointSet::new(vec![r], vec![n], Neighbors::empty(1).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn model_validation() {
+        assert_eq!(
+            ContactModel::frictional(0.0, 8),
+            Err(WrenchError::BadFriction(0.0))
+        );
+        assert!(ContactModel::frictional(-1.0, 8).is_err());
+        assert!(ContactModel::frictional(f64::NAN, 8).is_err());
+        assert!(ContactModel::frictional(f64::INFINITY, 8).is_err());
+        assert_eq!(
+            ContactModel::frictional(0.5, 2),
+            Err(WrenchError::BadConeSides(2))
+        );
+        assert!(ContactModel::frictional(0.5, 3).is_ok());
+        assert!(TorqueScale::Fixed(0.0)
+            .resolve(&one_point([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]))
+            .is_err());
+    }
+
+    #[test]
+    fn tangent_frame_is_orthonormal_and_follows_the_tie_rule() {
+        for v in [
+            [1.0, 0.0, 0.0],
+            [0.0, 0.0, -1.0],
+            [0.6, 0.0, 0.8],
+            [1.0 / 3f64.sqrt(); 3],
+        ] {
+            let (t1, t2) = tangent_frame(v);
+            assert!((math::norm(t1) - 1.0).abs() < 1e-12);
+            assert!((math::norm(t2) - 1.0).abs() < 1e-12);
+            assert!(math::dot(t1, v).abs() < 1e-12 && math::dot(t2, v).abs() < 1e-12);
+            assert!(math::dot(t1, t2).abs() < 1e-12);
+        }
+        // v = +x: |v_y| = |v_z| = 0 tie, lowest index y wins: t1 = x cross y = z.
+        assert_eq!(tangent_frame([1.0, 0.0, 0.0]).0, [0.0, 0.0, 1.0]);
+        // All components equal: the tie goes to x.
+        let v = [1.0 / 3f64.sqrt(); 3];
+        let expect = math::normalize(math::cross(v, [1.0, 0.0, 0.0])).unwrap();
+        assert_eq!(tangent_frame(v).0, expect);
+    }
+
+    #[test]
+    fn cone_edges_make_the_friction_angle_with_the_normal() {
+        for (mu, m) in [(0.2, 20), (0.5, 8), (1.0, 3)] {
+            let v = math::normalize([0.3, -0.5, 0.8]).unwrap();
+            for s in cone_edges(v, mu, m) {
+                let angle = (math::dot(s, v) / math::norm(s)).acos();
+                assert!(
+                    (angle - f64::atan(mu)).abs() < 1e-12,
+                    "angle {angle} for mu {mu}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn frictionless_wrench_is_inward_force_and_its_moment() {
+        let set = one_point([0.0, 2.0, 0.0], [1.0, 0.0, 0.0]);
+        let t =
+            WrenchTable::new(&set, ContactModel::Frictionless, TorqueScale::Fixed(1.0)).unwrap();
+        // f = (-1, 0, 0), r x f = (0, 2, 0) x (-1, 0, 0) = (0, 0, 2).
+        assert_eq!(t.point(0), &[[-1.0, 0.0, 0.0, 0.0, 0.0, 2.0]]);
+        let auto = WrenchTable::new(&set, ContactModel::Frictionless, TorqueScale::Auto).unwrap();
+        assert_eq!(auto.rho(), 2.0);
+        assert_eq!(auto.point(0), &[[-1.0, 0.0, 0.0, 0.0, 0.0, 1.0]]);
+    }
+
+    #[test]
+    fn frictional_wrenches_are_unit_and_sums_match() {
+        let set = one_point([0.1, 0.2, 0.3], [0.0, 1.0, 0.0]);
+        let t = WrenchTable::new(
+            &set,
+            ContactModel::frictional(0.3, 7).unwrap(),
+            TorqueScale::Auto,
+        )
+        .unwrap();
+        let mut sum = [0.0; 6];
+        for w in t.point(0) {
+            let len = w.iter().map(|x| x * x).sum::<f64>().sqrt();
+            assert!((len - 1.0).abs() < 1e-12);
+            for k in 0..6 {
+                sum[k] += w[k];
+            }
+        }
+        for k in 0..6 {
+            assert!((sum[k] - t.sum(0)[k]).abs() < 1e-12);
+        }
+        let mut out = Vec::new();
+        t.gather(&[0, 0], &mut out);
+        assert_eq!(out.len(), 14);
+    }
+}
