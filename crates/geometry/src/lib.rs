@@ -28,11 +28,13 @@
 #![deny(missing_docs)]
 
 pub mod error;
+pub mod io;
 pub mod math;
 mod neighbors;
 mod point_set;
 
 pub use error::{GeometryError, GeometryErrorKind};
+pub use io::{write_ply, write_ply_to};
 pub use math::Vec3;
 pub use neighbors::{Asymmetry, Neighbors};
 pub use point_set::PointSet;
