@@ -22,6 +22,12 @@
 
 use std::fmt;
 
+#[cfg(feature = "builtin")]
+pub mod builtin;
+
+#[cfg(feature = "builtin")]
+pub use builtin::{Builtin, BuiltinWorkspace};
+
 /// A dense LP `max c.x s.t. A x <= b`, `x` free, borrowing its data.
 #[derive(Clone, Copy)]
 pub struct DenseLp<'a> {
