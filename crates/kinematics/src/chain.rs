@@ -1,0 +1,779 @@
+//! Fingers as serial chains of joints, and their forward kinematics.
+//!
+//! A finger is a chain from its *base frame* `B` (a pose in the palm frame `H`) to a
+//! fingertip point. Each joint `k` has an origin transform `O_k` (its frame in the frame of
+//! the link before it) and, when it moves, a unit axis `a_k` in its own frame and an angle
+//! `q_k`. With `Rot(a, q)` the right-handed rotation about `a`, forward kinematics is
+//!
+//! ```text
+//! T_0 = B
+//! T_k = T_{k-1} O_k Rot(a_k, q_k)        (Rot = I for a fixed joint)
+//! tip = T_last tip_offset                 (palm frame H)
+//! ```
+//!
+//! This is URDF's convention, so a URDF chain maps onto it joint by joint.
+//!
+//! Joints are *fixed*, *actuated* revolute (bounded, or unbounded for URDF's continuous
+//! joints) or *mimic* revolute: `q_k = multiplier * q_source + offset` where the source is
+//! an actuated joint of the same finger. A finger's configuration is the vector of its
+//! actuated angles in chain order; mimic limits are folded into the source's limits (the
+//! *effective* limits), so a configuration is within limits iff every actuated angle is
+//! within its effective interval.
+
+use fcgrasp_geometry::math::{self, Vec3};
+use serde::Serialize;
+
+use crate::analytic::AbductionFlexion;
+use crate::error::{KinematicsError, KinematicsErrorKind, Result};
+use crate::transform::{self, Pose};
+
+/// Joint angles this close outside a limit (radians) count as on the limit; solvers clamp
+/// them onto it, so every angle they report is within the limits exactly.
+pub const ANGLE_TOLERANCE: f64 = 1e-12;
+
+/// Axes shorter than this (before normalisation) are rejected.
+pub const MIN_AXIS_LENGTH: f64 = 1e-9;
+
+/// The closed interval `[lower, upper]` of a revolute joint, in radians. Either end may be
+/// infinite (an unlimited or continuous joint).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Limits {
+    lower: f64,
+    upper: f64,
+}
+
+impl Limits {
+    /// No limits: `(-inf, inf)`.
+    pub const UNLIMITED: Limits = Limits {
+        lower: f64::NEG_INFINITY,
+        upper: f64::INFINITY,
+    };
+
+    /// `[lower, upper]`, or `None` when either is NaN, `lower > upper`, or the interval is
+    /// empty at infinity (`lower = +inf` or `upper = -inf`).
+    pub fn new(lower: f64, upper: f64) -> Option<Limits> {
+        let ok = !lower.is_nan()
+            && !upper.is_nan()
+            && lower <= upper
+            && lower < f64::INFINITY
+            && upper > f64::NEG_INFINITY;
+        ok.then_some(Limits { lower, upper })
+    }
+
+    /// The lower bound (radians, possibly `-inf`).
+    pub fn lower(&self) -> f64 {
+        self.lower
+    }
+
+    /// The upper bound (radians, possibly `+inf`).
+    pub fn upper(&self) -> f64 {
+        self.upper
+    }
+
+    /// True when both bounds are finite.
+    pub fn is_bounded(&self) -> bool {
+        self.lower.is_finite() && self.upper.is_finite()
+    }
+
+    /// `lower <= q <= upper`.
+    pub fn contains(&self, q: f64) -> bool {
+        self.lower <= q && q <= self.upper
+    }
+
+    /// `q` moved into the interval.
+    pub fn clamp(&self, q: f64) -> f64 {
+        q.max(self.lower).min(self.upper)
+    }
+
+    /// The intersection, or `None` when empty.
+    pub fn intersect(&self, other: &Limits) -> Option<Limits> {
+        Limits::new(self.lower.max(other.lower), self.upper.min(other.upper))
+    }
+
+    /// `q` when it is within the interval widened by [`ANGLE_TOLERANCE`], clamped onto the
+    /// interval; `None` otherwise. A `q` outside by a whole number of turns is brought in
+    /// when that fits: the candidate `q + 2 pi k` nearest the interval's centre (or `q`'s
+    /// own turn, for unlimited joints) is tried.
+    pub fn admit(&self, q: f64) -> Option<f64> {
+        if !q.is_finite() {
+            return None;
+        }
+        let tau = std::f64::consts::TAU;
+        let centre = if self.is_bounded() {
+            0.5 * (self.lower + self.upper)
+        } else if self.lower.is_finite() {
+            self.lower + std::f64::consts::PI
+        } else if self.upper.is_finite() {
+            self.upper - std::f64::consts::PI
+        } else {
+            0.0
+        };
+        let k = ((centre - q) / tau).round();
+        for candidate in [q + k * tau, q + (k - 1.0) * tau, q + (k + 1.0) * tau] {
+            if self.lower - ANGLE_TOLERANCE <= candidate
+                && candidate <= self.upper + ANGLE_TOLERANCE
+            {
+                return Some(self.clamp(candidate));
+            }
+        }
+        None
+    }
+}
+
+/// What a joint does, as given to [`Finger::new`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum JointSpecKind {
+    /// A rigid connection.
+    Fixed,
+    /// An actuated revolute joint about `axis` (its own frame; normalised on construction)
+    /// with `limits` (use [`Limits::UNLIMITED`] for a continuous joint).
+    Revolute {
+        /// The rotation axis in the joint frame.
+        axis: Vec3,
+        /// The joint's interval.
+        limits: Limits,
+    },
+    /// A revolute joint driven by another: `q = multiplier * q_joint + offset`.
+    Mimic {
+        /// The rotation axis in the joint frame.
+        axis: Vec3,
+        /// The mimic joint's own interval (folded into the source's effective limits).
+        limits: Limits,
+        /// The name of the joint it follows (actuated or itself a mimic, in the same
+        /// finger).
+        joint: String,
+        /// The multiplier.
+        multiplier: f64,
+        /// The offset (radians).
+        offset: f64,
+    },
+}
+
+/// One joint of a finger, as given to [`Finger::new`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSpec {
+    /// A name unique within the finger.
+    pub name: String,
+    /// The joint frame in the frame of the previous link (`O_k`).
+    pub origin: Pose,
+    /// What the joint does.
+    pub kind: JointSpecKind,
+}
+
+/// How a validated joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Motion {
+    /// It does not.
+    Fixed,
+    /// It is actuated joint number `index` (in chain order) of the finger.
+    Actuated {
+        /// Its position in the finger's configuration vector.
+        index: usize,
+    },
+    /// It follows actuated joint `source`: `q = multiplier * q_source + offset` (mimic
+    /// chains are resolved to an actuated source).
+    Mimic {
+        /// The actuated joint it follows.
+        source: usize,
+        /// The multiplier.
+        multiplier: f64,
+        /// The offset (radians).
+        offset: f64,
+    },
+}
+
+/// A validated joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    name: String,
+    origin: Pose,
+    axis: Vec3,
+    limits: Limits,
+    motion: Motion,
+}
+
+impl Joint {
+    /// Its name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Its frame in the previous link's frame.
+    pub fn origin(&self) -> &Pose {
+        &self.origin
+    }
+    /// Its unit axis in its own frame (meaningless for fixed joints: `[0, 0, 0]`).
+    pub fn axis(&self) -> Vec3 {
+        self.axis
+    }
+    /// Its own interval (for a mimic joint, before folding into the source).
+    pub fn limits(&self) -> Limits {
+        self.limits
+    }
+    /// How it moves.
+    pub fn motion(&self) -> Motion {
+        self.motion
+    }
+    /// The angle of this joint in configuration `q` (0 for fixed joints).
+    #[inline]
+    fn angle(&self, q: &[f64]) -> f64 {
+        match self.motion {
+            Motion::Fixed => 0.0,
+            Motion::Actuated { index } => q.get(index).copied().unwrap_or(0.0),
+            Motion::Mimic {
+                source,
+                multiplier,
+                offset,
+            } => multiplier * q.get(source).copied().unwrap_or(0.0) + offset,
+        }
+    }
+}
+
+/// The frames of a finger in one configuration, all in the palm frame: for drawing.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FingerFrames {
+    /// The base frame `B`.
+    pub base: Pose,
+    /// `T_k` for every joint in chain order (the frame after the joint's motion; its origin
+    /// is the joint's position).
+    pub joints: Vec<Pose>,
+    /// The fingertip point.
+    pub tip: Vec3,
+}
+
+/// One moving joint in the current configuration, palm frame: what the Jacobian needs.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct MovingAxis {
+    /// The world (palm-frame) unit axis.
+    pub omega: Vec3,
+    /// A point on the axis (the joint origin).
+    pub point: Vec3,
+    /// The actuated joint whose angle drives it.
+    pub source: usize,
+    /// d q_joint / d q_source.
+    pub multiplier: f64,
+}
+
+/// A finger: a validated serial chain from a base frame on the palm to a fingertip.
+#[derive(Debug, Clone)]
+pub struct Finger {
+    name: String,
+    base: Pose,
+    joints: Vec<Joint>,
+    tip: Vec3,
+    actuated: Vec<usize>,
+    limits: Vec<Limits>,
+    rest: Vec<f64>,
+    reach: f64,
+    pivot: Vec3,
+    analytic: Option<AbductionFlexion>,
+}
+
+impl PartialEq for Finger {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+            && self.base == other.base
+            && self.joints == other.joints
+            && self.tip == other.tip
+            && self.rest == other.rest
+    }
+}
+
+fn joint_err(
+    finger: &str,
+    joint: &str,
+    field: &str,
+    message: impl Into<String>,
+) -> KinematicsError {
+    KinematicsErrorKind::InvalidJoint {
+        finger: finger.to_owned(),
+        joint: joint.to_owned(),
+        field: field.to_owned(),
+        message: message.into(),
+    }
+    .into()
+}
+
+fn finger_err(finger: &str, field: &str, message: impl Into<String>) -> KinematicsError {
+    KinematicsErrorKind::InvalidFinger {
+        finger: finger.to_owned(),
+        field: field.to_owned(),
+        message: message.into(),
+    }
+    .into()
+}
+
+/// The interval of `q_source` for which `multiplier * q_source + offset` lies in `limits`.
+fn mimic_preimage(limits: &Limits, multiplier: f64, offset: f64) -> Option<Limits> {
+    if multiplier == 0.0 {
+        return limits.contains(offset).then_some(Limits::UNLIMITED);
+    }
+    let a = (limits.lower() - offset) / multiplier;
+    let b = (limits.upper() - offset) / multiplier;
+    let (lo, hi) = if multiplier > 0.0 { (a, b) } else { (b, a) };
+    Limits::new(lo, hi)
+}
+
+impl Finger {
+    /// Validates and builds a finger.
+    ///
+    /// `base` is the base frame in the palm frame, `tip` the fingertip point in the frame of
+    /// the last joint, `rest` the rest configuration (actuated angles in chain order; default:
+    /// zero clamped into the effective limits).
+    ///
+    /// Errors ([`KinematicsErrorKind::InvalidJoint`] / [`KinematicsErrorKind::InvalidFinger`]
+    /// naming the joint and field): non-finite or zero axis, non-finite origin, repeated
+    /// joint name, mimic of an unknown or later-undefined joint, mimic cycles, mimic limits
+    /// that leave the source no range, no actuated joint, a fingertip that cannot move,
+    /// a rest pose of the wrong length or outside the limits.
+    pub fn new(
+        name: impl Into<String>,
+        base: Pose,
+        joints: Vec<JointSpec>,
+        tip: Vec3,
+        rest: Option<Vec<f64>>,
+    ) -> Result<Finger> {
+        let name = name.into();
+        if name.is_empty() {
+            return Err(finger_err(&name, "name", "is empty"));
+        }
+        if !base.is_finite() {
+            return Err(finger_err(&name, "base", "is not finite"));
+        }
+        if !math::is_finite(tip) {
+            return Err(finger_err(&name, "tip", format!("{tip:?} is not finite")));
+        }
+        // Pass 1: names, origins, axes; number the actuated joints.
+        let mut actuated_of = vec![None; joints.len()];
+        let mut actuated = Vec::new();
+        for (k, spec) in joints.iter().enumerate() {
+            if spec.name.is_empty() {
+                return Err(joint_err(&name, &format!("#{k}"), "name", "is empty"));
+            }
+            if joints[..k].iter().any(|j| j.name == spec.name) {
+                return Err(joint_err(
+                    &name,
+                    &spec.name,
+                    "name",
+                    "is used by an earlier joint",
+                ));
+            }
+            if !spec.origin.is_finite() {
+                return Err(joint_err(&name, &spec.name, "origin", "is not finite"));
+            }
+            if let JointSpecKind::Revolute { .. } = spec.kind {
+                actuated_of[k] = Some(actuated.len());
+                actuated.push(k);
+            }
+        }
+        if actuated.is_empty() {
+            return Err(finger_err(
+                &name,
+                "joints",
+                "the finger has no actuated joint",
+            ));
+        }
+        let mut effective: Vec<Limits> = actuated
+            .iter()
+            .map(|&k| match &joints[k].kind {
+                JointSpecKind::Revolute { limits, .. } => *limits,
+                _ => Limits::UNLIMITED,
+            })
+            .collect();
+        // Pass 2: resolve motions (mimic chains to their actuated source).
+        let resolve = |k: usize| -> Result<(usize, f64, f64)> {
+            let (mut current, mut mult, mut off) = (k, 1.0, 0.0);
+            for _ in 0..=joints.len() {
+                match &joints[current].kind {
+                    JointSpecKind::Revolute { .. } => {
+                        let index = actuated_of[current].unwrap_or(0);
+                        return Ok((index, mult, off));
+                    }
+                    JointSpecKind::Fixed => {
+                        return Err(joint_err(
+                            &name,
+                            &joints[k].name,
+                            "mimic.joint",
+                            format!("follows fixed joint `{}`", joints[current].name),
+                        ))
+                    }
+                    JointSpecKind::Mimic {
+                        joint,
+                        multiplier,
+                        offset,
+                        ..
+                    } => {
+                        if !multiplier.is_finite() || !offset.is_finite() {
+                            return Err(joint_err(
+                                &name,
+                                &joints[current].name,
+                                "mimic",
+                                "multiplier and offset must be finite",
+                            ));
+                        }
+                        let Some(next) = joints.iter().position(|j| &j.name == joint) else {
+                            return Err(joint_err(
+                                &name,
+                                &joints[current].name,
+                                "mimic.joint",
+                                format!("`{joint}` is not a joint of this finger"),
+                            ));
+                        };
+                        // q_current = multiplier * q_next + offset.
+                        off += mult * offset;
+                        mult *= multiplier;
+                        current = next;
+                    }
+                }
+            }
+            Err(joint_err(
+                &name,
+                &joints[k].name,
+                "mimic.joint",
+                "mimic joints form a cycle",
+            ))
+        };
+        let mut built = Vec::with_capacity(joints.len());
+        for (k, spec) in joints.iter().enumerate() {
+            let unit_axis = |axis: Vec3| -> Result<Vec3> {
+                if !math::is_finite(axis) || math::norm(axis) < MIN_AXIS_LENGTH {
+                    return Err(joint_err(
+                        &name,
+                        &spec.name,
+                        "axis",
+                        format!("{axis:?} is zero or not finite"),
+                    ));
+                }
+                Ok(math::scale(axis, 1.0 / math::norm(axis)))
+            };
+            let (axis, own_limits, motion) = match &spec.kind {
+                JointSpecKind::Fixed => ([0.0; 3], Limits::UNLIMITED, Motion::Fixed),
+                JointSpecKind::Revolute { axis, limits } => (
+                    unit_axis(*axis)?,
+                    *limits,
+                    Motion::Actuated {
+                        index: actuated_of[k].unwrap_or(0),
+                    },
+                ),
+                JointSpecKind::Mimic { axis, limits, .. } => {
+                    let (source, multiplier, offset) = resolve(k)?;
+                    let pre = mimic_preimage(limits, multiplier, offset).ok_or_else(|| {
+                        joint_err(
+                            &name,
+                            &spec.name,
+                            "limits",
+                            "no angle of its source satisfies them",
+                        )
+                    })?;
+                    let merged = effective
+                        .get(source)
+                        .and_then(|l| l.intersect(&pre))
+                        .ok_or_else(|| {
+                            joint_err(
+                                &name,
+                                &spec.name,
+                                "limits",
+                                "together with its source's limits they leave no range",
+                            )
+                        })?;
+                    if let Some(slot) = effective.get_mut(source) {
+                        *slot = merged;
+                    }
+                    (
+                        unit_axis(*axis)?,
+                        *limits,
+                        Motion::Mimic {
+                            source,
+                            multiplier,
+                            offset,
+                        },
+                    )
+                }
+            };
+            built.push(Joint {
+                name: spec.name.clone(),
+                origin: spec.origin,
+                axis,
+                limits: own_limits,
+                motion,
+            });
+        }
+        let rest = match rest {
+            Some(r) => {
+                if r.len() != actuated.len() {
+                    return Err(finger_err(
+                        &name,
+                        "rest",
+                        format!(
+                            "has {} angles but the finger has {} actuated joints",
+                            r.len(),
+                            actuated.len()
+                        ),
+                    ));
+                }
+                for (i, (&q, l)) in r.iter().zip(&effective).enumerate() {
+                    if !l.contains(q) {
+                        return Err(finger_err(
+                            &name,
+                            "rest",
+                            format!("angle {i} = {q} is outside [{}, {}]", l.lower(), l.upper()),
+                        ));
+                    }
+                }
+                r
+            }
+            None => effective.iter().map(|l| l.clamp(0.0)).collect(),
+        };
+        // The first moving joint's origin is fixed on the palm; the tip stays within `reach`
+        // of it.
+        let mut t = base;
+        let mut pivot = None;
+        let mut reach = math::norm(tip);
+        for j in &built {
+            if pivot.is_some() {
+                reach += math::norm(j.origin.translation);
+            }
+            t = t.compose(&j.origin);
+            if pivot.is_none() && j.motion != Motion::Fixed {
+                pivot = Some(t.translation);
+            }
+        }
+        let pivot = pivot.unwrap_or(base.translation);
+        if !(reach > 0.0 && reach.is_finite()) {
+            return Err(finger_err(
+                &name,
+                "tip",
+                "the fingertip lies on every joint axis and cannot move",
+            ));
+        }
+        let mut finger = Finger {
+            name,
+            base,
+            joints: built,
+            tip,
+            actuated,
+            limits: effective,
+            rest,
+            reach,
+            pivot,
+            analytic: None,
+        };
+        finger.analytic = AbductionFlexion::detect(&finger);
+        Ok(finger)
+    }
+
+    /// The finger's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The base frame in the palm frame.
+    pub fn base(&self) -> &Pose {
+        &self.base
+    }
+    /// All joints in chain order (fixed and mimic ones included).
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+    /// The fingertip point in the last joint's frame.
+    pub fn tip(&self) -> Vec3 {
+        self.tip
+    }
+    /// The number of actuated joints (the length of a configuration).
+    pub fn dof(&self) -> usize {
+        self.actuated.len()
+    }
+    /// The actuated joints, in configuration order.
+    pub fn actuated_joints(&self) -> impl Iterator<Item = &Joint> + '_ {
+        self.actuated.iter().filter_map(|&k| self.joints.get(k))
+    }
+    /// The effective limits of each actuated joint (own limits intersected with those its
+    /// mimic joints impose).
+    pub fn limits(&self) -> &[Limits] {
+        &self.limits
+    }
+    /// The rest configuration.
+    pub fn rest(&self) -> &[f64] {
+        &self.rest
+    }
+    /// An upper bound on the distance from the first moving joint to the fingertip: the sum
+    /// of the link offsets after it. Also the length scale of IK tolerances.
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+    /// The origin of the first moving joint, palm frame: every fingertip position is within
+    /// [`reach`](Self::reach) of it.
+    pub fn pivot(&self) -> Vec3 {
+        self.pivot
+    }
+    /// True when the closed-form IK of [`AbductionFlexion`] applies to this finger.
+    pub fn has_analytic_ik(&self) -> bool {
+        self.analytic.is_some()
+    }
+    pub(crate) fn analytic(&self) -> Option<&AbductionFlexion> {
+        self.analytic.as_ref()
+    }
+
+    /// True when `q` has the right length and every angle is within the effective limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.len() == self.dof() && q.iter().zip(&self.limits).all(|(&a, l)| l.contains(a))
+    }
+
+    fn check_len(&self, q: &[f64]) -> Result<()> {
+        if q.len() == self.dof() {
+            Ok(())
+        } else {
+            Err(KinematicsErrorKind::AngleCount {
+                finger: self.name.clone(),
+                expected: self.dof(),
+                found: q.len(),
+            }
+            .into())
+        }
+    }
+
+    /// The fingertip in the palm frame for configuration `q` (actuated angles in chain
+    /// order). Angles outside the limits are not rejected here; see
+    /// [`within_limits`](Self::within_limits).
+    pub fn fingertip(&self, q: &[f64]) -> Result<Vec3> {
+        self.check_len(q)?;
+        Ok(self.fingertip_unchecked(q))
+    }
+
+    /// Every joint frame and the tip, palm frame, for drawing.
+    pub fn frames(&self, q: &[f64]) -> Result<FingerFrames> {
+        self.check_len(q)?;
+        let mut t = self.base;
+        let mut poses = Vec::with_capacity(self.joints.len());
+        for j in &self.joints {
+            t = t.compose(&j.origin);
+            if j.motion != Motion::Fixed {
+                t = t.compose(&Pose::from_axis_angle(j.axis, j.angle(q)));
+            }
+            poses.push(t);
+        }
+        Ok(FingerFrames {
+            base: self.base,
+            joints: poses,
+            tip: t.apply(self.tip),
+        })
+    }
+
+    /// The approach direction: the unit vector from the last moving joint to the fingertip
+    /// (palm frame), or `None` when the tip lies on that joint.
+    pub fn approach(&self, q: &[f64]) -> Result<Option<Vec3>> {
+        self.check_len(q)?;
+        let mut axes = Vec::new();
+        let tip = self.moving_axes(q, &mut axes);
+        Ok(axes
+            .last()
+            .and_then(|a| math::normalize(math::sub(tip, a.point))))
+    }
+
+    pub(crate) fn fingertip_unchecked(&self, q: &[f64]) -> Vec3 {
+        let mut t = self.base;
+        for j in &self.joints {
+            t = t.compose(&j.origin);
+            if j.motion != Motion::Fixed {
+                t.rotation =
+                    transform::mat_mul(&t.rotation, &transform::axis_angle(j.axis, j.angle(q)));
+            }
+        }
+        t.apply(self.tip)
+    }
+
+    /// The fingertip and every moving joint's world axis (palm frame), into `axes`.
+    pub(crate) fn moving_axes(&self, q: &[f64], axes: &mut Vec<MovingAxis>) -> Vec3 {
+        axes.clear();
+        let mut t = self.base;
+        for j in &self.joints {
+            t = t.compose(&j.origin);
+            let (source, multiplier) = match j.motion {
+                Motion::Fixed => continue,
+                Motion::Actuated { index } => (index, 1.0),
+                Motion::Mimic {
+                    source, multiplier, ..
+                } => (source, multiplier),
+            };
+            axes.push(MovingAxis {
+                omega: t.apply_vector(j.axis),
+                point: t.translation,
+                source,
+                multiplier,
+            });
+            t.rotation =
+                transform::mat_mul(&t.rotation, &transform::axis_angle(j.axis, j.angle(q)));
+        }
+        t.apply(self.tip)
+    }
+
+    /// The fingertip and the 3 x dof positional Jacobian `d tip / d q` as columns:
+    ///
+    /// ```text
+    /// J_i = sum over joints k driven by i of  multiplier_k * omega_k x (tip - o_k)
+    /// ```
+    pub(crate) fn jacobian(
+        &self,
+        q: &[f64],
+        axes: &mut Vec<MovingAxis>,
+        columns: &mut Vec<Vec3>,
+    ) -> Vec3 {
+        let tip = self.moving_axes(q, axes);
+        columns.clear();
+        columns.resize(self.dof(), [0.0; 3]);
+        for a in axes.iter() {
+            let c = math::scale(math::cross(a.omega, math::sub(tip, a.point)), a.multiplier);
+            if let Some(col) = columns.get_mut(a.source) {
+                *col = math::add(*col, c);
+            }
+        }
+        tip
+    }
+
+    /// The same finger with every length multiplied by `factor` (a change of unit).
+    pub(crate) fn scaled(&self, factor: f64) -> Finger {
+        let mut f = self.clone();
+        f.base = f.base.scaled(factor);
+        f.tip = math::scale(f.tip, factor);
+        for j in &mut f.joints {
+            j.origin = j.origin.scaled(factor);
+        }
+        f.reach *= factor;
+        f.pivot = math::scale(f.pivot, factor);
+        f.analytic = AbductionFlexion::detect(&f);
+        f
+    }
+
+    /// The specs this finger was built from (mimic joints refer to their resolved actuated
+    /// source).
+    pub fn joint_specs(&self) -> Vec<JointSpec> {
+        self.joints
+            .iter()
+            .map(|j| JointSpec {
+                name: j.name.clone(),
+                origin: j.origin,
+                kind: match j.motion {
+                    Motion::Fixed => JointSpecKind::Fixed,
+                    Motion::Actuated { .. } => JointSpecKind::Revolute {
+                        axis: j.axis,
+                        limits: j.limits,
+                    },
+                    Motion::Mimic {
+                        source,
+                        multiplier,
+                        offset,
+                    } => JointSpecKind::Mimic {
+                        axis: j.axis,
+                        limits: j.limits,
+                        joint: self
+                            .actuated_joints()
+                            .nth(source)
+                            .map(|s| s.name.clone())
+                            .unwrap_or_default(),
+                        multiplier,
+                        offset,
+                    },
+                },
+            })
+            .collect()
+    }
+}

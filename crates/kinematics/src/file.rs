@@ -1,0 +1,391 @@
+//! The hand description file (TOML), version 1.
+//!
+//! ```toml
+//! version = 1                 # optional; 1 is the only version
+//! name = "my-hand"
+//! units = "mm"                # m | cm | mm | in: the unit of every length below
+//!
+//! [palm]                      # the palm frame H in the object frame O: x_O = R x_H + t
+//! translation = [0.0, 0.0, -80.0]
+//! rpy = [0.0, 0.0, 0.0]       # radians, URDF order: R = Rz(yaw) Ry(pitch) Rx(roll)
+//!
+//! [[finger]]                  # one table per finger, in grasp order
+//! name = "index"
+//! base = { translation = [50.0, 0.0, 0.0], rpy = [0.0, 0.0, 3.141592653589793] }
+//! tip = [0.0, 0.0, 50.0]      # fingertip point in the last joint's frame
+//! rest = [0.0, 0.0]           # optional rest pose (radians, actuated joints in order)
+//!
+//! [[finger.joint]]            # the chain, base to tip
+//! name = "abduct"
+//! type = "revolute"           # revolute | continuous | fixed
+//! origin = { translation = [0.0, 0.0, 20.0] }   # joint frame in the previous link's frame
+//! axis = [0.0, 0.0, 1.0]      # in the joint frame
+//! lower = -0.785              # radians; required for revolute joints
+//! upper = 0.785
+//!
+//! [[finger.joint]]
+//! name = "flex"
+//! type = "revolute"
+//! origin = { translation = [0.0, 0.0, 40.0] }
+//! axis = [0.0, -1.0, 0.0]
+//! lower = -1.5
+//! upper = 1.5
+//! ```
+//!
+//! A mimic joint is a revolute joint with `mimic = { joint = "flex", multiplier = 1.0,
+//! offset = 0.0 }` (multiplier and offset optional, defaults 1 and 0; `lower`/`upper`
+//! optional). `origin`, `translation` and `rpy` default to zero. Unknown keys are errors.
+//! Syntax and shape errors report the line and column; value errors name the finger, the
+//! joint and the field.
+
+use std::path::Path;
+
+use fcgrasp_geometry::math::Vec3;
+use serde::{Deserialize, Serialize};
+
+use crate::chain::{Finger, JointSpec, JointSpecKind, Limits};
+use crate::error::{KinematicsErrorKind, Result};
+use crate::hand::{invalid_hand, Hand, LengthUnit};
+use crate::transform::Pose;
+
+/// The only file version.
+pub const VERSION: u32 = 1;
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct PoseFile {
+    #[serde(default)]
+    translation: Vec3,
+    #[serde(default)]
+    rpy: Vec3,
+}
+
+impl PoseFile {
+    fn pose(&self) -> Pose {
+        Pose::from_xyz_rpy(self.translation, self.rpy)
+    }
+    fn from_pose(p: &Pose) -> PoseFile {
+        // `+ 0.0` turns -0.0 into 0.0, for tidy files.
+        PoseFile {
+            translation: p.translation.map(|x| x + 0.0),
+            rpy: p.rpy(),
+        }
+    }
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct MimicFile {
+    joint: String,
+    #[serde(default = "one")]
+    multiplier: f64,
+    #[serde(default)]
+    offset: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct JointFile {
+    name: String,
+    #[serde(rename = "type")]
+    kind: String,
+    #[serde(default)]
+    origin: PoseFile,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    axis: Option<Vec3>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    lower: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    upper: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mimic: Option<MimicFile>,
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct FingerFile {
+    name: String,
+    #[serde(default)]
+    base: PoseFile,
+    tip: Vec3,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rest: Option<Vec<f64>>,
+    joint: Vec<JointFile>,
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct HandFile {
+    #[serde(default = "version")]
+    version: u32,
+    name: String,
+    units: String,
+    #[serde(default)]
+    palm: PoseFile,
+    finger: Vec<FingerFile>,
+}
+
+fn version() -> u32 {
+    VERSION
+}
+
+/// 1-based line and column of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = text.get(..offset).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+fn joint_error(
+    finger: &str,
+    joint: &str,
+    field: &str,
+    message: impl Into<String>,
+) -> crate::KinematicsError {
+    KinematicsErrorKind::InvalidJoint {
+        finger: finger.to_owned(),
+        joint: joint.to_owned(),
+        field: field.to_owned(),
+        message: message.into(),
+    }
+    .into()
+}
+
+fn limits(finger: &str, j: &JointFile, required: bool) -> Result<Limits> {
+    let (lo, hi) = match (j.lower, j.upper) {
+        (Some(lo), Some(hi)) => (lo, hi),
+        (None, None) if !required => return Ok(Limits::UNLIMITED),
+        (None, _) => return Err(joint_error(finger, &j.name, "lower", "is missing")),
+        (_, None) => return Err(joint_error(finger, &j.name, "upper", "is missing")),
+    };
+    Limits::new(lo, hi).ok_or_else(|| {
+        joint_error(
+            finger,
+            &j.name,
+            "lower",
+            format!("the limits [{lo}, {hi}] are not an interval (lower must be at most upper)"),
+        )
+    })
+}
+
+fn joint_spec(finger: &str, j: &JointFile) -> Result<JointSpec> {
+    let axis = || {
+        j.axis
+            .ok_or_else(|| joint_error(finger, &j.name, "axis", "is missing"))
+    };
+    let no_limits = |what: &str| -> Result<()> {
+        if j.lower.is_some() || j.upper.is_some() {
+            return Err(joint_error(
+                finger,
+                &j.name,
+                "lower",
+                format!("a {what} joint has no limits"),
+            ));
+        }
+        Ok(())
+    };
+    let kind = match j.kind.as_str() {
+        "fixed" => {
+            no_limits("fixed")?;
+            if j.axis.is_some() || j.mimic.is_some() {
+                return Err(joint_error(
+                    finger,
+                    &j.name,
+                    "axis",
+                    "a fixed joint has no axis or mimic",
+                ));
+            }
+            JointSpecKind::Fixed
+        }
+        "revolute" => match &j.mimic {
+            None => JointSpecKind::Revolute {
+                axis: axis()?,
+                limits: limits(finger, j, true)?,
+            },
+            Some(m) => JointSpecKind::Mimic {
+                axis: axis()?,
+                limits: limits(finger, j, false)?,
+                joint: m.joint.clone(),
+                multiplier: m.multiplier,
+                offset: m.offset,
+            },
+        },
+        "continuous" => {
+            no_limits("continuous")?;
+            match &j.mimic {
+                None => JointSpecKind::Revolute {
+                    axis: axis()?,
+                    limits: Limits::UNLIMITED,
+                },
+                Some(m) => JointSpecKind::Mimic {
+                    axis: axis()?,
+                    limits: Limits::UNLIMITED,
+                    joint: m.joint.clone(),
+                    multiplier: m.multiplier,
+                    offset: m.offset,
+                },
+            }
+        }
+        "prismatic" | "floating" | "planar" | "spherical" => {
+            return Err(KinematicsErrorKind::UnsupportedJoint {
+                joint: j.name.clone(),
+                joint_type: j.kind.clone(),
+            }
+            .into())
+        }
+        other => {
+            return Err(joint_error(
+                finger,
+                &j.name,
+                "type",
+                format!("unknown type `{other}` (expected revolute, continuous or fixed)"),
+            ))
+        }
+    };
+    Ok(JointSpec {
+        name: j.name.clone(),
+        origin: j.origin.pose(),
+        kind,
+    })
+}
+
+/// Parses a hand file; `path` names it in errors.
+pub(crate) fn parse(text: &str, path: &Path) -> Result<Hand> {
+    let file: HandFile = toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
+        KinematicsErrorKind::Parse {
+            path: path.to_owned(),
+            line,
+            column,
+            message: e.message().to_owned(),
+        }
+    })?;
+    if file.version != VERSION {
+        return Err(invalid_hand(
+            "version",
+            format!("version {} is not supported (only {VERSION})", file.version),
+        ));
+    }
+    let units = LengthUnit::from_symbol(&file.units).ok_or_else(|| {
+        invalid_hand(
+            "units",
+            format!("unknown unit `{}` (expected m, cm, mm or in)", file.units),
+        )
+    })?;
+    let palm = file.palm.pose();
+    if !palm.is_finite() {
+        return Err(invalid_hand("palm", "the palm pose is not finite"));
+    }
+    let mut fingers = Vec::with_capacity(file.finger.len());
+    for f in &file.finger {
+        let joints = f
+            .joint
+            .iter()
+            .map(|j| joint_spec(&f.name, j))
+            .collect::<Result<Vec<_>>>()?;
+        fingers.push(Finger::new(
+            f.name.clone(),
+            f.base.pose(),
+            joints,
+            f.tip,
+            f.rest.clone(),
+        )?);
+    }
+    Hand::new(file.name, units, palm, fingers)
+}
+
+/// Writes a hand as a version-1 hand file.
+pub(crate) fn write(hand: &Hand) -> Result<String> {
+    let file = HandFile {
+        version: VERSION,
+        name: hand.name().to_owned(),
+        units: hand.units().symbol().to_owned(),
+        palm: PoseFile::from_pose(hand.palm()),
+        finger: hand
+            .fingers()
+            .iter()
+            .map(|f| FingerFile {
+                name: f.name().to_owned(),
+                base: PoseFile::from_pose(f.base()),
+                tip: f.tip(),
+                rest: Some(f.rest().to_vec()),
+                joint: f
+                    .joint_specs()
+                    .into_iter()
+                    .map(|s| {
+                        let origin = PoseFile::from_pose(&s.origin);
+                        let bound = |l: Limits| {
+                            if l == Limits::UNLIMITED {
+                                (None, None)
+                            } else {
+                                (Some(l.lower()), Some(l.upper()))
+                            }
+                        };
+                        match s.kind {
+                            JointSpecKind::Fixed => JointFile {
+                                name: s.name,
+                                kind: "fixed".into(),
+                                origin,
+                                axis: None,
+                                lower: None,
+                                upper: None,
+                                mimic: None,
+                            },
+                            JointSpecKind::Revolute { axis, limits } => {
+                                let (lower, upper) = bound(limits);
+                                JointFile {
+                                    name: s.name,
+                                    kind: if lower.is_some() {
+                                        "revolute"
+                                    } else {
+                                        "continuous"
+                                    }
+                                    .into(),
+                                    origin,
+                                    axis: Some(axis),
+                                    lower,
+                                    upper,
+                                    mimic: None,
+                                }
+                            }
+                            JointSpecKind::Mimic {
+                                axis,
+                                limits,
+                                joint,
+                                multiplier,
+                                offset,
+                            } => {
+                                let (lower, upper) = bound(limits);
+                                JointFile {
+                                    name: s.name,
+                                    kind: "revolute".into(),
+                                    origin,
+                                    axis: Some(axis),
+                                    lower,
+                                    upper,
+                                    mimic: Some(MimicFile {
+                                        joint,
+                                        multiplier,
+                                        offset,
+                                    }),
+                                }
+                            }
+                        }
+                    })
+                    .collect(),
+            })
+            .collect(),
+    };
+    toml::to_string(&file).map_err(|e| {
+        KinematicsErrorKind::InvalidParameter {
+            name: "hand",
+            message: format!("cannot be written as TOML: {e}"),
+        }
+        .into()
+    })
+}

@@ -1,0 +1,230 @@
+//! Hands from URDF.
+//!
+//! The user names the fingertip links; finger `f` is the chain of joints from the palm link
+//! (the URDF's root link unless [`UrdfOptions::palm_link`] names another) down to fingertip
+//! link `f`, and its fingertip point is [`UrdfOptions::tip_offset`] in that link's frame.
+//! The palm frame is the palm link's frame, and lengths are in metres (URDF's unit).
+//!
+//! Joints map one to one: `revolute` with its `<limit lower upper>`, `continuous` as an
+//! unlimited revolute joint, `fixed`, and `<mimic joint multiplier offset>` on either
+//! (the followed joint must be on the same finger's chain). `prismatic`, `floating`,
+//! `planar` and `spherical` joints on a finger's chain are errors
+//! ([`KinematicsErrorKind::UnsupportedJoint`]). An actuated joint on two fingers' chains
+//! (a wrist) is an error too: pick a palm link below it.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use fcgrasp_geometry::math::Vec3;
+use urdf_rs::JointType;
+
+use crate::chain::{Finger, JointSpec, JointSpecKind, Limits};
+use crate::error::{KinematicsErrorKind, Result};
+use crate::hand::{Hand, LengthUnit, LoadOptions};
+use crate::transform::Pose;
+
+/// How to cut fingers out of a URDF.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UrdfOptions {
+    /// The fingertip links, one finger each, in finger order.
+    pub fingertips: Vec<String>,
+    /// The fingertip point in each fingertip link's frame (metres).
+    pub tip_offset: Vec3,
+    /// The palm link (default: the URDF's root link).
+    pub palm_link: Option<String>,
+}
+
+impl From<&LoadOptions> for UrdfOptions {
+    fn from(o: &LoadOptions) -> Self {
+        UrdfOptions {
+            fingertips: o.fingertips.clone(),
+            tip_offset: o.tip_offset,
+            palm_link: o.palm_link.clone(),
+        }
+    }
+}
+
+fn urdf_error(path: &Path, message: impl Into<String>) -> crate::KinematicsError {
+    KinematicsErrorKind::Urdf {
+        path: path.to_owned(),
+        message: message.into(),
+    }
+    .into()
+}
+
+fn type_name(t: &JointType) -> &'static str {
+    match t {
+        JointType::Revolute => "revolute",
+        JointType::Continuous => "continuous",
+        JointType::Prismatic => "prismatic",
+        JointType::Fixed => "fixed",
+        JointType::Floating => "floating",
+        JointType::Planar => "planar",
+        JointType::Spherical => "spherical",
+    }
+}
+
+fn joint_spec(finger: &str, j: &urdf_rs::Joint) -> Result<JointSpec> {
+    let axis = j.axis.xyz.0;
+    let origin = Pose::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
+    let limits = match j.joint_type {
+        JointType::Revolute => Limits::new(j.limit.lower, j.limit.upper).ok_or_else(|| {
+            KinematicsErrorKind::InvalidJoint {
+                finger: finger.to_owned(),
+                joint: j.name.clone(),
+                field: "limit".into(),
+                message: format!("[{}, {}] is not an interval", j.limit.lower, j.limit.upper),
+            }
+        })?,
+        JointType::Continuous => Limits::UNLIMITED,
+        JointType::Fixed => {
+            return Ok(JointSpec {
+                name: j.name.clone(),
+                origin,
+                kind: JointSpecKind::Fixed,
+            })
+        }
+        ref other => {
+            return Err(KinematicsErrorKind::UnsupportedJoint {
+                joint: j.name.clone(),
+                joint_type: type_name(other).to_owned(),
+            }
+            .into())
+        }
+    };
+    let kind = match &j.mimic {
+        None => JointSpecKind::Revolute { axis, limits },
+        Some(m) => JointSpecKind::Mimic {
+            axis,
+            limits,
+            joint: m.joint.clone(),
+            multiplier: m.multiplier.unwrap_or(1.0),
+            offset: m.offset.unwrap_or(0.0),
+        },
+    };
+    Ok(JointSpec {
+        name: j.name.clone(),
+        origin,
+        kind,
+    })
+}
+
+pub(crate) fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Hand> {
+    let robot = urdf_rs::read_from_string(text).map_err(|e| urdf_error(path, e.to_string()))?;
+    if options.fingertips.is_empty() {
+        return Err(KinematicsErrorKind::InvalidOption {
+            name: "fingertips",
+            message: "a URDF hand needs the names of its fingertip links".into(),
+        }
+        .into());
+    }
+    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+    for j in &robot.joints {
+        if parent_joint.insert(j.child.link.as_str(), j).is_some() {
+            return Err(urdf_error(
+                path,
+                format!("link `{}` is the child of two joints", j.child.link),
+            ));
+        }
+    }
+    let has_link = |name: &str| robot.links.iter().any(|l| l.name == name);
+    let palm = match &options.palm_link {
+        Some(p) => {
+            if !has_link(p) {
+                return Err(KinematicsErrorKind::UnknownLink { link: p.clone() }.into());
+            }
+            p.clone()
+        }
+        None => {
+            let roots: Vec<&str> = robot
+                .links
+                .iter()
+                .map(|l| l.name.as_str())
+                .filter(|n| !parent_joint.contains_key(n))
+                .collect();
+            match roots.as_slice() {
+                [one] => (*one).to_owned(),
+                [] => {
+                    return Err(KinematicsErrorKind::NoUniqueRoot {
+                        message: "every link has a parent joint".into(),
+                    }
+                    .into())
+                }
+                many => {
+                    return Err(KinematicsErrorKind::NoUniqueRoot {
+                        message: format!("links without a parent joint: {}", many.join(", ")),
+                    }
+                    .into())
+                }
+            }
+        }
+    };
+    let mut fingers = Vec::with_capacity(options.fingertips.len());
+    let mut owner: HashMap<String, String> = HashMap::new();
+    for tip in &options.fingertips {
+        if !has_link(tip) {
+            return Err(KinematicsErrorKind::UnknownLink { link: tip.clone() }.into());
+        }
+        let mut chain = Vec::new();
+        let mut link = tip.as_str();
+        while link != palm {
+            let Some(j) = parent_joint.get(link) else {
+                return Err(KinematicsErrorKind::NotBelowPalm {
+                    palm: palm.clone(),
+                    tip: tip.clone(),
+                }
+                .into());
+            };
+            if chain.len() > robot.joints.len() {
+                return Err(urdf_error(
+                    path,
+                    format!("the joints above `{tip}` form a cycle"),
+                ));
+            }
+            chain.push(*j);
+            link = j.parent.link.as_str();
+        }
+        chain.reverse();
+        let specs = chain
+            .iter()
+            .map(|j| joint_spec(tip, j))
+            .collect::<Result<Vec<_>>>()?;
+        for s in &specs {
+            if let JointSpecKind::Revolute { .. } = s.kind {
+                if let Some(first) = owner.insert(s.name.clone(), tip.clone()) {
+                    return Err(KinematicsErrorKind::SharedJoint {
+                        joint: s.name.clone(),
+                        first,
+                        second: tip.clone(),
+                    }
+                    .into());
+                }
+            }
+        }
+        fingers.push(Finger::new(
+            tip.clone(),
+            Pose::IDENTITY,
+            specs,
+            options.tip_offset,
+            None,
+        )?);
+    }
+    Hand::new(robot.name, LengthUnit::Metre, Pose::IDENTITY, fingers)
+}
+
+impl Hand {
+    /// Reads a hand from a URDF file (see [`crate::urdf`]).
+    pub fn from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<Hand> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| KinematicsErrorKind::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        parse(&text, path, options)
+    }
+
+    /// Reads a hand from URDF text held in memory.
+    pub fn from_urdf_str(text: &str, options: &UrdfOptions) -> Result<Hand> {
+        parse(text, Path::new("<memory>"), options)
+    }
+}
