@@ -3,13 +3,16 @@
 //!
 //! ```text
 //! cargo run --release -p fcgrasp-kinematics --example bulb_reach [-- OFFSET ...]
+//! cargo run --release -p fcgrasp-kinematics --example bulb_reach -- --allegro URDF OFFSET
 //! ```
 //!
 //! Without arguments it sweeps palm offsets 60..=110 mm and base radii 30, 35, 40, 50 mm; with
 //! arguments it measures the shipped layout at those offsets. For each it prints the fraction
 //! of the bulb's points each finger reaches (closed-form IK), the fraction reached by at
 //! least one and by at least three fingers, the same with the approach cone of 60 degrees,
-//! and the IK time per finger and point (closed form and numeric).
+//! and the IK time per finger and point (closed form and numeric). With `--allegro` it
+//! loads the Allegro right hand (fingertips `link_*.0_tip`), converts it to millimetres,
+//! puts its palm `OFFSET` mm below the bulb and measures the numeric filter.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::time::Instant;
@@ -110,9 +113,47 @@ fn numeric_timing(hand: &Hand, set: &fcgrasp_geometry::PointSet) {
     );
 }
 
+fn allegro(set: &fcgrasp_geometry::PointSet, path: &str, offset: f64) {
+    let options = fcgrasp_kinematics::LoadOptions {
+        fingertips: [
+            "link_3.0_tip",
+            "link_7.0_tip",
+            "link_11.0_tip",
+            "link_15.0_tip",
+        ]
+        .map(String::from)
+        .to_vec(),
+        palm_offset: Some(offset),
+        units: Some(fcgrasp_kinematics::LengthUnit::Millimetre),
+        ..Default::default()
+    };
+    let hand = Hand::load(path, &options).unwrap();
+    let filter = HandFilter::new(hand, set, FilterOptions::default()).unwrap();
+    let start = Instant::now();
+    let counts = filter.reachable_counts();
+    let s = start.elapsed().as_secs_f64();
+    let queries = set.len() * counts.len();
+    let fractions: Vec<String> = counts
+        .iter()
+        .map(|&c| format!("{:.3}", c as f64 / set.len() as f64))
+        .collect();
+    println!(
+        "allegro, offset {offset} mm: per finger [{}], numeric IK {:.1} us/query over {queries} queries",
+        fractions.join(", "),
+        1e6 * s / queries as f64
+    );
+}
+
 fn main() {
     let set = bulb(&BulbParams::default(), 0).unwrap().set;
     println!("bulb: {} points, radius {:.2} mm", set.len(), set.radius());
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if let [flag, path, offset] = args.as_slice() {
+        if flag == "--allegro" {
+            allegro(&set, path, offset.parse().unwrap());
+            return;
+        }
+    }
     let offsets: Vec<f64> = std::env::args()
         .skip(1)
         .map(|a| a.parse().unwrap())

@@ -97,11 +97,12 @@ pub struct LoadOptions {
     pub tip_offset: Vec3,
     /// For URDF: the palm link, root of every finger chain (default the URDF's root link).
     pub palm_link: Option<String>,
-    /// Replaces the palm pose by `R = I, t = (0, 0, -offset)` (the thesis's palm: the
-    /// object frame's orientation, moved along -z), in the hand's units before conversion.
-    pub palm_offset: Option<f64>,
     /// Converts the hand to these units (those of the object).
     pub units: Option<LengthUnit>,
+    /// Replaces the palm pose by `R = I, t = (0, 0, -offset)` (the thesis's palm: the
+    /// object frame's orientation, moved along -z), in the hand's units after any
+    /// conversion by `units`.
+    pub palm_offset: Option<f64>,
 }
 
 impl Hand {
@@ -138,12 +139,13 @@ impl Hand {
         })
     }
 
-    /// Loads a hand from `spec`: `yaskawa` (the built-in [`Hand::yaskawa`]), a `.toml` hand
-    /// file, or a `.urdf` file (with `options.fingertips`). Then applies
-    /// `options.palm_offset` and `options.units`.
+    /// Loads a hand from `spec`: `yaskawa` or `builtin:yaskawa` (the built-in
+    /// [`Hand::yaskawa`]), a `.toml` hand file, or a `.urdf` file (with
+    /// `options.fingertips`). Then converts to `options.units` and applies
+    /// `options.palm_offset` (in the converted units).
     pub fn load(spec: &str, options: &LoadOptions) -> Result<Hand> {
         let lower = spec.to_ascii_lowercase();
-        let mut hand = if spec == "yaskawa" {
+        let mut hand = if spec == "yaskawa" || spec == "builtin:yaskawa" {
             Hand::yaskawa()
         } else if lower.ends_with(".toml") {
             Hand::from_toml_file(spec)?
@@ -156,11 +158,11 @@ impl Hand {
             }
             .into());
         };
-        if let Some(z) = options.palm_offset {
-            hand = hand.with_palm_offset(z)?;
-        }
         if let Some(u) = options.units {
             hand = hand.in_units(u);
+        }
+        if let Some(z) = options.palm_offset {
+            hand = hand.with_palm_offset(z)?;
         }
         Ok(hand)
     }

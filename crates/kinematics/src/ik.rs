@@ -18,8 +18,9 @@
 //! ```
 //!
 //! `lambda` shrinks after a step that reduces `|e|` and grows after one that does not; a
-//! start gives up after [`IkOptions::max_iterations`] steps or when `lambda` exceeds
-//! [`MAX_DAMPING`]` * reach`. The starts are the same for every call, so answers are
+//! start gives up after [`IkOptions::max_iterations`] steps, when `lambda` exceeds
+//! [`MAX_DAMPING`]` * reach`, or after [`STALL_STEPS`] steps in a row that each reduce
+//! `|e|` by less than [`STALL_RATIO`] of it. The starts are the same for every call, so answers are
 //! deterministic. Numeric IK finds solutions; it cannot prove that none exists, so a point
 //! it reports unreachable may, rarely, be reachable from a start it did not try.
 
@@ -43,6 +44,13 @@ pub const MAX_DAMPING: f64 = 1e3;
 /// The largest change of one joint angle in one step (radians); longer steps are scaled
 /// down.
 pub const MAX_STEP: f64 = std::f64::consts::FRAC_PI_4;
+
+/// A step that reduces the error by less than this fraction counts as stalled.
+pub const STALL_RATIO: f64 = 1e-3;
+
+/// A start is abandoned after this many stalled steps in a row (it is converging to a
+/// point that is not on the target: a local minimum of the distance or a joint limit).
+pub const STALL_STEPS: usize = 5;
 
 /// Which solver to use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -164,9 +172,13 @@ impl Finger {
         let mut tip = self.jacobian(&s.q, &mut s.axes, &mut s.columns);
         let mut e = math::sub(target, tip);
         let mut err = math::norm(e);
+        let mut stalled = 0;
         for _ in 0..options.max_iterations {
             if err <= tol {
                 return Some(s.q.clone());
+            }
+            if stalled >= STALL_STEPS {
+                return None;
             }
             // Free joints: those not at a limit with the gradient pushing outward.
             let mut improved = false;
@@ -244,7 +256,13 @@ impl Finger {
             }
             tip = self.jacobian(&s.q, &mut s.axes, &mut s.columns);
             e = math::sub(target, tip);
-            err = math::norm(e);
+            let err_new = math::norm(e);
+            stalled = if err - err_new < STALL_RATIO * err {
+                stalled + 1
+            } else {
+                0
+            };
+            err = err_new;
         }
         (err <= tol).then(|| s.q.clone())
     }

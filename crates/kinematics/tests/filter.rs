@@ -219,3 +219,28 @@ fn the_numeric_filter_allows_only_what_the_closed_form_allows() {
         "both {both}, missed {missed}"
     );
 }
+
+#[test]
+fn the_yaskawa_hand_reaches_the_bulb_at_its_default_palm_offset() {
+    use fcgrasp_geometry::generators::{bulb, BulbParams};
+    let set = bulb(&BulbParams::default(), 0).unwrap().set;
+    let n = set.len();
+    let filter = HandFilter::new(Hand::yaskawa(), &set, FilterOptions::default()).unwrap();
+    // Each finger reaches most of the bulb but not all of it (measured: 86 %), so the filter
+    // constrains which finger goes where ...
+    for (f, c) in filter.reachable_counts().into_iter().enumerate() {
+        assert!(c * 100 >= 80 * n && c < n, "finger {f} reaches {c} of {n}");
+    }
+    // ... and together they cover it: every point by one finger, nearly all by three.
+    let by = |k: usize| {
+        (0..n)
+            .filter(|&p| (0..5).filter(|&f| filter.allows(f, p)).count() >= k)
+            .count()
+    };
+    assert_eq!(by(1), n);
+    assert!(
+        by(3) * 100 >= 95 * n,
+        "{} of {n} points reachable by three fingers",
+        by(3)
+    );
+}

@@ -575,12 +575,13 @@ fn units_and_palm_offsets_convert() {
         assert!(m.fingers()[f].has_analytic_ik());
     }
     let options = LoadOptions {
-        palm_offset: Some(100.0),
+        palm_offset: Some(10.0),
         units: Some(LengthUnit::Centimetre),
         ..LoadOptions::default()
     };
-    let hand = Hand::load("yaskawa", &options).unwrap();
+    let hand = Hand::load("builtin:yaskawa", &options).unwrap();
     assert_eq!(hand.palm().translation, [0.0, 0.0, -10.0]);
+    assert!((hand.fingers()[0].reach() - 0.1 * Hand::yaskawa().fingers()[0].reach()).abs() < 1e-12);
     assert_eq!(hand.units(), LengthUnit::Centimetre);
 }
 
