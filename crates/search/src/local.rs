@@ -1,0 +1,826 @@
+//! The local search of thesis section 3.2 (Fig. 3.4).
+
+use std::sync::Mutex;
+use std::time::Instant;
+
+use fcgrasp_closure::{ClosureError, ClosureOptions, ClosureTester, Summary, Verdict};
+use fcgrasp_geometry::PointSet;
+use fcgrasp_lp::LpSolver;
+use fcgrasp_wrench::{Wrench, WrenchTable};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::allowed::AllowedSets;
+use crate::filter::FeasibilityFilter;
+use crate::heuristic::Heuristic;
+
+/// Which points a finger may move to in one iteration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Neighborhood {
+    /// The graph neighbours of the finger's point (the thesis's 4n candidates). Finger
+    /// trajectories are paths on the surface (Fig. 5.20).
+    Graph,
+    /// Any allowed point of the finger's cell: a jump, not a step. With the `||PO||`
+    /// heuristic each candidate costs a few additions, so thousands per step are cheap.
+    #[default]
+    Cell,
+}
+
+impl std::str::FromStr for Neighborhood {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "graph" => Ok(Neighborhood::Graph),
+            "cell" => Ok(Neighborhood::Cell),
+            other => Err(format!(
+                "unknown neighbourhood {other:?}: expected graph or cell"
+            )),
+        }
+    }
+}
+
+/// How candidates are evaluated: an explicit value, never a global.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Par {
+    /// On the calling thread.
+    #[default]
+    Seq,
+    /// With rayon, in the current rayon pool (install a pool with `ThreadPool::install` to
+    /// choose the thread count), when a step has enough work ([`PAR_MIN_WORK`]).
+    Rayon,
+}
+
+/// The least work per step, in units of one `||PO||` evaluation, for which [`Par::Rayon`]
+/// goes parallel; below it the step runs sequentially even when asked for rayon, because
+/// splitting costs more than it saves. A closure test counts as [`LP_WORK`] units.
+pub const PAR_MIN_WORK: usize = 4096;
+
+/// The work of one closure test in units of one `||PO||` evaluation (a rough measured
+/// ratio: a ray-shooting LP costs about a thousand times a centroid update).
+pub const LP_WORK: usize = 1000;
+
+/// Options of a local search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchOptions {
+    /// The most moves before giving up with [`Status::IterationLimit`].
+    pub max_iterations: usize,
+    /// Which moves are candidates.
+    pub neighborhood: Neighborhood,
+    /// Keep going past form-closure while the index strictly decreases, never leaving
+    /// form-closure once reached (end of section 3.2).
+    pub local_optimal: bool,
+    /// Sequential or rayon.
+    pub par: Par,
+    /// Random draws of an initial grasp before falling back to an exact matching.
+    pub initial_attempts: usize,
+    /// Record a [`TraceStep`] per iteration.
+    pub record_trace: bool,
+    /// Options of the closure test.
+    pub closure: ClosureOptions,
+    /// Stop with [`Status::TimeLimit`] at the first iteration that starts after this.
+    pub deadline: Option<Instant>,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions {
+            max_iterations: 10_000,
+            neighborhood: Neighborhood::default(),
+            local_optimal: false,
+            par: Par::Seq,
+            initial_attempts: 100,
+            record_trace: true,
+            closure: ClosureOptions::default(),
+            deadline: None,
+        }
+    }
+}
+
+/// What one local search works on.
+#[derive(Debug, Clone, Copy)]
+pub struct Problem<'a, F: ?Sized> {
+    /// The object (its neighbour graph gives the `graph` moves).
+    pub set: &'a PointSet,
+    /// The object's primitive wrenches.
+    pub table: &'a WrenchTable,
+    /// The points each finger may take; its length is the number of fingers `n`.
+    pub allowed: &'a AllowedSets,
+    /// Which finger may touch which point.
+    pub filter: &'a F,
+}
+
+/// How a search ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// The final grasp is form-closure.
+    FormClosure,
+    /// No candidate strictly improves the index (Step 5).
+    LocalMinimum,
+    /// [`SearchOptions::max_iterations`] moves were made.
+    IterationLimit,
+    /// [`SearchOptions::deadline`] passed.
+    TimeLimit,
+}
+
+/// One finger's move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Move {
+    /// The finger.
+    pub finger: usize,
+    /// The point it left.
+    pub from: usize,
+    /// The point it took.
+    pub to: usize,
+}
+
+/// One iteration of the trace: the grasp at the start of the iteration and its measures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TraceStep {
+    /// 0 for the initial grasp.
+    pub iteration: usize,
+    /// Finger `f` at `grasp[f]`.
+    pub grasp: Vec<usize>,
+    /// `||PO||` from the closure test.
+    pub po: f64,
+    /// `||PQ||` (None when the ray never leaves the hull's span).
+    pub pq: Option<f64>,
+    /// The closure verdict.
+    pub form_closure: bool,
+    /// The heuristic's index, strictly decreasing along a trace.
+    pub index: f64,
+    /// The move that led to this grasp (None for the initial grasp).
+    pub moved: Option<Move>,
+}
+
+/// The result of a local search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchResult {
+    /// How it ended.
+    pub status: Status,
+    /// The final grasp.
+    pub grasp: Vec<usize>,
+    /// The final grasp's closure verdict (at a local minimum its separating hyperplane is
+    /// what the tree refines by).
+    pub verdict: Verdict,
+    /// The heuristic's index of the final grasp.
+    pub index: f64,
+    /// Moves made.
+    pub iterations: usize,
+    /// Closure tests run.
+    pub fc_tests: usize,
+    /// One step per iteration, when recorded.
+    pub trace: Vec<TraceStep>,
+}
+
+/// A search failure (a local minimum is an answer, not an error).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SearchError {
+    /// There are no fingers.
+    #[error("a grasp needs at least one finger")]
+    NoFingers,
+    /// The allowed sets are over a different number of points than the object.
+    #[error("the allowed sets are over {found} points but the object has {expected}")]
+    UniverseMismatch {
+        /// The object's point count.
+        expected: usize,
+        /// The allowed sets' universe.
+        found: usize,
+    },
+    /// No grasp meets the allowed sets and the filter.
+    #[error("no feasible initial grasp: {reason}")]
+    NoFeasibleGrasp {
+        /// Why.
+        reason: String,
+    },
+    /// A given grasp breaks the problem's constraints.
+    #[error("invalid grasp: {reason}")]
+    InvalidGrasp {
+        /// Why.
+        reason: String,
+    },
+    /// The closure test failed (an LP backend error).
+    #[error(transparent)]
+    Closure(#[from] ClosureError),
+}
+
+/// Per-thread scratch: a closure tester and a grasp buffer.
+#[derive(Debug)]
+struct Scratch<S: LpSolver> {
+    tester: ClosureTester<S>,
+    grasp: Vec<usize>,
+    wrenches: Vec<Wrench>,
+}
+
+/// A reusable local searcher: owns the LP solver and one closure tester per rayon thread,
+/// so repeated searches (the tree runs one per node) allocate little.
+#[derive(Debug)]
+pub struct LocalSearch<S: LpSolver + Clone> {
+    solver: S,
+    closure: ClosureOptions,
+    scratch: Vec<Mutex<Scratch<S>>>,
+    candidates: Vec<(u32, u32)>,
+}
+
+/// A candidate's evaluation: index, then finger and point for deterministic tie-breaking.
+#[derive(Debug, Clone, Copy)]
+struct Scored {
+    index: f64,
+    finger: u32,
+    point: u32,
+    form_closure: Option<bool>,
+}
+
+impl Scored {
+    /// The strict total order: smaller index, then lower finger, then lower point.
+    fn better_than(&self, other: &Scored) -> bool {
+        match self.index.total_cmp(&other.index) {
+            std::cmp::Ordering::Less => true,
+            std::cmp::Ordering::Greater => false,
+            std::cmp::Ordering::Equal => (self.finger, self.point) < (other.finger, other.point),
+        }
+    }
+}
+
+fn pick(a: Option<Scored>, b: Option<Scored>) -> Option<Scored> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(if y.better_than(&x) { y } else { x }),
+        (x, None) => x,
+        (None, y) => y,
+    }
+}
+
+/// `||(1/k) s||` for a wrench sum `s` over `k` primitive wrenches.
+#[inline]
+fn centroid_norm(sum: &Wrench, k: f64) -> f64 {
+    let mut acc = 0.0;
+    for v in sum {
+        acc += v * v;
+    }
+    acc.sqrt() / k
+}
+
+impl<S: LpSolver + Clone> LocalSearch<S> {
+    /// A searcher using `solver` for its closure tests.
+    pub fn new(solver: S, closure: ClosureOptions) -> Self {
+        LocalSearch {
+            solver,
+            closure,
+            scratch: Vec::new(),
+            candidates: Vec::new(),
+        }
+    }
+
+    /// The LP solver.
+    pub fn solver(&self) -> &S {
+        &self.solver
+    }
+
+    fn ensure_scratch(&mut self, closure: ClosureOptions) {
+        if closure != self.closure {
+            self.closure = closure;
+            self.scratch.clear();
+        }
+        let want = rayon::current_num_threads() + 1;
+        while self.scratch.len() < want {
+            self.scratch.push(Mutex::new(Scratch {
+                tester: ClosureTester::with_options(self.solver.clone(), self.closure),
+                grasp: Vec::new(),
+                wrenches: Vec::new(),
+            }));
+        }
+    }
+
+    /// Draws a seeded initial grasp and searches from it.
+    pub fn run<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, F>,
+        heuristic: &H,
+        options: &SearchOptions,
+        seed: u64,
+    ) -> Result<SearchResult, SearchError> {
+        let grasp = initial_grasp(problem, options.initial_attempts, seed)?;
+        self.run_from(problem, heuristic, options, grasp)
+    }
+
+    /// Searches from a given initial grasp, which must meet the problem's constraints.
+    pub fn run_from<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, F>,
+        heuristic: &H,
+        options: &SearchOptions,
+        mut grasp: Vec<usize>,
+    ) -> Result<SearchResult, SearchError> {
+        check_problem(problem)?;
+        check_grasp(problem, &grasp)?;
+        self.ensure_scratch(options.closure);
+        let table = problem.table;
+        let k = (grasp.len() * table.per_point()) as f64;
+        let mut sum = [0.0; 6];
+        for &g in &grasp {
+            add_into(&mut sum, table.sum(g));
+        }
+        let mut fc_tests = 0usize;
+        let mut trace = Vec::new();
+        let mut iterations = 0usize;
+        let mut moved: Option<Move> = None;
+        let mut reached_fc = false;
+        // The index of the current grasp; the candidate that became it computed exactly
+        // this value, so the trace's indices decrease strictly.
+        let mut index = {
+            let po = centroid_norm(&sum, k);
+            if heuristic.needs_closure_test() {
+                let s = self.summary(table, &grasp)?;
+                fc_tests += 1;
+                heuristic.index(po, Some(&s))
+            } else {
+                heuristic.index(po, None)
+            }
+        };
+        loop {
+            let verdict = self.verdict(table, &grasp)?;
+            fc_tests += 1;
+            reached_fc |= verdict.form_closure;
+            if options.record_trace {
+                trace.push(TraceStep {
+                    iteration: iterations,
+                    grasp: grasp.clone(),
+                    po: verdict.po,
+                    pq: verdict.pq,
+                    form_closure: verdict.form_closure,
+                    index,
+                    moved,
+                });
+            }
+            macro_rules! done {
+                ($status:expr) => {
+                    SearchResult {
+                        status: $status,
+                        grasp: grasp.clone(),
+                        verdict: verdict.clone(),
+                        index,
+                        iterations,
+                        fc_tests,
+                        trace: std::mem::take(&mut trace),
+                    }
+                };
+            }
+            if verdict.form_closure && !options.local_optimal {
+                return Ok(done!(Status::FormClosure));
+            }
+            let end_status = if reached_fc {
+                Status::FormClosure
+            } else {
+                Status::LocalMinimum
+            };
+            if iterations >= options.max_iterations {
+                let status = if reached_fc {
+                    Status::FormClosure
+                } else {
+                    Status::IterationLimit
+                };
+                return Ok(done!(status));
+            }
+            if options.deadline.is_some_and(|d| Instant::now() >= d) {
+                let status = if reached_fc {
+                    Status::FormClosure
+                } else {
+                    Status::TimeLimit
+                };
+                return Ok(done!(status));
+            }
+            self.collect_candidates(problem, &grasp, options.neighborhood);
+            let best = if reached_fc {
+                self.best_form_closure_candidate(
+                    problem,
+                    heuristic,
+                    options,
+                    &grasp,
+                    &sum,
+                    k,
+                    index,
+                    &mut fc_tests,
+                )?
+            } else {
+                let best = self.best_candidate(
+                    problem,
+                    heuristic,
+                    options,
+                    &grasp,
+                    &sum,
+                    k,
+                    &mut fc_tests,
+                    &|_| true,
+                )?;
+                best.filter(|b| b.index < index)
+            };
+            let Some(best) = best else {
+                return Ok(done!(end_status));
+            };
+            let (f, p) = (best.finger as usize, best.point as usize);
+            sub_into(&mut sum, table.sum(grasp[f]));
+            add_into(&mut sum, table.sum(p));
+            moved = Some(Move {
+                finger: f,
+                from: grasp[f],
+                to: p,
+            });
+            grasp[f] = p;
+            index = best.index;
+            iterations += 1;
+        }
+    }
+
+    /// The candidate moves of the current grasp, in (finger, point) order.
+    fn collect_candidates<F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, F>,
+        grasp: &[usize],
+        neighborhood: Neighborhood,
+    ) {
+        self.candidates.clear();
+        let whole = !problem.filter.is_per_finger_only();
+        let mut trial = grasp.to_vec();
+        for (f, &g) in grasp.iter().enumerate() {
+            let mask = problem.allowed.mask(f);
+            let mut consider = |p: usize, out: &mut Vec<(u32, u32)>| {
+                if p == g || grasp.contains(&p) || !mask.contains(p) || !problem.filter.allows(f, p)
+                {
+                    return;
+                }
+                if whole {
+                    trial[f] = p;
+                    let ok = problem.filter.allows_grasp(&trial);
+                    trial[f] = g;
+                    if !ok {
+                        return;
+                    }
+                }
+                out.push((f as u32, p as u32));
+            };
+            match neighborhood {
+                Neighborhood::Graph => {
+                    for &p in problem.set.neighbors().of(g) {
+                        consider(p as usize, &mut self.candidates);
+                    }
+                }
+                Neighborhood::Cell => {
+                    for &p in mask.points() {
+                        consider(p as usize, &mut self.candidates);
+                    }
+                }
+            }
+        }
+    }
+
+    fn go_parallel<H: Heuristic>(&self, options: &SearchOptions, heuristic: &H) -> bool {
+        let unit = if heuristic.needs_closure_test() {
+            LP_WORK
+        } else {
+            1
+        };
+        options.par == Par::Rayon && self.candidates.len().saturating_mul(unit) >= PAR_MIN_WORK
+    }
+
+    /// The best candidate by (index, finger, point) among those `accept` takes.
+    #[allow(clippy::too_many_arguments)]
+    fn best_candidate<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, F>,
+        heuristic: &H,
+        options: &SearchOptions,
+        grasp: &[usize],
+        sum: &Wrench,
+        k: f64,
+        fc_tests: &mut usize,
+        accept: &(dyn Fn(&Scored) -> bool + Sync),
+    ) -> Result<Option<Scored>, SearchError> {
+        let table = problem.table;
+        let needs_lp = heuristic.needs_closure_test();
+        let scratch = &self.scratch;
+        let eval = |&(f, p): &(u32, u32)| -> Result<Option<Scored>, SearchError> {
+            let (fu, pu) = (f as usize, p as usize);
+            let mut s = *sum;
+            sub_into(&mut s, table.sum(grasp[fu]));
+            add_into(&mut s, table.sum(pu));
+            let po = centroid_norm(&s, k);
+            let (index, form_closure) = if needs_lp {
+                let slot = rayon::current_thread_index()
+                    .map_or(scratch.len() - 1, |i| i.min(scratch.len() - 1));
+                let mut guard = scratch[slot].lock().unwrap_or_else(|e| e.into_inner());
+                let sc = &mut *guard;
+                sc.grasp.clear();
+                sc.grasp.extend_from_slice(grasp);
+                sc.grasp[fu] = pu;
+                table.gather(&sc.grasp, &mut sc.wrenches);
+                let summary = sc.tester.summary(&sc.wrenches)?;
+                (
+                    heuristic.index(po, Some(&summary)),
+                    Some(summary.form_closure),
+                )
+            } else {
+                (heuristic.index(po, None), None)
+            };
+            let c = Scored {
+                index,
+                finger: f,
+                point: p,
+                form_closure,
+            };
+            Ok(accept(&c).then_some(c))
+        };
+        let best = if self.go_parallel(options, heuristic) {
+            self.candidates
+                .par_iter()
+                .map(eval)
+                .try_reduce(|| None, |a, b| Ok(pick(a, b)))?
+        } else {
+            let mut best = None;
+            for c in &self.candidates {
+                best = pick(best, eval(c)?);
+            }
+            best
+        };
+        if needs_lp {
+            *fc_tests += self.candidates.len();
+        }
+        Ok(best)
+    }
+
+    /// In local-optimal mode past form-closure: the best candidate that strictly improves
+    /// the index and is itself form-closure.
+    #[allow(clippy::too_many_arguments)]
+    fn best_form_closure_candidate<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, F>,
+        heuristic: &H,
+        options: &SearchOptions,
+        grasp: &[usize],
+        sum: &Wrench,
+        k: f64,
+        index: f64,
+        fc_tests: &mut usize,
+    ) -> Result<Option<Scored>, SearchError> {
+        let table = problem.table;
+        if heuristic.needs_closure_test() {
+            // The summaries already say which candidates are form-closure: keep those.
+            let accept = |c: &Scored| c.index < index && c.form_closure == Some(true);
+            return self.best_candidate(
+                problem, heuristic, options, grasp, sum, k, fc_tests, &accept,
+            );
+        }
+        // ||PO||: rank the improving candidates, then test them in order.
+        let mut ranked: Vec<Scored> = self
+            .candidates
+            .iter()
+            .filter_map(|&(f, p)| {
+                let mut s = *sum;
+                sub_into(&mut s, table.sum(grasp[f as usize]));
+                add_into(&mut s, table.sum(p as usize));
+                let po = centroid_norm(&s, k);
+                let idx = heuristic.index(po, None);
+                (idx < index).then_some(Scored {
+                    index: idx,
+                    finger: f,
+                    point: p,
+                    form_closure: None,
+                })
+            })
+            .collect();
+        ranked.sort_by(|a, b| {
+            a.index
+                .total_cmp(&b.index)
+                .then((a.finger, a.point).cmp(&(b.finger, b.point)))
+        });
+        let mut trial = grasp.to_vec();
+        for c in ranked {
+            trial[c.finger as usize] = c.point as usize;
+            let s = self.summary(table, &trial)?;
+            *fc_tests += 1;
+            trial[c.finger as usize] = grasp[c.finger as usize];
+            if s.form_closure {
+                return Ok(Some(c));
+            }
+        }
+        Ok(None)
+    }
+
+    fn with_scratch<T>(&mut self, f: impl FnOnce(&mut Scratch<S>) -> T) -> T {
+        let last = self.scratch.len() - 1;
+        let sc = self.scratch[last]
+            .get_mut()
+            .unwrap_or_else(|e| e.into_inner());
+        f(sc)
+    }
+
+    fn summary(&mut self, table: &WrenchTable, grasp: &[usize]) -> Result<Summary, SearchError> {
+        Ok(self.with_scratch(|sc| sc.tester.summary_grasp(table, grasp))?)
+    }
+
+    fn verdict(&mut self, table: &WrenchTable, grasp: &[usize]) -> Result<Verdict, SearchError> {
+        Ok(self.with_scratch(|sc| sc.tester.test_grasp(table, grasp))?)
+    }
+}
+
+#[inline]
+fn add_into(acc: &mut Wrench, w: &Wrench) {
+    for i in 0..6 {
+        acc[i] += w[i];
+    }
+}
+
+#[inline]
+fn sub_into(acc: &mut Wrench, w: &Wrench) {
+    for i in 0..6 {
+        acc[i] -= w[i];
+    }
+}
+
+fn check_problem<F: FeasibilityFilter + ?Sized>(
+    problem: &Problem<'_, F>,
+) -> Result<(), SearchError> {
+    let n = problem.allowed.fingers();
+    if n == 0 {
+        return Err(SearchError::NoFingers);
+    }
+    let expected = problem.set.len();
+    for f in 0..n {
+        let found = problem.allowed.mask(f).universe();
+        if found != expected {
+            return Err(SearchError::UniverseMismatch { expected, found });
+        }
+    }
+    if problem.table.len() != expected {
+        return Err(SearchError::UniverseMismatch {
+            expected,
+            found: problem.table.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Checks that `grasp` has one distinct, allowed, feasible point per finger.
+pub fn check_grasp<F: FeasibilityFilter + ?Sized>(
+    problem: &Problem<'_, F>,
+    grasp: &[usize],
+) -> Result<(), SearchError> {
+    let n = problem.allowed.fingers();
+    let bad = |reason: String| Err(SearchError::InvalidGrasp { reason });
+    if grasp.len() != n {
+        return bad(format!("{} points for {n} fingers", grasp.len()));
+    }
+    for (f, &p) in grasp.iter().enumerate() {
+        if p >= problem.set.len() {
+            return bad(format!(
+                "finger {f}: point {p} is out of range ({} points)",
+                problem.set.len()
+            ));
+        }
+        if grasp[..f].contains(&p) {
+            return bad(format!("point {p} is taken by two fingers"));
+        }
+        if !problem.allowed.mask(f).contains(p) {
+            return bad(format!(
+                "finger {f} may not take point {p} (outside its cell)"
+            ));
+        }
+        if !problem.filter.allows(f, p) {
+            return bad(format!(
+                "finger {f} cannot take point {p} (the filter rejects it)"
+            ));
+        }
+    }
+    if !problem.filter.allows_grasp(grasp) {
+        return bad("the filter rejects the grasp as a whole".into());
+    }
+    Ok(())
+}
+
+/// A seeded random grasp meeting the allowed sets and the filter.
+///
+/// Draws up to `attempts` random grasps (each finger a random allowed point, up to
+/// [`DRAWS_PER_FINGER`] tries), then falls back to an exact bipartite matching of fingers to
+/// their feasible points (in a seeded random order), which finds a grasp whenever one
+/// exists for a per-finger filter. The error therefore means "none exists" for per-finger
+/// filters, and "none found" when the filter also checks whole grasps.
+pub fn initial_grasp<F: FeasibilityFilter + ?Sized>(
+    problem: &Problem<'_, F>,
+    attempts: usize,
+    seed: u64,
+) -> Result<Vec<usize>, SearchError> {
+    check_problem(problem)?;
+    let n = problem.allowed.fingers();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    for f in 0..n {
+        if problem.allowed.mask(f).is_empty() {
+            return Err(SearchError::NoFeasibleGrasp {
+                reason: format!("finger {f} has no allowed point"),
+            });
+        }
+    }
+    let mut grasp = Vec::with_capacity(n);
+    'attempt: for _ in 0..attempts {
+        grasp.clear();
+        for f in 0..n {
+            let pts = problem.allowed.mask(f).points();
+            let mut found = None;
+            for _ in 0..DRAWS_PER_FINGER {
+                let p = pts[rng.random_range(0..pts.len())] as usize;
+                if !grasp.contains(&p) && problem.filter.allows(f, p) {
+                    found = Some(p);
+                    break;
+                }
+            }
+            match found {
+                Some(p) => grasp.push(p),
+                None => continue 'attempt,
+            }
+        }
+        if problem.filter.allows_grasp(&grasp) {
+            return Ok(grasp);
+        }
+    }
+    // Exact fallback: Kuhn's augmenting paths over the feasible points.
+    let options: Vec<Vec<usize>> = (0..n)
+        .map(|f| {
+            let mut v: Vec<usize> = problem
+                .allowed
+                .mask(f)
+                .points()
+                .iter()
+                .map(|&p| p as usize)
+                .filter(|&p| problem.filter.allows(f, p))
+                .collect();
+            shuffle(&mut v, &mut rng);
+            v
+        })
+        .collect();
+    for (f, o) in options.iter().enumerate() {
+        if o.is_empty() {
+            return Err(SearchError::NoFeasibleGrasp {
+                reason: format!("no point is feasible for finger {f}"),
+            });
+        }
+    }
+    let Some(grasp) = matching(&options, problem.set.len()) else {
+        return Err(SearchError::NoFeasibleGrasp {
+            reason: "the fingers' feasible points admit no assignment of distinct points".into(),
+        });
+    };
+    if problem.filter.allows_grasp(&grasp) {
+        Ok(grasp)
+    } else {
+        Err(SearchError::NoFeasibleGrasp {
+            reason: format!("{attempts} random grasps and a matching were all rejected by the whole-grasp filter"),
+        })
+    }
+}
+
+/// Random draws per finger and attempt in [`initial_grasp`].
+pub const DRAWS_PER_FINGER: usize = 64;
+
+fn shuffle(v: &mut [usize], rng: &mut ChaCha8Rng) {
+    for i in (1..v.len()).rev() {
+        let j = rng.random_range(0..=i);
+        v.swap(i, j);
+    }
+}
+
+/// A perfect matching of fingers to distinct points (`options[f]` lists finger `f`'s), or
+/// None: Kuhn's augmenting paths (recursion depth at most the number of fingers).
+fn matching(options: &[Vec<usize>], universe: usize) -> Option<Vec<usize>> {
+    fn augment(
+        f: usize,
+        options: &[Vec<usize>],
+        owner: &mut [usize],
+        visited: &mut [bool],
+    ) -> bool {
+        for &p in &options[f] {
+            if visited[p] {
+                continue;
+            }
+            visited[p] = true;
+            if owner[p] == usize::MAX || augment(owner[p], options, owner, visited) {
+                owner[p] = f;
+                return true;
+            }
+        }
+        false
+    }
+    let mut owner = vec![usize::MAX; universe];
+    let mut visited = vec![false; universe];
+    for f in 0..options.len() {
+        visited.iter_mut().for_each(|v| *v = false);
+        if !augment(f, options, &mut owner, &mut visited) {
+            return None;
+        }
+    }
+    let mut assigned = vec![usize::MAX; options.len()];
+    for (p, &f) in owner.iter().enumerate() {
+        if f != usize::MAX {
+            assigned[f] = p;
+        }
+    }
+    Some(assigned)
+}

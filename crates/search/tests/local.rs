@@ -1,0 +1,272 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! Behaviour of the local search on test objects.
+
+mod common;
+
+use fcgrasp_closure::{verify, ClosureOptions};
+use fcgrasp_lp::builtin::Builtin;
+use fcgrasp_search::*;
+use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
+use proptest::prelude::*;
+
+fn frictionless() -> ContactModel {
+    ContactModel::Frictionless
+}
+
+fn frictional() -> ContactModel {
+    ContactModel::frictional(0.5, 8).unwrap()
+}
+
+/// Runs one search and checks the invariants every result must satisfy.
+fn check_run(
+    set: &fcgrasp_geometry::PointSet,
+    model: ContactModel,
+    fingers: usize,
+    heuristic: HeuristicKind,
+    options: SearchOptions,
+    seed: u64,
+) -> SearchResult {
+    let table = WrenchTable::new(set, model, TorqueScale::Auto).unwrap();
+    let allowed = AllowedSets::all(set.len(), fingers);
+    let problem = Problem {
+        set,
+        table: &table,
+        allowed: &allowed,
+        filter: &NoFilter,
+    };
+    let mut search = LocalSearch::new(Builtin, options.closure);
+    let r = search.run(&problem, &heuristic, &options, seed).unwrap();
+    // The index strictly decreases along the trace, and the trace is consistent.
+    assert_eq!(r.trace.len(), r.iterations + 1);
+    for w in r.trace.windows(2) {
+        assert!(
+            w[1].index < w[0].index,
+            "index did not decrease: {} then {}",
+            w[0].index,
+            w[1].index
+        );
+        let m = w[1].moved.unwrap();
+        assert_eq!(w[0].grasp[m.finger], m.from);
+        assert_eq!(w[1].grasp[m.finger], m.to);
+        if options.neighborhood == Neighborhood::Graph {
+            assert!(set.neighbors().of(m.from).contains(&(m.to as u32)));
+        }
+    }
+    let last = r.trace.last().unwrap();
+    assert_eq!(last.grasp, r.grasp);
+    // Distinct points.
+    let mut g = r.grasp.clone();
+    g.sort_unstable();
+    g.dedup();
+    assert_eq!(g.len(), fingers);
+    // The verdict verifies.
+    let mut w = Vec::new();
+    table.gather(&r.grasp, &mut w);
+    verify(&w, &r.verdict, &options.closure.tolerances).unwrap();
+    match r.status {
+        Status::FormClosure => assert!(r.verdict.form_closure),
+        Status::LocalMinimum | Status::IterationLimit | Status::TimeLimit => {
+            assert!(!r.verdict.form_closure)
+        }
+    }
+    r
+}
+
+#[test]
+fn ellipsoid_frictionless_both_neighbourhoods_and_heuristics() {
+    let set = common::ellipsoid(24, 12, [1.0, 0.7, 0.5], 0.02, 1);
+    for neighborhood in [Neighborhood::Graph, Neighborhood::Cell] {
+        for heuristic in [HeuristicKind::Po, HeuristicKind::PoMinusPq] {
+            let options = SearchOptions {
+                neighborhood,
+                ..SearchOptions::default()
+            };
+            let mut fc = 0;
+            for seed in 0..4 {
+                let r = check_run(&set, frictionless(), 7, heuristic, options, seed);
+                fc += (r.status == Status::FormClosure) as usize;
+            }
+            assert!(
+                fc > 0,
+                "{neighborhood:?} {heuristic:?}: no start reached form-closure"
+            );
+        }
+    }
+}
+
+#[test]
+fn ellipsoid_frictional_three_fingers() {
+    let set = common::ellipsoid(20, 10, [1.0, 0.8, 0.6], 0.0, 2);
+    for seed in 0..4 {
+        check_run(
+            &set,
+            frictional(),
+            3,
+            HeuristicKind::Po,
+            SearchOptions::default(),
+            seed,
+        );
+    }
+}
+
+#[test]
+fn local_optimal_mode_never_leaves_form_closure() {
+    let set = common::ellipsoid(20, 10, [1.0, 0.8, 0.6], 0.0, 3);
+    for heuristic in [HeuristicKind::Po, HeuristicKind::PoMinusPq] {
+        let options = SearchOptions {
+            local_optimal: true,
+            neighborhood: Neighborhood::Graph,
+            ..SearchOptions::default()
+        };
+        let r = check_run(
+            &set,
+            ContactModel::frictional(0.3, 6).unwrap(),
+            5,
+            heuristic,
+            options,
+            7,
+        );
+        let first = r.trace.iter().position(|s| s.form_closure);
+        if let Some(first) = first {
+            assert!(
+                r.trace[first..].iter().all(|s| s.form_closure),
+                "left form-closure"
+            );
+            assert_eq!(r.status, Status::FormClosure);
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_trace_for_any_thread_count() {
+    let set = common::ellipsoid(30, 15, [1.0, 0.7, 0.5], 0.02, 4);
+    let table = WrenchTable::new(&set, frictional(), TorqueScale::Auto).unwrap();
+    let allowed = AllowedSets::all(set.len(), 4);
+    let problem = Problem {
+        set: &set,
+        table: &table,
+        allowed: &allowed,
+        filter: &NoFilter,
+    };
+    for heuristic in [HeuristicKind::Po, HeuristicKind::PoMinusPq] {
+        let run = |threads: usize, par: Par| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let options = SearchOptions {
+                    par,
+                    ..SearchOptions::default()
+                };
+                let mut s = LocalSearch::new(Builtin, ClosureOptions::default());
+                s.run(&problem, &heuristic, &options, 11).unwrap()
+            })
+        };
+        let one = run(1, Par::Seq);
+        assert_eq!(one, run(1, Par::Rayon));
+        assert_eq!(one, run(4, Par::Rayon));
+        let ms = |threads: usize, par: Par| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let options = SearchOptions {
+                    par,
+                    ..SearchOptions::default()
+                };
+                multi_start(&Builtin, &problem, &heuristic, &options, 5, 6).unwrap()
+            })
+        };
+        let a = ms(1, Par::Seq);
+        assert_eq!(a, ms(4, Par::Rayon));
+    }
+}
+
+#[test]
+fn no_feasible_initial_grasp_is_a_clear_error() {
+    let set = common::random_cloud(10, 1);
+    let table = WrenchTable::new(&set, frictional(), TorqueScale::Auto).unwrap();
+    // Two fingers confined to the same single point.
+    let one = std::sync::Arc::new(PointMask::from_points(10, [3]));
+    let allowed = AllowedSets::per_finger(vec![one.clone(), one]);
+    let problem = Problem {
+        set: &set,
+        table: &table,
+        allowed: &allowed,
+        filter: &NoFilter,
+    };
+    let e = initial_grasp(&problem, 10, 0).unwrap_err();
+    assert!(matches!(e, SearchError::NoFeasibleGrasp { .. }), "{e}");
+    // The matching fallback finds the only assignment random draws are unlikely to hit.
+    let a = std::sync::Arc::new(PointMask::from_points(10, [1, 2]));
+    let b = std::sync::Arc::new(PointMask::from_points(10, [2]));
+    let allowed = AllowedSets::per_finger(vec![a, b]);
+    let problem = Problem {
+        set: &set,
+        table: &table,
+        allowed: &allowed,
+        filter: &NoFilter,
+    };
+    assert_eq!(initial_grasp(&problem, 0, 0).unwrap(), vec![1, 2]);
+}
+
+/// A seeded random per-finger filter.
+#[derive(Debug)]
+struct MaskFilter {
+    allowed: Vec<Vec<bool>>,
+}
+
+impl FeasibilityFilter for MaskFilter {
+    fn allows(&self, finger: usize, point: usize) -> bool {
+        self.allowed[finger][point]
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+    #[test]
+    fn search_respects_filter_cells_and_occupancy(
+        n in 8usize..40,
+        fingers in 3usize..6,
+        seed in 0u64..1000,
+        density in 0.3f64..1.0,
+        cell in any::<bool>(),
+        po_pq in any::<bool>(),
+    ) {
+        use rand::{Rng, SeedableRng};
+        let set = common::random_cloud(n, seed);
+        let table = WrenchTable::new(&set, ContactModel::frictional(0.4, 4).unwrap(), TorqueScale::Auto).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0xABCD);
+        let filter = MaskFilter {
+            allowed: (0..fingers).map(|_| (0..n).map(|_| rng.random_bool(density)).collect()).collect(),
+        };
+        let masks = (0..fingers)
+            .map(|_| std::sync::Arc::new(PointMask::from_points(n, (0..n).filter(|_| rng.random_bool(0.8)))))
+            .collect();
+        let allowed = AllowedSets::per_finger(masks);
+        let problem = Problem { set: &set, table: &table, allowed: &allowed, filter: &filter };
+        let options = SearchOptions {
+            neighborhood: if cell { Neighborhood::Cell } else { Neighborhood::Graph },
+            ..SearchOptions::default()
+        };
+        let heuristic = if po_pq { HeuristicKind::PoMinusPq } else { HeuristicKind::Po };
+        let mut s = LocalSearch::new(Builtin, options.closure);
+        match s.run(&problem, &heuristic, &options, seed) {
+            Err(SearchError::NoFeasibleGrasp { .. }) => {}
+            Err(e) => panic!("{e}"),
+            Ok(r) => {
+                for step in &r.trace {
+                    check_grasp(&problem, &step.grasp).unwrap();
+                    if let Some(m) = step.moved {
+                        // The point moved onto was free before the move.
+                        let before: Vec<usize> = step.grasp.iter().enumerate()
+                            .map(|(f, &p)| if f == m.finger { m.from } else { p }).collect();
+                        prop_assert!(!before.contains(&m.to));
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,157 @@
+//! Refining a node's cells by a separating hyperplane, and the children that satisfy the
+//! existence condition (thesis sections 4.2 and 4.3, generalised to any `n`).
+
+use std::sync::Arc;
+
+use fcgrasp_search::PointMask;
+use fcgrasp_wrench::{Wrench, WrenchTable};
+
+/// Where a point's primitive wrenches lie relative to the separating hyperplane
+/// `Y = {w : e.w = 0}` of a local minimum, with tolerance `tau`.
+///
+/// `pos` means some wrench has `e.w > tau`, `neg` some wrench has `e.w < -tau`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Side {
+    /// All wrenches in `e.w < tau` and at least one `< -tau`: `Omega(Y-)`.
+    Minus,
+    /// All wrenches in `e.w > -tau` and at least one `> tau`: `Omega(Y+)`.
+    Plus,
+    /// Wrenches strictly on both sides: `Omega(Y0)` (frictional only).
+    Both,
+    /// Every wrench within `tau` of the hyperplane: neither side.
+    On,
+}
+
+impl Side {
+    /// Does a point of this class supply a wrench strictly on the positive side?
+    pub fn has_plus(self) -> bool {
+        matches!(self, Side::Plus | Side::Both)
+    }
+
+    /// Does a point of this class supply a wrench strictly on the negative side?
+    pub fn has_minus(self) -> bool {
+        matches!(self, Side::Minus | Side::Both)
+    }
+
+    /// The class of a point whose wrenches `ws` have `e.w` in `[lo, hi]`.
+    pub fn classify(ws: &[Wrench], e: &Wrench, tau: f64) -> Side {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for w in ws {
+            let d = dot6(w, e);
+            lo = lo.min(d);
+            hi = hi.max(d);
+        }
+        match (hi > tau, lo < -tau) {
+            (true, true) => Side::Both,
+            (true, false) => Side::Plus,
+            (false, true) => Side::Minus,
+            (false, false) => Side::On,
+        }
+    }
+}
+
+/// `a . b` in R^6.
+#[inline]
+pub fn dot6(a: &Wrench, b: &Wrench) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// A part of a refined cell: the points of one class.
+#[derive(Debug, Clone)]
+pub struct Part {
+    /// The points (shared by every child that draws from this part).
+    pub mask: Arc<PointMask>,
+    /// Their class.
+    pub side: Side,
+}
+
+/// Splits `cell` into its non-empty classes, in the order Minus, Plus, Both, On.
+pub fn refine_cell(cell: &PointMask, table: &WrenchTable, e: &Wrench, tau: f64) -> Vec<Part> {
+    let mut lists: [Vec<usize>; 4] = Default::default();
+    for &p in cell.points() {
+        let side = Side::classify(table.point(p as usize), e, tau);
+        lists[side as usize].push(p as usize);
+    }
+    let sides = [Side::Minus, Side::Plus, Side::Both, Side::On];
+    lists
+        .into_iter()
+        .zip(sides)
+        .filter(|(l, _)| !l.is_empty())
+        .map(|(l, side)| Part {
+            mask: Arc::new(PointMask::from_points(cell.universe(), l)),
+            side,
+        })
+        .collect()
+}
+
+/// All ways to put `count` fingers into parts with the given capacities (each part at
+/// most its capacity), in lexicographic order of the count vectors, largest first part
+/// first.
+pub fn compositions(count: usize, capacities: &[usize]) -> Vec<Vec<usize>> {
+    fn go(rest: usize, caps: &[usize], cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+        match caps.split_first() {
+            None => {
+                if rest == 0 {
+                    out.push(cur.clone());
+                }
+            }
+            Some((&cap, tail)) => {
+                let room: usize = tail.iter().sum();
+                let hi = rest.min(cap);
+                let lo = rest.saturating_sub(room);
+                for a in (lo..=hi).rev() {
+                    cur.push(a);
+                    go(rest - a, tail, cur, out);
+                    cur.pop();
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    go(count, capacities, &mut Vec::new(), &mut out);
+    out
+}
+
+/// The heuristic `h = sum_i (n / c - a_i)^2` of eq. 4.3 over the child's `c` parts with
+/// `a_i` fingers each (zeros included), `n = sum a_i`.
+pub fn balance(counts: impl IntoIterator<Item = usize> + Clone) -> f64 {
+    let c = counts.clone().into_iter().count();
+    let n: usize = counts.clone().into_iter().sum();
+    if c == 0 {
+        return 0.0;
+    }
+    let mean = n as f64 / c as f64;
+    counts.into_iter().map(|a| (mean - a as f64).powi(2)).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compositions_respect_capacities() {
+        assert_eq!(compositions(2, &[1, 5]), vec![vec![1, 1], vec![0, 2]]);
+        assert_eq!(compositions(3, &[1, 1]), Vec::<Vec<usize>>::new());
+        assert_eq!(compositions(7, &[10, 10]).len(), 8);
+        assert_eq!(compositions(3, &[5, 5, 5]).len(), 10);
+    }
+
+    #[test]
+    fn balance_matches_eq_4_3() {
+        // (3, 4) of 7 over 2 cells: (3.5-3)^2 + (3.5-4)^2 = 0.5.
+        assert!((balance([3, 4]) - 0.5).abs() < 1e-12);
+        assert_eq!(balance([1, 1, 1]), 0.0);
+        assert!((balance([2, 1, 0]) - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn classify_sides() {
+        let e = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let w = |x: f64| [x, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(Side::classify(&[w(-1.0)], &e, 1e-9), Side::Minus);
+        assert_eq!(Side::classify(&[w(1.0)], &e, 1e-9), Side::Plus);
+        assert_eq!(Side::classify(&[w(1.0), w(-1.0)], &e, 1e-9), Side::Both);
+        assert_eq!(Side::classify(&[w(1e-12), w(0.0)], &e, 1e-9), Side::On);
+        assert_eq!(Side::classify(&[w(1e-12), w(-1.0)], &e, 1e-9), Side::Minus);
+    }
+}

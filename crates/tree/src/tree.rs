@@ -1,0 +1,596 @@
+//! The divide-and-conquer search tree (thesis chapter 4).
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use fcgrasp_closure::Verdict;
+use fcgrasp_geometry::PointSet;
+use fcgrasp_lp::LpSolver;
+use fcgrasp_search::multistart::start_seed;
+use fcgrasp_search::{
+    multi_start, AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, PointMask, Problem,
+    SearchError, SearchOptions, SearchResult, Status, TraceStep,
+};
+use fcgrasp_wrench::WrenchTable;
+
+use crate::refine::{balance, compositions, dot6, refine_cell, Part};
+
+/// The smallest separation tolerance the tree uses: a point's wrench counts as strictly on
+/// a side of the separating hyperplane only beyond this distance (wrenches are O(1): unit
+/// forces, torques divided by the object's radius). The tree raises it per node to the
+/// largest `e.w` of the local-minimum grasp, so that grasp is always excluded (see
+/// `docs/tree.md`); the largest value used is reported in [`TreeStats::max_tolerance`].
+pub const SEPARATION_TOLERANCE: f64 = 1e-9;
+
+/// Options of the tree search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TreeOptions {
+    /// The local search run at every node.
+    pub search: SearchOptions,
+    /// Local-search starts per node (the best one refines the node).
+    pub starts_per_node: usize,
+    /// Stop with [`Outcome::BudgetExhausted`] after this many node searches.
+    pub max_nodes: Option<usize>,
+    /// Stop with [`Outcome::BudgetExhausted`] after this long.
+    pub time_limit: Option<Duration>,
+    /// Keep a [`NodeRecord`] per node.
+    pub record_tree: bool,
+    /// The base separation tolerance (at least [`SEPARATION_TOLERANCE`] is sensible).
+    pub separation_tolerance: f64,
+}
+
+impl Default for TreeOptions {
+    fn default() -> Self {
+        TreeOptions {
+            search: SearchOptions::default(),
+            starts_per_node: 1,
+            max_nodes: None,
+            time_limit: None,
+            record_tree: false,
+            separation_tolerance: SEPARATION_TOLERANCE,
+        }
+    }
+}
+
+/// Why there is no solution.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum NoSolutionReason {
+    /// Fewer fingers than the contact model can ever make form-closure (7 frictionless,
+    /// 3 frictional, in 3-D); answered without searching.
+    TooFewFingers {
+        /// Fingers asked for.
+        fingers: usize,
+        /// The minimum.
+        required: usize,
+    },
+    /// Every node of the tree was explored.
+    TreeExhausted,
+    /// No grasp at all meets the allowed sets and the per-finger filter.
+    NoFeasibleGrasp,
+}
+
+impl std::fmt::Display for NoSolutionReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            NoSolutionReason::TooFewFingers { fingers, required } => write!(
+                f,
+                "{fingers} fingers can never be form-closure with this contact model in 3-D (at least {required} are needed)"
+            ),
+            NoSolutionReason::TreeExhausted => write!(f, "the whole search tree was explored"),
+            NoSolutionReason::NoFeasibleGrasp => write!(f, "no grasp meets the fingers' feasibility constraints"),
+        }
+    }
+}
+
+/// Which budget ran out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Budget {
+    /// [`TreeOptions::max_nodes`].
+    Nodes,
+    /// [`TreeOptions::time_limit`].
+    Time,
+}
+
+/// How the tree search ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// A form-closure grasp (finger `f` at `grasp[f]`) with its verdict.
+    FormClosure {
+        /// The grasp.
+        grasp: Vec<usize>,
+        /// Its verdict and certificate.
+        verdict: Box<Verdict>,
+    },
+    /// A proof, up to the reported tolerances, that no form-closure grasp exists.
+    NoSolution(NoSolutionReason),
+    /// A budget ran out before the tree was explored; what was explored is in the stats.
+    BudgetExhausted(Budget),
+}
+
+/// Counters of a tree search.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TreeStats {
+    /// Child nodes generated (the root included).
+    pub nodes_created: usize,
+    /// Nodes whose local search ran.
+    pub nodes_expanded: usize,
+    /// The deepest node searched (the root is depth 0).
+    pub max_depth: usize,
+    /// Node searches that ended without form-closure.
+    pub local_minima: usize,
+    /// Local-search moves over all nodes.
+    pub iterations: usize,
+    /// Closure tests over all nodes.
+    pub fc_tests: usize,
+    /// The largest separation tolerance used (see [`SEPARATION_TOLERANCE`]).
+    pub max_tolerance: f64,
+    /// Wall time.
+    pub elapsed: Duration,
+}
+
+/// One cell of a node: its points and the fingers drawn from it.
+#[derive(Debug, Clone)]
+pub struct Cell {
+    /// The points (shared with siblings).
+    pub mask: Arc<PointMask>,
+    /// The fingers that must take points of this cell.
+    pub fingers: Vec<usize>,
+}
+
+/// What happened at a node.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NodeResult {
+    /// The node's local search found form-closure.
+    FormClosure,
+    /// A local minimum refined the node into this many children.
+    Refined {
+        /// The number of children satisfying the existence condition.
+        children: usize,
+    },
+    /// No grasp meets the node's cells and the filter.
+    Empty,
+    /// The search stopped before this node was searched.
+    Unvisited,
+}
+
+/// A node of the tree, for plots and docs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeRecord {
+    /// Order of creation (the root is 0).
+    pub id: usize,
+    /// The parent's id.
+    pub parent: Option<usize>,
+    /// Depth (the root is 0).
+    pub depth: usize,
+    /// Eq. 4.3's `h` among its siblings.
+    pub h: f64,
+    /// Per cell: (points, fingers).
+    pub cells: Vec<(usize, usize)>,
+    /// Outcome.
+    pub result: NodeResult,
+}
+
+/// One step of the concatenated trace over all node searches.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeTraceStep {
+    /// The node searched.
+    pub node: usize,
+    /// The local-search step.
+    pub step: TraceStep,
+    /// True on the last step of a node search that ended without form-closure.
+    pub local_minimum: bool,
+}
+
+/// The result of [`TreeSearch::run`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeResult {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Counters.
+    pub stats: TreeStats,
+    /// The nodes, when [`TreeOptions::record_tree`].
+    pub nodes: Vec<NodeRecord>,
+    /// Every node search's trace, concatenated, when the search records traces.
+    pub trace: Vec<TreeTraceStep>,
+}
+
+/// A tree-search failure (no solution and budget exhaustion are outcomes, not errors).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TreeError {
+    /// Fewer points than fingers.
+    #[error("{points} points cannot hold {fingers} distinct fingers")]
+    TooFewPoints {
+        /// Points.
+        points: usize,
+        /// Fingers.
+        fingers: usize,
+    },
+    /// The wrench table is not for this point set.
+    #[error("the wrench table has {found} points but the object has {expected}")]
+    TableMismatch {
+        /// Object points.
+        expected: usize,
+        /// Table points.
+        found: usize,
+    },
+    /// A local search failed (an LP backend error).
+    #[error(transparent)]
+    Search(#[from] SearchError),
+}
+
+/// A pending child: one composition index per parent cell.
+#[derive(Debug)]
+struct ChildSpec {
+    h: f64,
+    choice: Vec<u32>,
+    id: usize,
+}
+
+/// An expanded node on the DFS stack: its refined cells and its children, best first.
+#[derive(Debug)]
+struct Frame {
+    id: usize,
+    depth: usize,
+    /// Per parent cell: its parts and the fingers to share out.
+    parts: Vec<(Vec<Part>, Vec<usize>)>,
+    /// Per parent cell: the admissible compositions.
+    splits: Vec<Vec<Vec<usize>>>,
+    children: Vec<ChildSpec>,
+    next: usize,
+}
+
+/// The complete search: a reusable searcher over one LP backend.
+#[derive(Debug)]
+pub struct TreeSearch<S: LpSolver + Clone> {
+    search: LocalSearch<S>,
+}
+
+impl<S: LpSolver + Clone> TreeSearch<S> {
+    /// A tree search whose node searches and closure tests use `solver`.
+    pub fn new(solver: S, options: &TreeOptions) -> Self {
+        TreeSearch {
+            search: LocalSearch::new(solver, options.search.closure),
+        }
+    }
+
+    /// Searches for an `fingers`-finger form-closure grasp on `set`.
+    ///
+    /// With a finger-independent filter ([`FeasibilityFilter::is_finger_independent`]) the
+    /// fingers are interchangeable and cells carry finger counts (the thesis's tree);
+    /// otherwise each finger is assigned to a part and completeness holds over ordered
+    /// assignments.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        set: &PointSet,
+        table: &WrenchTable,
+        fingers: usize,
+        filter: &F,
+        heuristic: &H,
+        options: &TreeOptions,
+        seed: u64,
+    ) -> Result<TreeResult, TreeError> {
+        let start = Instant::now();
+        let mut stats = TreeStats {
+            max_tolerance: options.separation_tolerance,
+            ..TreeStats::default()
+        };
+        let mut nodes = Vec::new();
+        let mut trace = Vec::new();
+        if table.len() != set.len() {
+            return Err(TreeError::TableMismatch {
+                expected: set.len(),
+                found: table.len(),
+            });
+        }
+        let required = table.model().min_contacts();
+        let finish = |outcome, mut stats: TreeStats, nodes, trace| {
+            stats.elapsed = start.elapsed();
+            Ok(TreeResult {
+                outcome,
+                stats,
+                nodes,
+                trace,
+            })
+        };
+        if fingers < required {
+            let reason = NoSolutionReason::TooFewFingers { fingers, required };
+            return finish(Outcome::NoSolution(reason), stats, nodes, trace);
+        }
+        if set.len() < fingers {
+            return Err(TreeError::TooFewPoints {
+                points: set.len(),
+                fingers,
+            });
+        }
+        let deadline = options.time_limit.map(|t| start + t);
+        let search_options = SearchOptions {
+            deadline,
+            ..options.search
+        };
+        let n = set.len();
+        // The root: one cell (or one per finger) of the points the filter allows.
+        let root: Vec<Cell> = if filter.is_finger_independent() {
+            let mask = PointMask::all(n).filter(|p| filter.allows(0, p));
+            vec![Cell {
+                mask: Arc::new(mask),
+                fingers: (0..fingers).collect(),
+            }]
+        } else {
+            (0..fingers)
+                .map(|f| Cell {
+                    mask: Arc::new(PointMask::all(n).filter(|p| filter.allows(f, p))),
+                    fingers: vec![f],
+                })
+                .collect()
+        };
+        stats.nodes_created = 1;
+        let mut stack: Vec<Frame> = Vec::new();
+        let mut pending: Option<(Vec<Cell>, usize, usize, f64, Option<usize>)> =
+            Some((root, 0, 0, 0.0, None));
+        let mut next_id = 1usize;
+        let mut root_empty = false;
+        loop {
+            let (cells, id, depth, h, parent) = match pending.take() {
+                Some(p) => p,
+                None => match next_child(&mut stack) {
+                    Some(c) => c,
+                    None => {
+                        let outcome = if root_empty {
+                            Outcome::NoSolution(NoSolutionReason::NoFeasibleGrasp)
+                        } else {
+                            Outcome::NoSolution(NoSolutionReason::TreeExhausted)
+                        };
+                        return finish(outcome, stats, nodes, trace);
+                    }
+                },
+            };
+            if options.max_nodes.is_some_and(|m| stats.nodes_expanded >= m) {
+                return finish(Outcome::BudgetExhausted(Budget::Nodes), stats, nodes, trace);
+            }
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return finish(Outcome::BudgetExhausted(Budget::Time), stats, nodes, trace);
+            }
+            stats.nodes_expanded += 1;
+            stats.max_depth = stats.max_depth.max(depth);
+            let mut record = NodeRecord {
+                id,
+                parent,
+                depth,
+                h,
+                cells: cells
+                    .iter()
+                    .map(|c| (c.mask.len(), c.fingers.len()))
+                    .collect(),
+                result: NodeResult::Unvisited,
+            };
+            // The node's per-finger allowed sets.
+            let mut masks: Vec<Option<Arc<PointMask>>> = vec![None; fingers];
+            for c in &cells {
+                for &f in &c.fingers {
+                    masks[f] = Some(c.mask.clone());
+                }
+            }
+            let masks: Vec<Arc<PointMask>> = masks
+                .into_iter()
+                .map(|m| m.unwrap_or_else(|| Arc::new(PointMask::from_points(n, []))))
+                .collect();
+            let allowed = AllowedSets::per_finger(masks);
+            let problem = Problem {
+                set,
+                table,
+                allowed: &allowed,
+                filter,
+            };
+            let result =
+                match self.node_search(&problem, heuristic, &search_options, options, seed, id) {
+                    Ok(r) => r,
+                    Err(SearchError::NoFeasibleGrasp { .. }) => {
+                        root_empty |= id == 0;
+                        record.result = NodeResult::Empty;
+                        if options.record_tree {
+                            nodes.push(record);
+                        }
+                        continue;
+                    }
+                    Err(e) => return Err(e.into()),
+                };
+            stats.iterations += result.iterations;
+            stats.fc_tests += result.fc_tests;
+            let fc = result.status == Status::FormClosure;
+            if !result.trace.is_empty() {
+                let last = result.trace.len() - 1;
+                for (i, step) in result.trace.iter().enumerate() {
+                    trace.push(TreeTraceStep {
+                        node: id,
+                        step: step.clone(),
+                        local_minimum: !fc && i == last,
+                    });
+                }
+            }
+            if fc {
+                record.result = NodeResult::FormClosure;
+                if options.record_tree {
+                    nodes.push(record);
+                }
+                let outcome = Outcome::FormClosure {
+                    grasp: result.grasp,
+                    verdict: Box::new(result.verdict),
+                };
+                return finish(outcome, stats, nodes, trace);
+            }
+            if result.status == Status::TimeLimit {
+                if options.record_tree {
+                    nodes.push(record);
+                }
+                return finish(Outcome::BudgetExhausted(Budget::Time), stats, nodes, trace);
+            }
+            stats.local_minima += 1;
+            let frame = refine(
+                cells,
+                &result,
+                table,
+                options.separation_tolerance,
+                id,
+                depth,
+                &mut next_id,
+                &mut stats,
+            );
+            record.result = NodeResult::Refined {
+                children: frame.children.len(),
+            };
+            stats.nodes_created += frame.children.len();
+            if options.record_tree {
+                nodes.push(record);
+            }
+            stack.push(frame);
+        }
+    }
+
+    fn node_search<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        problem: &Problem<'_, F>,
+        heuristic: &H,
+        search_options: &SearchOptions,
+        options: &TreeOptions,
+        seed: u64,
+        id: usize,
+    ) -> Result<SearchResult, SearchError> {
+        let node_seed = start_seed(seed, id);
+        if options.starts_per_node > 1 {
+            let r = multi_start(
+                self.search.solver(),
+                problem,
+                heuristic,
+                search_options,
+                node_seed,
+                options.starts_per_node,
+            )?;
+            Ok(SearchResult {
+                iterations: r.iterations,
+                fc_tests: r.fc_tests,
+                ..r.best
+            })
+        } else {
+            self.search
+                .run(problem, heuristic, search_options, node_seed)
+        }
+    }
+}
+
+/// Refines every cell of a node by the local minimum's separating hyperplane and lists the
+/// children that satisfy the existence condition, best (smallest `h`) first.
+#[allow(clippy::too_many_arguments)]
+fn refine(
+    cells: Vec<Cell>,
+    result: &SearchResult,
+    table: &WrenchTable,
+    base_tolerance: f64,
+    id: usize,
+    depth: usize,
+    next_id: &mut usize,
+    stats: &mut TreeStats,
+) -> Frame {
+    let e = result.verdict.separating_hyperplane;
+    // Every wrench of the local-minimum grasp has e.w <= its certificate's tolerance;
+    // raising tau to the largest of them puts every point of that grasp off the positive
+    // side, so no child contains it (termination).
+    let mut tau = base_tolerance;
+    for &g in &result.grasp {
+        for w in table.point(g) {
+            tau = tau.max(dot6(w, &e));
+        }
+    }
+    stats.max_tolerance = stats.max_tolerance.max(tau);
+    let parts: Vec<(Vec<Part>, Vec<usize>)> = cells
+        .into_iter()
+        .map(|c| (refine_cell(&c.mask, table, &e, tau), c.fingers))
+        .collect();
+    let splits: Vec<Vec<Vec<usize>>> = parts
+        .iter()
+        .map(|(ps, fs)| {
+            compositions(
+                fs.len(),
+                &ps.iter().map(|p| p.mask.len()).collect::<Vec<_>>(),
+            )
+        })
+        .collect();
+    let mut children = Vec::new();
+    if splits.iter().all(|s| !s.is_empty()) {
+        let mut choice = vec![0u32; splits.len()];
+        'product: loop {
+            // The existence condition: some finger supplies a wrench strictly on each side.
+            let (mut plus, mut minus) = (false, false);
+            let mut counts = Vec::new();
+            for (c, (ps, _)) in parts.iter().enumerate() {
+                let split = &splits[c][choice[c] as usize];
+                for (part, &a) in ps.iter().zip(split) {
+                    counts.push(a);
+                    if a > 0 {
+                        plus |= part.side.has_plus();
+                        minus |= part.side.has_minus();
+                    }
+                }
+            }
+            if plus && minus {
+                children.push(ChildSpec {
+                    h: balance(counts.iter().copied()),
+                    choice: choice.clone(),
+                    id: 0,
+                });
+            }
+            // Next element of the product (odometer, last cell fastest).
+            for c in (0..choice.len()).rev() {
+                choice[c] += 1;
+                if (choice[c] as usize) < splits[c].len() {
+                    continue 'product;
+                }
+                choice[c] = 0;
+            }
+            break;
+        }
+    }
+    // Best first: smallest h; ties keep enumeration order (stable sort).
+    children.sort_by(|a, b| a.h.total_cmp(&b.h));
+    for c in &mut children {
+        c.id = *next_id;
+        *next_id += 1;
+    }
+    Frame {
+        id,
+        depth,
+        parts,
+        splits,
+        children,
+        next: 0,
+    }
+}
+
+/// Pops the next child to visit (depth first), building its cells.
+#[allow(clippy::type_complexity)]
+fn next_child(stack: &mut Vec<Frame>) -> Option<(Vec<Cell>, usize, usize, f64, Option<usize>)> {
+    loop {
+        let frame = stack.last_mut()?;
+        if frame.next >= frame.children.len() {
+            stack.pop();
+            continue;
+        }
+        let spec = &frame.children[frame.next];
+        frame.next += 1;
+        let mut cells = Vec::new();
+        for (c, (ps, fingers)) in frame.parts.iter().enumerate() {
+            let split = &frame.splits[c][spec.choice[c] as usize];
+            let mut it = fingers.iter().copied();
+            for (part, &a) in ps.iter().zip(split) {
+                if a > 0 {
+                    cells.push(Cell {
+                        mask: part.mask.clone(),
+                        fingers: it.by_ref().take(a).collect(),
+                    });
+                }
+            }
+        }
+        return Some((cells, spec.id, frame.depth + 1, spec.h, Some(frame.id)));
+    }
+}
