@@ -140,4 +140,38 @@ pub enum GeometryErrorKind {
         /// What is wrong with it.
         message: String,
     },
+    /// A closed mesh whose faces do not all wind the same way, so "outward" is undefined.
+    #[error("the mesh's faces are not consistently oriented: {reason}")]
+    InconsistentOrientation {
+        /// Which faces disagree, e.g. `faces 3 and 7 both traverse edge 2 -> 5`.
+        reason: String,
+    },
+    /// Normals given in the file point into a closed mesh.
+    #[error(
+        "{inward} of {total} normals given in the file point into the closed mesh \
+         (first: point {first}); the normals are inverted or inconsistent"
+    )]
+    InwardNormals {
+        /// How many point inward (negative dot product with the outward face normal).
+        inward: usize,
+        /// How many were compared.
+        total: usize,
+        /// The first inward point.
+        first: usize,
+    },
+    /// A point has no normal in the file and no face of non-zero area touches it.
+    #[error(
+        "point {index} has no normal: the file gives none and no face of non-zero area \
+         touches it"
+    )]
+    UndeterminedNormal {
+        /// The point.
+        index: usize,
+    },
+    /// A closed mesh that encloses no volume (or too little to divide by).
+    #[error("the mesh encloses no usable volume: {reason}")]
+    DegenerateSolid {
+        /// What was measured.
+        reason: String,
+    },
 }

@@ -27,14 +27,23 @@
 //! rayon.
 #![deny(missing_docs)]
 
+pub mod com;
 pub mod error;
+pub mod graph;
 pub mod io;
+mod load;
 pub mod math;
+mod mesh;
 mod neighbors;
 mod point_set;
+mod resample;
 
+pub use com::CenterOfMass;
 pub use error::{GeometryError, GeometryErrorKind};
-pub use io::{write_ply, write_ply_to};
+pub use io::{read_mesh, write_ply, write_ply_to, Format, MeshFile};
+pub use load::{from_mesh, load, LoadOptions, Loaded, NeighborChoice, Resample, DEFAULT_KNN};
 pub use math::Vec3;
+pub use mesh::Mesh;
 pub use neighbors::{Asymmetry, Neighbors};
 pub use point_set::PointSet;
+pub use resample::resample_surface;

@@ -1,0 +1,240 @@
+//! The one entry point from a file (or a generated mesh) to a [`PointSet`].
+//!
+//! Rules, in order (see [`from_mesh`]):
+//! 1. The mesh is validated ([`Mesh::validate`]).
+//! 2. `closed` = the mesh has faces and every edge has exactly two ([`Mesh::is_closed`]).
+//!    A closed mesh must be consistently oriented, else
+//!    [`GeometryErrorKind::InconsistentOrientation`]. Its signed volume says which way its
+//!    winding points; inward winding (`V < 0`) is recorded in [`Loaded::winding_flipped`]
+//!    and the normals derived from it are negated, so they point out.
+//! 3. Points and normals: without resampling, the mesh's vertices, with the file's
+//!    normals, or else area-weighted vertex normals from the faces
+//!    ([`Mesh::area_weighted_normals`]; a vertex no face of non-zero area touches is
+//!    [`GeometryErrorKind::UndeterminedNormal`]). With [`Resample`], points drawn uniformly
+//!    by area on the faces with face normals ([`resample_surface`]).
+//! 4. Orientation check on a closed mesh with normals from the file: a normal whose dot
+//!    product with the outward area-weighted normal at its vertex is negative points into
+//!    the solid; any such normal is [`GeometryErrorKind::InwardNormals`] (it counts them and
+//!    names the first), because a grasp planned on inverted normals would be silently wrong.
+//!    (Open meshes and point clouds have no inside; their normals are taken as given.)
+//! 5. Neighbours ([`NeighborChoice`]): `Auto` takes the face edges when there are faces and
+//!    no resampling, else `knn:4`.
+//! 6. The centre of mass ([`CenterOfMass::resolve`]) is subtracted.
+
+use std::path::Path;
+use std::str::FromStr;
+
+use crate::com::CenterOfMass;
+use crate::error::{GeometryError, GeometryErrorKind};
+use crate::graph;
+use crate::io::{self, Format};
+use crate::math::{self, Vec3};
+use crate::mesh::Mesh;
+use crate::point_set::PointSet;
+use crate::resample::resample_surface;
+
+/// The number of nearest neighbours `Auto` uses for point clouds and resampled meshes.
+pub const DEFAULT_KNN: usize = 4;
+
+/// Where the neighbour graph comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NeighborChoice {
+    /// Face edges when the mesh has faces and is not resampled, else `Knn(DEFAULT_KNN)`.
+    #[default]
+    Auto,
+    /// The mesh's face edges (an error when there are none, or when resampling).
+    Faces,
+    /// The symmetrised k nearest neighbours ([`graph::knn`]).
+    Knn(usize),
+}
+
+impl FromStr for NeighborChoice {
+    type Err = GeometryError;
+
+    /// Parses `auto`, `faces` or `knn:K` with `K >= 1`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = |message: String| {
+            GeometryError::from(GeometryErrorKind::InvalidParameter {
+                name: "neighbors",
+                message,
+            })
+        };
+        match s.trim() {
+            "auto" => Ok(NeighborChoice::Auto),
+            "faces" => Ok(NeighborChoice::Faces),
+            t => {
+                let k = t
+                    .strip_prefix("knn:")
+                    .ok_or_else(|| bad(format!("'{s}': expected faces or knn:K")))?;
+                match k.trim().parse::<usize>() {
+                    Ok(k) if k >= 1 => Ok(NeighborChoice::Knn(k)),
+                    _ => Err(bad(format!(
+                        "'{s}': K in knn:K must be a whole number of at least 1"
+                    ))),
+                }
+            }
+        }
+    }
+}
+
+/// Resampling: `points` points drawn uniformly by area, seeded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Resample {
+    /// How many points to draw (at least 1).
+    pub points: usize,
+    /// The seed of the `ChaCha8Rng` that draws them.
+    pub seed: u64,
+}
+
+/// How to turn a mesh into a point set.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LoadOptions {
+    /// The centre of mass (default: the origin).
+    pub center_of_mass: CenterOfMass,
+    /// The neighbour graph (default: `Auto`).
+    pub neighbors: NeighborChoice,
+    /// Resample the surface (default: no, use the mesh's vertices).
+    pub resample: Option<Resample>,
+}
+
+/// A loaded object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loaded {
+    /// The validated point set, relative to the centre of mass.
+    pub set: PointSet,
+    /// The mesh as read (input coordinates, file normals if any). Without resampling,
+    /// point `i` of `set` is vertex `i` of this mesh.
+    pub mesh: Mesh,
+    /// Whether the mesh is closed ([`Mesh::is_closed`]).
+    pub closed: bool,
+    /// Vertices of the file merged into others (STL only; see [`io::MeshFile`]).
+    pub merged_vertices: usize,
+    /// Faces of the file dropped as degenerate (STL only; see [`io::MeshFile`]).
+    pub dropped_faces: usize,
+    /// True when the mesh is closed and its faces wind inward (negative signed volume),
+    /// so the normals derived from the winding were negated.
+    pub winding_flipped: bool,
+    /// The file format, `None` for a mesh given directly to [`from_mesh`].
+    pub format: Option<Format>,
+}
+
+/// Reads the file at `path` ([`io::read_mesh`]) and builds the point set ([`from_mesh`]).
+pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
+    let file = io::read_mesh(path)?;
+    let mut loaded = from_mesh(file.mesh, opts)?;
+    loaded.merged_vertices = file.merged_vertices;
+    loaded.dropped_faces = file.dropped_faces;
+    loaded.format = Some(file.format);
+    Ok(loaded)
+}
+
+/// Builds the point set from a mesh by the rules in the [module docs](self).
+pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
+    mesh.validate()?;
+    let closed = mesh.is_closed();
+    let mut winding_sign = 1.0;
+    if closed {
+        mesh.check_orientation()?;
+        if mesh.signed_volume() < 0.0 {
+            winding_sign = -1.0;
+        }
+    }
+    let winding_flipped = winding_sign < 0.0;
+
+    let (positions, normals) = match opts.resample {
+        Some(r) => {
+            if mesh.faces.is_empty() {
+                return Err(GeometryErrorKind::InvalidParameter {
+                    name: "resample",
+                    message: "resampling needs a mesh with faces; this one is a point cloud".into(),
+                }
+                .into());
+            }
+            resample_surface(&mesh, r.points, r.seed, winding_sign)?
+        }
+        None => {
+            let outward = || -> Vec<Vec3> {
+                mesh.area_weighted_normals()
+                    .into_iter()
+                    .map(|n| math::scale(n, winding_sign))
+                    .collect()
+            };
+            let normals = match &mesh.normals {
+                Some(given) => {
+                    if closed {
+                        check_given_normals(given, &outward())?;
+                    }
+                    given.clone()
+                }
+                None => {
+                    let derived = outward();
+                    if let Some(index) = derived.iter().position(|&n| math::normalize(n).is_none())
+                    {
+                        return Err(GeometryErrorKind::UndeterminedNormal { index }.into());
+                    }
+                    derived
+                }
+            };
+            (mesh.positions.clone(), normals)
+        }
+    };
+
+    let neighbors = match (opts.neighbors, opts.resample.is_some()) {
+        (NeighborChoice::Faces, true) => {
+            return Err(GeometryErrorKind::InvalidParameter {
+                name: "neighbors",
+                message: "resampled points have no faces; use knn:K".into(),
+            }
+            .into())
+        }
+        (NeighborChoice::Faces, false) if mesh.faces.is_empty() => {
+            return Err(GeometryErrorKind::InvalidParameter {
+                name: "neighbors",
+                message: "the object has no faces (a point cloud); use knn:K".into(),
+            }
+            .into())
+        }
+        (NeighborChoice::Faces, false) => mesh.edge_graph()?,
+        (NeighborChoice::Auto, false) if !mesh.faces.is_empty() => mesh.edge_graph()?,
+        (NeighborChoice::Auto, _) => graph::knn(&positions, DEFAULT_KNN)?,
+        (NeighborChoice::Knn(k), _) => graph::knn(&positions, k)?,
+    };
+
+    let com = opts.center_of_mass.resolve(&mesh, &positions)?;
+    let set = PointSet::with_center_of_mass(positions, normals, neighbors, com)?;
+    Ok(Loaded {
+        set,
+        mesh,
+        closed,
+        merged_vertices: 0,
+        dropped_faces: 0,
+        winding_flipped,
+        format: None,
+    })
+}
+
+/// Rule 4: no given normal may point into a closed mesh.
+fn check_given_normals(given: &[Vec3], outward: &[Vec3]) -> Result<(), GeometryError> {
+    let mut inward = 0;
+    let mut first = None;
+    let mut total = 0;
+    for (i, (g, o)) in given.iter().zip(outward).enumerate() {
+        let (Some(g), Some(o)) = (math::normalize(*g), math::normalize(*o)) else {
+            continue;
+        };
+        total += 1;
+        if math::dot(g, o) < 0.0 {
+            inward += 1;
+            first.get_or_insert(i);
+        }
+    }
+    match first {
+        Some(first) => Err(GeometryErrorKind::InwardNormals {
+            inward,
+            total,
+            first,
+        }
+        .into()),
+        None => Ok(()),
+    }
+}
