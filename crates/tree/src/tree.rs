@@ -3,7 +3,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use fcgrasp_closure::Verdict;
+use fcgrasp_closure::{ClosureTester, Verdict};
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::LpSolver;
 use fcgrasp_search::multistart::start_seed;
@@ -11,7 +11,7 @@ use fcgrasp_search::{
     multi_start, AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, PointMask, Problem,
     SearchError, SearchOptions, SearchResult, Status, TraceStep,
 };
-use fcgrasp_wrench::WrenchTable;
+use fcgrasp_wrench::{Wrench, WrenchTable};
 
 use crate::refine::{balance, compositions, dot6, refine_cell, Part};
 
@@ -37,6 +37,11 @@ pub struct TreeOptions {
     pub record_tree: bool,
     /// The base separation tolerance (at least [`SEPARATION_TOLERANCE`] is sensible).
     pub separation_tolerance: f64,
+    /// Before searching a node below the root, test whether the primitive wrenches of all
+    /// its points together positively span R^6; if they do not, no grasp of the node can,
+    /// and the node is a leaf ([`NodeResult::Pruned`]). Exact (it only removes nodes
+    /// without form-closure grasps), and one closure test per node.
+    pub prune_union: bool,
 }
 
 impl Default for TreeOptions {
@@ -48,6 +53,7 @@ impl Default for TreeOptions {
             time_limit: None,
             record_tree: false,
             separation_tolerance: SEPARATION_TOLERANCE,
+            prune_union: true,
         }
     }
 }
@@ -118,6 +124,8 @@ pub struct TreeStats {
     pub max_depth: usize,
     /// Node searches that ended without form-closure.
     pub local_minima: usize,
+    /// Nodes cut by [`TreeOptions::prune_union`].
+    pub pruned: usize,
     /// Local-search moves over all nodes.
     pub iterations: usize,
     /// Closure tests over all nodes.
@@ -149,6 +157,8 @@ pub enum NodeResult {
     },
     /// No grasp meets the node's cells and the filter.
     Empty,
+    /// The wrenches of all the node's points do not positively span R^6.
+    Pruned,
     /// The search stopped before this node was searched.
     Unvisited,
 }
@@ -244,13 +254,17 @@ struct Frame {
 #[derive(Debug)]
 pub struct TreeSearch<S: LpSolver + Clone> {
     search: LocalSearch<S>,
+    union_tester: ClosureTester<S>,
+    union_wrenches: Vec<Wrench>,
 }
 
 impl<S: LpSolver + Clone> TreeSearch<S> {
     /// A tree search whose node searches and closure tests use `solver`.
     pub fn new(solver: S, options: &TreeOptions) -> Self {
         TreeSearch {
+            union_tester: ClosureTester::with_options(solver.clone(), options.search.closure),
             search: LocalSearch::new(solver, options.search.closure),
+            union_wrenches: Vec::new(),
         }
     }
 
@@ -365,6 +379,14 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                     .collect(),
                 result: NodeResult::Unvisited,
             };
+            if options.prune_union && depth > 0 && !self.union_spans(&cells, table, n)? {
+                stats.pruned += 1;
+                record.result = NodeResult::Pruned;
+                if options.record_tree {
+                    nodes.push(record);
+                }
+                continue;
+            }
             // The node's per-finger allowed sets.
             let mut masks: Vec<Option<Arc<PointMask>>> = vec![None; fingers];
             for c in &cells {
@@ -446,6 +468,37 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             }
             stack.push(frame);
         }
+    }
+
+    /// Do the wrenches of all points of the cells together positively span R^6?
+    fn union_spans(
+        &mut self,
+        cells: &[Cell],
+        table: &WrenchTable,
+        n: usize,
+    ) -> Result<bool, TreeError> {
+        self.union_wrenches.clear();
+        if cells.len() == 1 {
+            for &p in cells[0].mask.points() {
+                self.union_wrenches
+                    .extend_from_slice(table.point(p as usize));
+            }
+        } else {
+            let mut seen = vec![false; n];
+            for c in cells {
+                for &p in c.mask.points() {
+                    if !std::mem::replace(&mut seen[p as usize], true) {
+                        self.union_wrenches
+                            .extend_from_slice(table.point(p as usize));
+                    }
+                }
+            }
+        }
+        let s = self
+            .union_tester
+            .summary(&self.union_wrenches)
+            .map_err(SearchError::from)?;
+        Ok(s.form_closure)
     }
 
     fn node_search<H: Heuristic, F: FeasibilityFilter + ?Sized>(
