@@ -1,0 +1,235 @@
+//! Flags shared by several subcommands, as clap `Args` structs to flatten in.
+
+use std::time::Duration;
+
+use anyhow::Context;
+use clap::Args;
+use fcgrasp::geometry::{CenterOfMass, LoadOptions, Loaded, NeighborChoice, Resample};
+use fcgrasp::kinematics::{Hand, LengthUnit, LoadOptions as HandLoadOptions};
+use fcgrasp::lp::{AnySolver, Backend};
+use fcgrasp::wrench::{ContactModel, TorqueScale};
+use fcgrasp::ObjectSource;
+
+use crate::exit::bad;
+
+/// The friction-cone sides used when `--friction` is given without `--cone-sides`.
+pub const DEFAULT_CONE_SIDES: usize = 8;
+
+/// An OBJECT and the flags that say how to load it.
+#[derive(Debug, Args)]
+pub struct ObjectArgs {
+    /// The object: a file (PLY, OBJ, STL, OFF, or text with columns x y z nx ny nz) or
+    /// builtin:NAME (revolved, patch, airfoil, sphere, bulb).
+    #[arg(value_name = "OBJECT")]
+    pub object: String,
+
+    /// The centre of mass, origin of the object frame: origin (the input's origin),
+    /// mesh (the centroid of the solid a closed mesh bounds), points (the mean of the
+    /// points), or X,Y,Z.
+    #[arg(
+        long,
+        value_name = "origin|mesh|points|X,Y,Z",
+        default_value = "origin",
+        allow_hyphen_values = true
+    )]
+    pub com: CenterOfMass,
+
+    /// The neighbour graph: faces (the mesh's face edges) or knn:K (the K nearest
+    /// points). Default: faces when the file has faces, else knn:4.
+    #[arg(long, value_name = "faces|knn:K")]
+    pub neighbors: Option<NeighborChoice>,
+
+    /// Draw N points uniformly by area on the mesh's faces instead of using its vertices
+    /// (seeded by --seed; neighbours by knn).
+    #[arg(long, value_name = "N")]
+    pub resample: Option<usize>,
+
+    /// The seed of every random choice: the built-in objects' grid phase, resampling,
+    /// and the searches' initial grasps.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+}
+
+impl ObjectArgs {
+    /// The loading options.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions {
+            center_of_mass: self.com,
+            neighbors: self.neighbors.unwrap_or_default(),
+            resample: self.resample.map(|points| Resample {
+                points,
+                seed: self.seed,
+            }),
+        }
+    }
+
+    /// Parses OBJECT and loads it.
+    pub fn load(&self) -> anyhow::Result<(ObjectSource, Loaded)> {
+        let source: ObjectSource = self.object.parse()?;
+        let loaded = source
+            .load(&self.load_options(), self.seed)
+            .with_context(|| format!("cannot load {source}"))?;
+        Ok((source, loaded))
+    }
+}
+
+/// The contact model and the numerics of the closure test.
+#[derive(Debug, Args)]
+pub struct ModelArgs {
+    /// Coulomb friction coefficient mu (finite, > 0). Without it, contacts are
+    /// frictionless.
+    #[arg(long, value_name = "MU", allow_negative_numbers = true)]
+    pub friction: Option<f64>,
+
+    /// Sides of the polyhedral cone that linearises the friction cone (3 to 1024;
+    /// default 8). Needs --friction.
+    #[arg(long, value_name = "M", requires = "friction")]
+    pub cone_sides: Option<usize>,
+
+    /// The torque scale rho in the wrenches (f, (r x f) / rho): auto (the object's radius)
+    /// or a positive length; 1 reproduces the thesis's wrenches.
+    #[arg(long, value_name = "auto|VALUE", default_value = "auto", value_parser = parse_torque_scale, allow_negative_numbers = true)]
+    pub torque_scale: TorqueScale,
+
+    /// The LP backend of the closure test.
+    #[arg(
+        long,
+        value_name = "builtin|minilp|microlp|clarabel|highs",
+        default_value = "builtin"
+    )]
+    pub lp: Backend,
+}
+
+impl ModelArgs {
+    /// The validated contact model.
+    pub fn contact_model(&self) -> anyhow::Result<ContactModel> {
+        Ok(match self.friction {
+            None => ContactModel::Frictionless,
+            Some(mu) => ContactModel::frictional(mu, self.cone_sides.unwrap_or(DEFAULT_CONE_SIDES))
+                .map_err(fcgrasp::Error::from)?,
+        })
+    }
+
+    /// The LP solver.
+    pub fn solver(&self) -> anyhow::Result<AnySolver> {
+        Ok(AnySolver::new(self.lp).map_err(fcgrasp::Error::from)?)
+    }
+}
+
+/// `auto` or a positive finite number.
+pub fn parse_torque_scale(s: &str) -> Result<TorqueScale, String> {
+    if s == "auto" {
+        return Ok(TorqueScale::Auto);
+    }
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(TorqueScale::Fixed(v)),
+        _ => Err(format!("expected auto or a positive number, got {s:?}")),
+    }
+}
+
+/// The largest `--time-limit` accepted, in seconds (about 31,700 years; larger values
+/// would overflow a `Duration`'s arithmetic on some platforms).
+pub const MAX_TIME_LIMIT_SECONDS: f64 = 1e12;
+
+/// Seconds (finite, >= 0); 0 means no limit.
+pub fn parse_time_limit(s: &str) -> Result<Duration, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..MAX_TIME_LIMIT_SECONDS).contains(&v) => Ok(Duration::from_secs_f64(v)),
+        _ => Err(format!("expected a number of seconds >= 0, got {s:?}")),
+    }
+}
+
+/// How a hand is loaded (the HAND itself is a flag or a positional argument).
+#[derive(Debug, Args)]
+pub struct HandOptions {
+    /// URDF hands: the fingertip links, one finger each, in finger order.
+    #[arg(long, value_name = "LINK,LINK,...", value_delimiter = ',')]
+    pub fingertips: Vec<String>,
+
+    /// Put the palm at the thesis's pose: the object frame's orientation, moved by Z
+    /// along -z (in the hand's units).
+    #[arg(long, value_name = "Z", allow_negative_numbers = true)]
+    pub palm_offset: Option<f64>,
+
+    /// The object's length unit (m, cm, mm, in); the hand is converted to it. Default:
+    /// the object is in the hand's own unit.
+    #[arg(long, value_name = "UNIT")]
+    pub units: Option<String>,
+}
+
+impl HandOptions {
+    /// Loads `spec` (yaskawa, FILE.toml or FILE.urdf).
+    pub fn load(&self, spec: &str) -> anyhow::Result<Hand> {
+        let units = match &self.units {
+            None => None,
+            Some(u) => Some(LengthUnit::from_symbol(u).ok_or_else(|| {
+                bad(format!(
+                    "--units: unknown unit {u:?}; expected m, cm, mm or in"
+                ))
+            })?),
+        };
+        if let Some(z) = self.palm_offset {
+            if !z.is_finite() {
+                return Err(bad(format!("--palm-offset: {z} is not a finite length")));
+            }
+        }
+        let options = HandLoadOptions {
+            fingertips: self.fingertips.clone(),
+            palm_offset: self.palm_offset,
+            units,
+            ..HandLoadOptions::default()
+        };
+        Hand::load(spec, &options)
+            .map_err(fcgrasp::Error::from)
+            .with_context(|| format!("cannot load the hand {spec}"))
+    }
+}
+
+/// An optional hand for the planner.
+#[derive(Debug, Args)]
+pub struct HandArgs {
+    /// Plan for a hand: yaskawa (built in), a hand file (.toml) or a URDF (.urdf, with
+    /// --fingertips). Each finger then only takes points it can reach, and the answer
+    /// carries its joint angles.
+    #[arg(long, value_name = "yaskawa|FILE.toml|FILE.urdf")]
+    pub hand: Option<String>,
+
+    #[command(flatten)]
+    pub options: HandOptions,
+}
+
+impl HandArgs {
+    /// The hand, if any. Hand options without --hand are a usage error.
+    pub fn load(&self) -> anyhow::Result<Option<Hand>> {
+        match &self.hand {
+            Some(spec) => self.options.load(spec).map(Some),
+            None => {
+                let o = &self.options;
+                if !o.fingertips.is_empty() || o.palm_offset.is_some() || o.units.is_some() {
+                    return Err(bad("--fingertips, --palm-offset and --units need --hand"));
+                }
+                Ok(None)
+            }
+        }
+    }
+}
+
+/// Threads and progress.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Threads for the parallel parts (default: one per core). The answer does not depend
+    /// on it.
+    #[arg(long, value_name = "T", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+
+    /// No progress indicator on stderr (it is never shown when stderr is not a terminal).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl RunArgs {
+    /// The thread count.
+    pub fn threads(&self) -> Option<usize> {
+        self.threads.map(|t| t as usize)
+    }
+}

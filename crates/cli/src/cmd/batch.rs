@@ -1,0 +1,284 @@
+//! `fcgrasp batch`: many plans from a JSON Lines manifest, resumable, shardable.
+//!
+//! Each manifest line is a JSON object whose fields are `plan`'s flags in snake_case
+//! (`object` is the OBJECT argument): `{"object": "builtin:sphere", "friction": 0.5,
+//! "local_optimal": true}` runs `fcgrasp plan builtin:sphere --friction 0.5
+//! --local-optimal`. A `true` field is a switch, `false` and `null` leave it out, an array
+//! is comma-joined. The entry is parsed by exactly the parser of `plan`, so it accepts the
+//! same values and gives the same errors.
+
+use std::collections::HashSet;
+use std::fs::OpenOptions;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use clap::Parser;
+use serde_json::{json, Map, Value};
+
+use crate::cmd::plan;
+use crate::exit::{self, bad};
+
+/// The help's examples.
+pub const EXAMPLES: &str = "Examples:\n  \
+    fcgrasp batch manifest.jsonl --out results.jsonl\n  \
+    fcgrasp batch manifest.jsonl --out results.3.jsonl --shard 3/16 --jobs 2\n\n\
+    A manifest line: {\"object\": \"builtin:sphere\", \"friction\": 0.5, \"seed\": 3, \
+    \"time_limit\": 10}\n\
+    A result line:   {\"entry\": 1, \"object\": \"builtin:sphere\", \"plan\": {...}} or \
+    {\"entry\": 1, \"object\": ..., \"error\": \"...\"}\n\
+    Rerunning with the same --out skips the entries already there.";
+
+/// `fcgrasp batch MANIFEST --out RESULTS`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The manifest: one JSON object per line (blank lines and lines starting with # are
+    /// skipped); entries are numbered by their line.
+    #[arg(value_name = "MANIFEST.jsonl")]
+    pub manifest: PathBuf,
+
+    /// The results file, appended to one whole line per entry.
+    #[arg(long, value_name = "RESULTS.jsonl")]
+    pub out: PathBuf,
+
+    /// Run only shard K of N (K from 0 to N-1): the entries whose position among the
+    /// manifest's entries, counted from 0, is K modulo N.
+    #[arg(long, value_name = "K/N", value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+
+    /// Entries planned at the same time.
+    #[arg(long, value_name = "J", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub jobs: u64,
+
+    /// No summary line on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let err = || format!("expected K/N with 0 <= K < N, got {s:?}");
+    let (k, n) = s.split_once('/').ok_or_else(err)?;
+    let k: usize = k.trim().parse().map_err(|_| err())?;
+    let n: usize = n.trim().parse().map_err(|_| err())?;
+    if n == 0 || k >= n {
+        return Err(err());
+    }
+    Ok((k, n))
+}
+
+/// `plan`'s parser, for one manifest entry.
+#[derive(Debug, Parser)]
+#[command(name = "entry", no_binary_name = true, disable_help_flag = true)]
+struct EntryArgs {
+    #[command(flatten)]
+    plan: plan::Args,
+}
+
+/// One manifest entry: its line and its JSON (or why the line is not an object).
+#[derive(Debug)]
+struct Entry {
+    line: usize,
+    value: Result<Map<String, Value>, String>,
+}
+
+impl Entry {
+    fn object(&self) -> Value {
+        match &self.value {
+            Ok(m) => m.get("object").cloned().unwrap_or(Value::Null),
+            Err(_) => Value::Null,
+        }
+    }
+}
+
+/// The command-line words of an entry: OBJECT first, then `--flag value` per field.
+fn entry_words(m: &Map<String, Value>) -> Result<Vec<String>, String> {
+    let mut words = Vec::new();
+    match m.get("object") {
+        Some(Value::String(o)) => words.push(o.clone()),
+        Some(_) => return Err("\"object\" must be a string".into()),
+        None => return Err("the entry has no \"object\"".into()),
+    }
+    for (key, value) in m {
+        if key == "object" {
+            continue;
+        }
+        if key == "json" || key == "quiet" {
+            return Err(format!("{key:?} is not a plan setting in a manifest"));
+        }
+        let flag = format!("--{}", key.replace('_', "-"));
+        match value {
+            Value::Null | Value::Bool(false) => {}
+            Value::Bool(true) => words.push(flag),
+            Value::Number(n) => words.push(format!("{flag}={n}")),
+            Value::String(s) => words.push(format!("{flag}={s}")),
+            Value::Array(items) => {
+                let parts: Result<Vec<String>, String> = items
+                    .iter()
+                    .map(|v| match v {
+                        Value::String(s) => Ok(s.clone()),
+                        Value::Number(n) => Ok(n.to_string()),
+                        _ => Err(format!("{key:?}: array items must be strings or numbers")),
+                    })
+                    .collect();
+                words.push(format!("{flag}={}", parts?.join(",")));
+            }
+            Value::Object(_) => return Err(format!("{key:?}: objects are not settings")),
+        }
+    }
+    Ok(words)
+}
+
+/// Plans one entry: the plan's JSON, or the error as one line.
+fn plan_entry(entry: &Entry) -> Result<Value, String> {
+    let m = entry.value.as_ref().map_err(Clone::clone)?;
+    let words = entry_words(m)?;
+    let args = EntryArgs::try_parse_from(words).map_err(|e| {
+        let text = e.to_string();
+        let first = text.lines().next().unwrap_or("invalid entry");
+        first.trim_start_matches("error: ").to_owned()
+    })?;
+    let a = args.plan;
+    let run = || -> anyhow::Result<Value> {
+        let (_, loaded) = a.object.load()?;
+        let p = plan::planner(&a, loaded.set)?.plan()?;
+        Ok(serde_json::to_value(&p)?)
+    };
+    run().map_err(|e| exit::one_line(&e))
+}
+
+/// Reads the manifest's entries.
+fn read_manifest(path: &Path) -> anyhow::Result<Vec<Entry>> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| bad(format!("cannot read the manifest {}: {e}", path.display())))?;
+    Ok(text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| {
+            let t = l.trim();
+            !t.is_empty() && !t.starts_with('#')
+        })
+        .map(|(i, l)| Entry {
+            line: i + 1,
+            value: match serde_json::from_str::<Value>(l) {
+                Ok(Value::Object(m)) => Ok(m),
+                Ok(_) => Err("the line is not a JSON object".into()),
+                Err(e) => Err(format!("the line is not JSON: {e}")),
+            },
+        })
+        .collect())
+}
+
+/// The entries already in the results file, after cutting off a last line that an
+/// interruption left unfinished.
+fn done_entries(path: &Path) -> anyhow::Result<HashSet<usize>> {
+    let mut done = HashSet::new();
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(done),
+        Err(e) => return Err(bad(format!("cannot read {}: {e}", path.display()))),
+    };
+    let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    if complete < bytes.len() {
+        let f = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| bad(format!("cannot repair {}: {e}", path.display())))?;
+        f.set_len(complete as u64)
+            .map_err(|e| bad(format!("cannot repair {}: {e}", path.display())))?;
+    }
+    let text = String::from_utf8_lossy(&bytes[..complete]);
+    for (i, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let entry = serde_json::from_str::<Value>(line)
+            .ok()
+            .and_then(|v| v.get("entry").and_then(Value::as_u64));
+        match entry {
+            Some(e) => {
+                done.insert(e as usize);
+            }
+            None => {
+                return Err(bad(format!(
+                    "{} line {}: not a result line of fcgrasp batch",
+                    path.display(),
+                    i + 1
+                )))
+            }
+        }
+    }
+    Ok(done)
+}
+
+/// Runs the subcommand.
+pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
+    let entries = read_manifest(&a.manifest)?;
+    let done = done_entries(&a.out)?;
+    let shard: Vec<&Entry> = entries
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| a.shard.is_none_or(|(k, n)| i % n == k))
+        .map(|(_, e)| e)
+        .collect();
+    let todo: Vec<&Entry> = shard
+        .iter()
+        .copied()
+        .filter(|e| !done.contains(&e.line))
+        .collect();
+    let file = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&a.out)
+        .map_err(|e| bad(format!("cannot open {}: {e}", a.out.display())))?;
+    let out = Mutex::new(file);
+    let next = AtomicUsize::new(0);
+    let (ok, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
+    let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
+    let worker = || loop {
+        let i = next.fetch_add(1, Ordering::SeqCst);
+        let Some(entry) = todo.get(i) else { break };
+        let mut line = json!({ "entry": entry.line, "object": entry.object() });
+        match plan_entry(entry) {
+            Ok(p) => {
+                line["plan"] = p;
+                ok.fetch_add(1, Ordering::SeqCst);
+            }
+            Err(e) => {
+                line["error"] = Value::String(e);
+                failed.fetch_add(1, Ordering::SeqCst);
+            }
+        }
+        let mut text = line.to_string();
+        text.push('\n');
+        let mut f = out.lock().unwrap_or_else(|e| e.into_inner());
+        if let Err(e) = f.write_all(text.as_bytes()).and_then(|()| f.flush()) {
+            let mut slot = write_error.lock().unwrap_or_else(|e| e.into_inner());
+            slot.get_or_insert(
+                anyhow::Error::new(e).context(format!("cannot write {}", a.out.display())),
+            );
+            next.store(todo.len(), Ordering::SeqCst);
+            break;
+        }
+    };
+    std::thread::scope(|s| {
+        for _ in 0..a.jobs.max(1) {
+            s.spawn(worker);
+        }
+    });
+    if let Some(e) = write_error.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
+    }
+    if !a.quiet {
+        eprintln!(
+            "{} entries: {} planned, {} failed, {} already done, {} in other shards",
+            entries.len(),
+            ok.load(Ordering::SeqCst),
+            failed.load(Ordering::SeqCst),
+            shard.len() - todo.len(),
+            entries.len() - shard.len()
+        );
+    }
+    Ok(exit::ok())
+}

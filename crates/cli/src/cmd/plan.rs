@@ -1,0 +1,193 @@
+//! `fcgrasp plan`.
+
+use std::fmt::Write as _;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use fcgrasp::search::{HeuristicKind, Neighborhood};
+use fcgrasp::{Method, Plan, PlanStatus, Planner};
+
+use crate::args::{parse_time_limit, HandArgs, ModelArgs, ObjectArgs, RunArgs};
+use crate::exit;
+use crate::output::{self, num, v3, Spinner};
+
+/// The help's examples.
+pub const EXAMPLES: &str = "Examples:\n  \
+    fcgrasp plan builtin:revolved --json\n  \
+    fcgrasp plan builtin:airfoil --friction 0.5 --cone-sides 8 --fingers 4\n  \
+    fcgrasp plan builtin:sphere --method local --heuristic po-pq --friction 0.3 --local-optimal\n  \
+    fcgrasp plan builtin:bulb --friction 0.3 --hand yaskawa --json\n\n\
+    Exit codes: 0 form_closure, local_minimum or no_solution; 3 budget_exhausted; 2 bad \
+    input; 1 internal failure.";
+
+/// The default `--time-limit`, in seconds.
+pub const DEFAULT_TIME_LIMIT: &str = "60";
+
+/// What to search for and how.
+#[derive(Debug, clap::Args)]
+pub struct SearchArgs {
+    /// Fingers (default: 7 frictionless, 3 with friction; with a hand, its finger count).
+    #[arg(long, value_name = "N")]
+    pub fingers: Option<usize>,
+
+    /// tree: complete (a grasp, or a proof that none exists); local: the local search
+    /// alone (a grasp or a local minimum).
+    #[arg(long, value_name = "tree|local", default_value = "tree")]
+    pub method: Method,
+
+    /// The local search's index: po (||PO||, no LP per candidate) or po-pq
+    /// (||PO|| - ||PQ||, one closure test per candidate).
+    #[arg(long, value_name = "po|po-pq", default_value = "po")]
+    pub heuristic: HeuristicKind,
+
+    /// The local search's moves: graph (to a neighbouring point) or cell (to any point of
+    /// the finger's cell). Default: cell.
+    #[arg(long, value_name = "graph|cell")]
+    pub neighborhood: Option<Neighborhood>,
+
+    /// Keep improving past form-closure while the index decreases, never leaving
+    /// form-closure.
+    #[arg(long)]
+    pub local_optimal: bool,
+
+    /// Local-search starts: per tree node, or in all with --method local.
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub starts: u64,
+
+    /// The most moves of one local search.
+    #[arg(long, value_name = "K", default_value_t = fcgrasp::DEFAULT_MAX_ITERATIONS)]
+    pub max_iterations: usize,
+
+    /// The most tree nodes searched (default: no limit).
+    #[arg(long, value_name = "K")]
+    pub max_nodes: Option<usize>,
+
+    /// The wall-time budget in seconds; 0 means no limit.
+    #[arg(long, value_name = "SECONDS", default_value = DEFAULT_TIME_LIMIT, value_parser = parse_time_limit)]
+    pub time_limit: Duration,
+
+    /// Leave the trace out of the answer (it can be large for long tree searches).
+    #[arg(long)]
+    pub no_trace: bool,
+}
+
+/// `fcgrasp plan OBJECT`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub object: ObjectArgs,
+
+    #[command(flatten)]
+    pub model: ModelArgs,
+
+    #[command(flatten)]
+    pub search: SearchArgs,
+
+    #[command(flatten)]
+    pub hand: HandArgs,
+
+    #[command(flatten)]
+    pub run: RunArgs,
+
+    /// Print one JSON document instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The planner these flags describe, for the loaded object.
+pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Planner> {
+    let s = &a.search;
+    let mut p = Planner::new(set)
+        .contact_model(a.model.contact_model()?)
+        .torque_scale(a.model.torque_scale)
+        .solver(a.model.solver()?)
+        .fingers(s.fingers)
+        .method(s.method)
+        .heuristic(s.heuristic)
+        .local_optimal(s.local_optimal)
+        .starts(s.starts as usize)
+        .max_iterations(s.max_iterations)
+        .max_nodes(s.max_nodes)
+        .time_limit((!s.time_limit.is_zero()).then_some(s.time_limit))
+        .record_trace(!s.no_trace)
+        .seed(a.object.seed)
+        .threads(a.run.threads());
+    if let Some(n) = s.neighborhood {
+        p = p.neighborhood(n);
+    }
+    if let Some(hand) = a.hand.load()? {
+        p = p.hand(hand);
+    }
+    Ok(p)
+}
+
+/// The exit code of a plan: 3 when the budget ran out, else 0.
+pub fn exit_code(plan: &Plan) -> ExitCode {
+    if plan.status == PlanStatus::BudgetExhausted {
+        ExitCode::from(exit::BUDGET_EXHAUSTED)
+    } else {
+        exit::ok()
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
+    let (_, loaded) = a.object.load()?;
+    let planner = planner(a, loaded.set)?;
+    let spinner = Spinner::start("planning", a.run.quiet);
+    let plan = planner.plan();
+    spinner.finish();
+    let plan = plan?;
+    if a.json {
+        output::print_json(&plan)?;
+    } else {
+        output::print(&text(&plan))?;
+    }
+    Ok(exit_code(&plan))
+}
+
+/// The readable summary of a plan.
+pub fn text(p: &Plan) -> String {
+    let mut s = String::new();
+    let status = serde_json::to_value(p.status)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_owned))
+        .unwrap_or_default();
+    let _ = writeln!(s, "status          {status}");
+    if let Some(r) = &p.reason {
+        let _ = writeln!(s, "reason          {r}");
+    }
+    let _ = writeln!(
+        s,
+        "search          {} with {} fingers on {} points, seed {}",
+        p.method, p.fingers, p.points, p.seed
+    );
+    if let Some(g) = &p.grasp {
+        let _ = writeln!(s, "grasp           {}", output::grasp(g));
+        for (f, c) in p.contacts.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "  finger {f}: point {} at {} normal {}",
+                c.index,
+                v3(c.position),
+                v3(c.normal)
+            );
+        }
+    }
+    if let Some(angles) = &p.joint_angles {
+        for (f, q) in angles.iter().enumerate() {
+            let _ = writeln!(s, "  finger {f} joints (rad): {}", output::nums(q));
+        }
+    }
+    let _ = writeln!(s, "center of mass  {}", v3(p.center_of_mass));
+    let _ = writeln!(
+        s,
+        "work            {} iterations, {} closure tests, {} local minima, {} nodes, depth {}",
+        p.iterations, p.fc_tests, p.local_minima, p.nodes_expanded, p.max_depth
+    );
+    if let Some(c) = &p.certificate {
+        let _ = writeln!(s, "certificate     {}", output::certificate(c));
+    }
+    let _ = writeln!(s, "elapsed         {} s", num(p.elapsed_seconds));
+    s
+}

@@ -1,0 +1,109 @@
+//! Checking given grasps: [`Checker`].
+
+use fcgrasp_closure::{ClosureOptions, ClosureTester, Verdict};
+use fcgrasp_geometry::PointSet;
+use fcgrasp_lp::AnySolver;
+use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
+
+use crate::error::Error;
+use crate::report::CheckReport;
+
+/// Tests grasps on one object with one contact model, reusing the wrench table and the
+/// closure tester's memory (so thousands of grasps cost no set-up each).
+///
+/// ```
+/// use fcgrasp::Checker;
+/// use fcgrasp::wrench::{ContactModel, TorqueScale};
+/// let sphere = fcgrasp::geometry::generators::by_name("sphere", 0)?.set;
+/// let mut checker = Checker::new(
+///     &sphere,
+///     ContactModel::Frictionless,
+///     TorqueScale::Auto,
+///     fcgrasp::lp::AnySolver::new(fcgrasp::lp::default_backend())?,
+/// )?;
+/// // Frictionless contacts on a sphere cannot resist a torque about any axis.
+/// let report = checker.check(&[0, 100, 200, 300, 400, 500, 600])?;
+/// assert!(!report.form_closure);
+/// assert!(report.rank < 6);
+/// // Indices are checked.
+/// assert!(checker.check(&[0, 0, 1]).unwrap_err().is_input_error());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug)]
+pub struct Checker {
+    points: usize,
+    table: WrenchTable,
+    tester: ClosureTester<AnySolver>,
+}
+
+impl Checker {
+    /// A checker for `set` with this contact model, torque scale and LP backend.
+    pub fn new(
+        set: &PointSet,
+        model: ContactModel,
+        torque_scale: TorqueScale,
+        solver: AnySolver,
+    ) -> Result<Self, Error> {
+        Self::with_options(set, model, torque_scale, solver, ClosureOptions::default())
+    }
+
+    /// [`new`](Self::new) with the closure test's options.
+    pub fn with_options(
+        set: &PointSet,
+        model: ContactModel,
+        torque_scale: TorqueScale,
+        solver: AnySolver,
+        options: ClosureOptions,
+    ) -> Result<Self, Error> {
+        model.validate()?;
+        let table = WrenchTable::new(set, model, torque_scale)?;
+        Ok(Checker {
+            points: set.len(),
+            table,
+            tester: ClosureTester::with_options(solver, options),
+        })
+    }
+
+    /// The wrench table.
+    pub fn table(&self) -> &WrenchTable {
+        &self.table
+    }
+
+    /// Checks that `grasp` names at least one point, every index in range, none twice.
+    pub fn validate(&self, grasp: &[usize]) -> Result<(), Error> {
+        if grasp.is_empty() {
+            return Err(Error::invalid("grasp", "a grasp needs at least one point"));
+        }
+        for (f, &p) in grasp.iter().enumerate() {
+            if p >= self.points {
+                return Err(Error::invalid(
+                    "grasp",
+                    format!(
+                        "point {p} (finger {f}) is out of range: the object has {} points (0 to {})",
+                        self.points,
+                        self.points.saturating_sub(1)
+                    ),
+                ));
+            }
+            if let Some(g) = grasp[..f].iter().position(|&q| q == p) {
+                return Err(Error::invalid(
+                    "grasp",
+                    format!("point {p} is repeated (fingers {g} and {f})"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The full verdict of `grasp` (validated first).
+    pub fn verdict(&mut self, grasp: &[usize]) -> Result<Verdict, Error> {
+        self.validate(grasp)?;
+        Ok(self.tester.test_grasp(&self.table, grasp)?)
+    }
+
+    /// The report `fcgrasp check` prints for `grasp` (validated first).
+    pub fn check(&mut self, grasp: &[usize]) -> Result<CheckReport, Error> {
+        let verdict = self.verdict(grasp)?;
+        Ok(CheckReport::new(grasp, &verdict))
+    }
+}
