@@ -41,7 +41,7 @@ fn check_ok(name: &str, bytes: &[u8], want: Want) -> MeshFile {
 
 /// A malformed file must give an error of the expected kind whose message contains
 /// `needle` (the place, or what was expected).
-fn check_err(name: &str, bytes: &[u8], kind: fn(&GeometryErrorKind) -> bool, needle: &str) {
+fn check_err(name: &str, bytes: &[u8], kind: Kind, needle: &str) {
     match read(name, bytes) {
         Ok(m) => panic!("{name}: expected an error, read {:?}", m.mesh),
         Err(e) => {
@@ -51,6 +51,9 @@ fn check_err(name: &str, bytes: &[u8], kind: fn(&GeometryErrorKind) -> bool, nee
         }
     }
 }
+
+/// Which error kind a malformed case must give.
+type Kind = fn(&GeometryErrorKind) -> bool;
 
 fn parse(k: &GeometryErrorKind) -> bool {
     matches!(k, GeometryErrorKind::Parse { .. })
@@ -261,13 +264,13 @@ fn malformed_ply() {
     let head = "ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\nproperty double z\n";
     let normals = "property double nx\nproperty double ny\nproperty double nz\n";
     let faces = "element face 1\nproperty list uchar int vertex_indices\n";
-    let cases: Vec<(String, fn(&GeometryErrorKind) -> bool, &str)> = vec![
+    let cases: Vec<(String, Kind, &str)> = vec![
         (String::new(), parse, "a.ply: header"),
         ("plx\n".into(), parse, "magic"),
         (format!("{head}end_header\n0 0 0\n"), parse, "only 6 bytes follow"),
         (format!("{head}end_header\n0 0 0\n1 x 0\n"), parse, "line 9"),
         (format!("{head}end_header\n0.0 0.0 0.0\n1.0 0.0\n"), parse, "line 9"),
-        (format!("{head}"), parse, "end_header"),
+        (head.to_string(), parse, "end_header"),
         ("ply\nformat ascii 1.0\nelement vertex 1\nproperty double x\nend_header\n0\n".into(), parse, "'y'"),
         // ply-rs's ascii grammar has no NaN or infinity: a parse error on the line.
         (format!("{head}end_header\n0 0 0\nnan 0 0\n"), parse, "line 9"),
@@ -318,7 +321,7 @@ fn huge_ply_header_fails_fast() {
 
 #[test]
 fn malformed_obj() {
-    let cases: [(&str, fn(&GeometryErrorKind) -> bool, &str); 11] = [
+    let cases: [(&str, Kind, &str); 11] = [
         ("", empty, "empty"),
         ("v 0 0 0\nv 1 0\n", parse, "line 2"),
         ("v 0 0 0\nv 1 0 zero\n", parse, "line 2"),
@@ -371,7 +374,7 @@ fn malformed_stl() {
 
 #[test]
 fn malformed_off_and_text() {
-    let off: [(&str, fn(&GeometryErrorKind) -> bool, &str); 8] = [
+    let off: [(&str, Kind, &str); 8] = [
         ("", parse, "empty"),
         ("OFX\n3 1 0\n", parse, "line 1"),
         ("OFF\n3 x 0\n", parse, "line 2"),
@@ -400,7 +403,7 @@ fn malformed_off_and_text() {
     for (text, kind, needle) in off {
         check_err("a.off", text.as_bytes(), kind, needle);
     }
-    let txt: [(&str, fn(&GeometryErrorKind) -> bool, &str); 5] = [
+    let txt: [(&str, Kind, &str); 5] = [
         ("", empty, "empty"),
         ("# only a comment\n", empty, "empty"),
         ("0 0 0 0 0 1\n1 0 0 0 0\n", parse, "line 2"),
