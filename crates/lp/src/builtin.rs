@@ -680,6 +680,73 @@ mod tests {
         assert!((out.duals[0] - 1.0).abs() < 1e-12 && (out.duals[1] - 1.0).abs() < 1e-12);
     }
 
+    /// Address and capacity of every buffer: equal snapshots mean nothing was reallocated.
+    fn buffers(ws: &BuiltinWorkspace, out: &Solution) -> Vec<(usize, usize)> {
+        fn f(v: &[f64], cap: usize) -> (usize, usize) {
+            (v.as_ptr() as usize, cap)
+        }
+        let c = &ws.core;
+        vec![
+            f(&c.minv, c.minv.capacity()),
+            f(&c.lu, c.lu.capacity()),
+            f(&c.x, c.x.capacity()),
+            f(&c.y, c.y.capacity()),
+            f(&c.u, c.u.capacity()),
+            f(&c.v, c.v.capacity()),
+            (c.basis.as_ptr() as usize, c.basis.capacity()),
+            (c.active.as_ptr() as usize, c.active.capacity()),
+            f(&c.slack, c.slack.capacity()),
+            f(&c.ad, c.ad.capacity()),
+            f(&ws.norms, ws.norms.capacity()),
+            f(&ws.p1_a, ws.p1_a.capacity()),
+            f(&ws.p1_b, ws.p1_b.capacity()),
+            f(&ws.p1_c, ws.p1_c.capacity()),
+            f(&ws.p1_norms, ws.p1_norms.capacity()),
+            f(&out.x, out.x.capacity()),
+            f(&out.duals, out.duals.capacity()),
+        ]
+    }
+
+    /// After a warm-up on the largest LP (with phase 1), equal or smaller LPs reuse every
+    /// buffer.
+    #[test]
+    fn no_reallocation_after_warm_up() {
+        let lps = |m: usize, shift: f64| {
+            // A box |x_k| <= 1 in R^6 plus diagonal rows, shifted so b may be negative.
+            let mut a = Vec::new();
+            let mut b = Vec::new();
+            for i in 0..m {
+                let mut row = [0.0; 6];
+                row[i % 6] = if (i / 6) % 2 == 0 { 1.0 } else { -1.0 };
+                row[(i + 1) % 6] = 0.1 * (i as f64).sin();
+                a.extend_from_slice(&row);
+                b.push(1.0 + shift * (i as f64).cos());
+            }
+            let c: Vec<f64> = (0..6).map(|k| 1.0 + k as f64).collect();
+            (c, a, b)
+        };
+        let cases = [(60, 1.5), (60, 0.0), (12, 0.5), (30, 1.5), (7, 0.0)];
+        let mut ws = BuiltinWorkspace::default();
+        let mut out = Solution::default();
+        let mut statuses = Vec::new();
+        for (m, shift) in cases {
+            let (c, a, b) = lps(m, shift);
+            let lp = DenseLp::new(&c, &a, &b).unwrap();
+            Builtin.solve(&lp, &mut ws, &mut out).unwrap();
+            statuses.push(out.status);
+        }
+        // The warm-up went through phase 1 and ended both infeasible and optimal.
+        assert!(statuses.contains(&LpStatus::Infeasible), "{statuses:?}");
+        assert!(statuses.contains(&LpStatus::Optimal), "{statuses:?}");
+        let before = buffers(&ws, &out);
+        for (m, shift) in cases.iter().rev().chain(&cases) {
+            let (c, a, b) = lps(*m, *shift);
+            let lp = DenseLp::new(&c, &a, &b).unwrap();
+            Builtin.solve(&lp, &mut ws, &mut out).unwrap();
+            assert_eq!(buffers(&ws, &out), before, "m = {m}, shift = {shift}");
+        }
+    }
+
     #[test]
     fn phase_one() {
         // max -x s.t. -x <= -2 (x >= 2), x <= 5: x = 2.

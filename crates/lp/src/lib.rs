@@ -22,11 +22,23 @@
 
 use std::fmt;
 
+mod any;
 #[cfg(feature = "builtin")]
 pub mod builtin;
+#[cfg(feature = "good_lp")]
+pub mod good_lp;
+#[cfg(feature = "minilp")]
+pub mod minilp;
 
+pub use any::{default_backend, AnySolver, AnyWorkspace, Backend, BackendError};
 #[cfg(feature = "builtin")]
 pub use builtin::{Builtin, BuiltinWorkspace};
+#[cfg(feature = "highs")]
+pub use good_lp::GoodLpHighs;
+#[cfg(feature = "good_lp")]
+pub use good_lp::{GoodLpClarabel, GoodLpMicrolp};
+#[cfg(feature = "minilp")]
+pub use minilp::Minilp;
 
 /// A dense LP `max c.x s.t. A x <= b`, `x` free, borrowing its data.
 #[derive(Clone, Copy)]
@@ -212,4 +224,13 @@ pub enum LpErrorKind {
         /// Its message.
         message: String,
     },
+}
+
+/// Whether some row is `0 . x <= b_i` with `b_i < 0` (no `x` satisfies it).
+#[cfg_attr(not(any(feature = "minilp", feature = "good_lp")), allow(dead_code))]
+pub(crate) fn has_infeasible_zero_row(lp: &DenseLp<'_>) -> bool {
+    lp.constraints()
+        .chunks_exact(lp.num_vars())
+        .zip(lp.rhs())
+        .any(|(row, &b)| b < 0.0 && row.iter().all(|&a| a == 0.0))
 }

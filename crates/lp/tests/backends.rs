@@ -686,3 +686,48 @@ macro_rules! backend_suite {
 }
 
 backend_suite!(builtin, "builtin", fcgrasp_lp::Builtin, 1e-9);
+backend_suite!(minilp, "minilp", fcgrasp_lp::Minilp, 1e-7);
+backend_suite!(microlp, "good_lp", fcgrasp_lp::GoodLpMicrolp, 1e-7);
+backend_suite!(clarabel, "good_lp", fcgrasp_lp::GoodLpClarabel, 1e-6);
+backend_suite!(highs, "highs", fcgrasp_lp::GoodLpHighs, 1e-7);
+backend_suite!(
+    any_default,
+    "builtin",
+    fcgrasp_lp::AnySolver::new(fcgrasp_lp::default_backend()).unwrap(),
+    1e-9
+);
+
+/// The built-in solver against minilp on random ray-shooting LPs, with row scales from
+/// 1e-3 to 1e3 and duplicated rows.
+#[cfg(all(feature = "builtin", feature = "minilp"))]
+mod builtin_vs_minilp {
+    use super::*;
+    use proptest::prelude::{any, prop_assert, prop_assert_eq, proptest, ProptestConfig};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn agree(seed in any::<u64>(), k in 1usize..60, scale_exp in -3i32..=3, dups in 0usize..4) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut lp = ray_shooting(&mut rng, 6, k);
+            let scale = 10f64.powi(scale_exp);
+            lp.a.iter_mut().for_each(|a| *a *= scale);
+            for _ in 0..dups {
+                let i = rng.random_range(0..k);
+                let row = lp.row(i).to_vec();
+                lp.a.extend(row);
+                lp.b.push(1.0);
+            }
+            let mut ws = fcgrasp_lp::BuiltinWorkspace::default();
+            let ours = solve_checked(&fcgrasp_lp::Builtin, &mut ws, &lp, 1e-9);
+            let theirs = solve_checked(&fcgrasp_lp::Minilp, &mut (), &lp, 1e-7);
+            prop_assert_eq!(ours.status, theirs.status);
+            if ours.status == LpStatus::Optimal {
+                prop_assert!(
+                    (ours.value - theirs.value).abs() <= 1e-7 * (1.0 + theirs.value.abs()),
+                    "{} vs {}", ours.value, theirs.value
+                );
+            }
+        }
+    }
+}
