@@ -1,0 +1,663 @@
+//! [`ClosureTester`]: the ray-shooting test with its scratch memory.
+
+use std::fmt;
+
+use fcgrasp_lp::{DenseLp, LpSolver, LpStatus, Solution};
+use fcgrasp_wrench::WrenchTable;
+
+use crate::linalg::{self, dot, norm, Ldl, Mat6, Nnls};
+use crate::verify::VerifyError;
+use crate::{Certificate, ClosureError, ClosureOptions, Summary, Tolerances, Verdict, Wrench};
+
+/// Fast path: fall back to the LP when `|sum_i c_i| <= FAST_AFFINE_TOL * sum_i |c_i|` for
+/// the null vector `c` (the 7 wrenches are nearly affinely dependent, `O` nearly off their
+/// affine hull, and `z` is huge or undefined).
+const FAST_AFFINE_TOL: f64 = 1e-9;
+
+/// Fast path: the facet system `(w_i - P).e = 1` counts as singular when a pivot falls
+/// below this fraction of its largest entry.
+const FAST_PIVOT_TOL: f64 = 1e-12;
+
+/// Fast path: fall back to the LP when the facet's `z' = -P.e` and the barycentric
+/// `z = 1 - 7 lambda_min` differ by more than this, relative to `max(z, 1)`.
+const FAST_CONSISTENCY_TOL: f64 = 1e-7;
+
+/// An LP optimum `z = t.x` below `-Z_NEGATIVE_TOL` is worse than the feasible `x = 0`: the
+/// backend's answer is rejected. (`z` is a ratio of lengths, so this is relative.)
+const Z_NEGATIVE_TOL: f64 = 1e-9;
+
+/// Without LP duals, the active-set tolerance is widened by these factors in turn until
+/// the non-negative least squares certificate verifies.
+const ACTIVE_WIDENING: [f64; 4] = [1.0, 10.0, 100.0, 1000.0];
+
+/// The non-negative least squares stops when no column has `a_j . r > NNLS_GRAD_TOL`; the
+/// columns have entries of order 1 after scaling, so this is relative.
+const NNLS_GRAD_TOL: f64 = 1e-13;
+
+/// The form-closure test of the crate docs, generic over the LP backend `S`.
+///
+/// It owns the solver, the solver's workspace, the LP buffers and the scratch of the
+/// certificate computations, so testing grasps of the same or smaller size again allocates
+/// nothing (except the [`Verdict`]'s own `alpha` vector). Use one tester per thread.
+pub struct ClosureTester<S: LpSolver> {
+    solver: S,
+    options: ClosureOptions,
+    ws: S::Workspace,
+    sol: Solution,
+    rows: Vec<f64>,
+    rhs: Vec<f64>,
+    gathered: Vec<Wrench>,
+    nnls: Nnls,
+    active: Vec<Wrench>,
+    active_idx: Vec<usize>,
+    y: Vec<f64>,
+}
+
+impl<S: LpSolver> fmt::Debug for ClosureTester<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("ClosureTester")
+            .field("solver", &self.solver.name())
+            .field("options", &self.options)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<S: LpSolver + Clone> Clone for ClosureTester<S> {
+    /// A tester with the same solver and options and fresh scratch memory.
+    fn clone(&self) -> Self {
+        ClosureTester::with_options(self.solver.clone(), self.options)
+    }
+}
+
+/// What [`prepare`] computes from the wrenches alone.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Prepared {
+    /// The number of wrenches.
+    pub k: usize,
+    /// The power of two the wrenches are multiplied by.
+    pub s: f64,
+    /// The scaled centroid `s P`.
+    pub p: Wrench,
+    /// `||s W||_F`.
+    pub frob: f64,
+    /// The pivoted factorisation of `(s W)(s W)^T`.
+    pub ldl: Ldl,
+}
+
+impl Prepared {
+    /// The numerical rank.
+    pub fn rank(&self) -> usize {
+        self.ldl.rank
+    }
+}
+
+/// `2^e` for `e` in `-1022..=1023`.
+fn pow2(e: i32) -> f64 {
+    f64::from_bits(((e + 1023) as u64) << 52)
+}
+
+/// The power of two `s` with `s * max_abs` in `[1, 2)` (1 for zero), clamped to the normal
+/// range so that it is exact.
+fn scale_for(max_abs: f64) -> f64 {
+    if !(max_abs > 0.0) {
+        return 1.0;
+    }
+    // The unbiased binary exponent; subnormals read as -1023 (then clamped).
+    let e = ((max_abs.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+    pow2((-e).clamp(-1022, 1023))
+}
+
+/// Validates the wrenches and computes the scale, centroid, Gram matrix and rank.
+pub(crate) fn prepare(wrenches: &[Wrench], tol: &Tolerances) -> Result<Prepared, ClosureError> {
+    if wrenches.is_empty() {
+        return Err(ClosureError::Empty);
+    }
+    let mut max_abs = 0.0f64;
+    for (index, w) in wrenches.iter().enumerate() {
+        let mut m = 0.0f64;
+        for &x in w {
+            m = m.max(x.abs());
+        }
+        // NaN compares false, infinity is not finite.
+        if !m.is_finite() || w.iter().any(|x| x.is_nan()) {
+            return Err(ClosureError::NonFinite { index });
+        }
+        max_abs = max_abs.max(m);
+    }
+    let s = scale_for(max_abs);
+    let k = wrenches.len();
+    let mut p = [0.0; 6];
+    let mut g: Mat6 = [[0.0; 6]; 6];
+    for w in wrenches {
+        let ws = w.map(|x| x * s);
+        for j in 0..6 {
+            p[j] += ws[j];
+        }
+        linalg::add_outer_lower(&mut g, &ws);
+    }
+    linalg::symmetrize_from_lower(&mut g);
+    let inv_k = 1.0 / k as f64;
+    let p = p.map(|x| x * inv_k);
+    let trace: f64 = (0..6).map(|i| g[i][i]).sum();
+    let ldl = linalg::pivoted_ldl(&g, tol.rank * tol.rank * trace);
+    Ok(Prepared {
+        k,
+        s,
+        p,
+        frob: trace.sqrt(),
+        ldl,
+    })
+}
+
+/// The unit direction orthogonal to the span of a rank-deficient set, with the sign that
+/// makes `max_i e.w_i` smaller.
+pub(crate) fn orthogonal_direction(wrenches: &[Wrench], prep: &Prepared) -> Wrench {
+    let (v, _) = prep.ldl.null_direction();
+    let (mut hi, mut lo) = (f64::NEG_INFINITY, f64::INFINITY);
+    for w in wrenches {
+        let d = dot(&v, &w.map(|x| x * prep.s));
+        hi = hi.max(d);
+        lo = lo.min(d);
+    }
+    if hi <= -lo {
+        v
+    } else {
+        v.map(|x| -x)
+    }
+}
+
+/// `max_i e.(s w_i)`, in scaled units.
+fn max_dot_scaled(wrenches: &[Wrench], s: f64, e: &Wrench) -> f64 {
+    wrenches
+        .iter()
+        .map(|w| dot(e, &w.map(|x| x * s)))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// `||sum_i alpha_i s w_i||`, in scaled units.
+fn residual_scaled(wrenches: &[Wrench], s: f64, alpha: &[f64]) -> f64 {
+    let mut r = [0.0; 6];
+    for (w, &a) in wrenches.iter().zip(alpha) {
+        for j in 0..6 {
+            r[j] += a * (w[j] * s);
+        }
+    }
+    norm(&r)
+}
+
+fn unit(v: &Wrench) -> Option<Wrench> {
+    let n = norm(v);
+    (n > 0.0 && n.is_finite()).then(|| v.map(|x| x / n))
+}
+
+/// The first coordinate axis, the separating normal reported when there is no facet.
+const AXIS_0: Wrench = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+
+/// The ray-shooting LP's outcome in scaled units.
+#[derive(Debug, Clone, Copy)]
+enum Ray {
+    /// `P = O`: no ray, no LP.
+    AtOrigin,
+    /// The optimum `z` (the optimal `x` is in the tester's `sol.x`, or in `facet` for the
+    /// fast path).
+    Optimal { z: f64 },
+    /// The ray never leaves.
+    Unbounded,
+}
+
+fn is_form_closure(rank: usize, ray: Ray, tol: &Tolerances) -> bool {
+    rank == 6
+        && match ray {
+            Ray::AtOrigin => true,
+            Ray::Optimal { z } => z < 1.0 - tol.boundary,
+            Ray::Unbounded => false,
+        }
+}
+
+fn summary_of(prep: &Prepared, ray: Ray, tol: &Tolerances) -> Summary {
+    let rank = prep.rank();
+    let po = norm(&prep.p) / prep.s;
+    let pq = match ray {
+        Ray::Optimal { z } if z > 0.0 => Some(po / z),
+        Ray::AtOrigin | Ray::Optimal { .. } => (rank == 6).then_some(f64::INFINITY),
+        Ray::Unbounded => None,
+    };
+    Summary {
+        form_closure: is_form_closure(rank, ray, tol),
+        po,
+        pq,
+        rank,
+    }
+}
+
+/// The fast path's barycentric coordinates: `(lambda, j = argmin lambda, z)`.
+fn fast_lambda(cols: &[Wrench; 7]) -> Option<([f64; 7], usize, f64)> {
+    let c = linalg::null_vector_6x7(cols)?;
+    let sum: f64 = c.iter().sum();
+    let l1: f64 = c.iter().map(|x| x.abs()).sum();
+    if !(sum.abs() > FAST_AFFINE_TOL * l1) {
+        return None;
+    }
+    let lambda = c.map(|x| x / sum);
+    let mut j = 0;
+    for i in 1..7 {
+        if lambda[i] < lambda[j] {
+            j = i;
+        }
+    }
+    let z = (1.0 - 7.0 * lambda[j]).max(0.0);
+    Some((lambda, j, z))
+}
+
+fn scaled_cols(wrenches: &[Wrench], s: f64) -> Option<[Wrench; 7]> {
+    let w: &[Wrench; 7] = wrenches.try_into().ok()?;
+    Some(w.map(|v| v.map(|x| x * s)))
+}
+
+impl<S: LpSolver> ClosureTester<S> {
+    /// A tester with the default [`ClosureOptions`].
+    pub fn new(solver: S) -> Self {
+        Self::with_options(solver, ClosureOptions::default())
+    }
+
+    /// A tester with the given options.
+    pub fn with_options(solver: S, options: ClosureOptions) -> Self {
+        ClosureTester {
+            solver,
+            options,
+            ws: S::Workspace::default(),
+            sol: Solution::default(),
+            rows: Vec::new(),
+            rhs: Vec::new(),
+            gathered: Vec::new(),
+            nnls: Nnls::default(),
+            active: Vec::new(),
+            active_idx: Vec::new(),
+            y: Vec::new(),
+        }
+    }
+
+    /// The options.
+    pub fn options(&self) -> &ClosureOptions {
+        &self.options
+    }
+
+    /// The LP backend.
+    pub fn solver(&self) -> &S {
+        &self.solver
+    }
+
+    /// Tests the wrenches `w_1 .. w_k` and returns the certified [`Verdict`].
+    pub fn test(&mut self, wrenches: &[Wrench]) -> Result<Verdict, ClosureError> {
+        let tol = self.options.tolerances;
+        let prep = prepare(wrenches, &tol)?;
+        if prep.p == [0.0; 6] {
+            return Ok(verdict_at_origin(wrenches, &prep, &tol));
+        }
+        if self.options.fast_path && prep.k == 7 && prep.rank() == 6 {
+            if let Some(v) = fast_verdict(wrenches, &prep, &tol) {
+                return Ok(v);
+            }
+        }
+        let ray = self.shoot(wrenches, &prep)?;
+        self.lp_verdict(wrenches, &prep, ray)
+    }
+
+    /// Tests the wrenches without building a certificate or facet: the verdict, `||PO||`,
+    /// `||PQ||` and the rank, allocation-free once warm.
+    pub fn summary(&mut self, wrenches: &[Wrench]) -> Result<Summary, ClosureError> {
+        let tol = self.options.tolerances;
+        let prep = prepare(wrenches, &tol)?;
+        if prep.p == [0.0; 6] {
+            return Ok(summary_of(&prep, Ray::AtOrigin, &tol));
+        }
+        if self.options.fast_path && prep.k == 7 && prep.rank() == 6 {
+            if let Some((_, _, z)) = scaled_cols(wrenches, prep.s).and_then(|c| fast_lambda(&c)) {
+                return Ok(summary_of(&prep, Ray::Optimal { z }, &tol));
+            }
+        }
+        let ray = self.shoot(wrenches, &prep)?;
+        Ok(summary_of(&prep, ray, &tol))
+    }
+
+    /// [`test`](Self::test) on the primitive wrenches of the grasp's points (duplicates
+    /// allowed), gathered from `table`.
+    pub fn test_grasp(
+        &mut self,
+        table: &WrenchTable,
+        grasp: &[usize],
+    ) -> Result<Verdict, ClosureError> {
+        let mut gathered = self.gather(table, grasp)?;
+        let out = self.test(&gathered);
+        std::mem::swap(&mut self.gathered, &mut gathered);
+        out
+    }
+
+    /// [`summary`](Self::summary) on the primitive wrenches of the grasp's points.
+    pub fn summary_grasp(
+        &mut self,
+        table: &WrenchTable,
+        grasp: &[usize],
+    ) -> Result<Summary, ClosureError> {
+        let mut gathered = self.gather(table, grasp)?;
+        let out = self.summary(&gathered);
+        std::mem::swap(&mut self.gathered, &mut gathered);
+        out
+    }
+
+    fn gather(
+        &mut self,
+        table: &WrenchTable,
+        grasp: &[usize],
+    ) -> Result<Vec<Wrench>, ClosureError> {
+        if let Some(&index) = grasp.iter().find(|&&i| i >= table.len()) {
+            return Err(ClosureError::PointOutOfRange {
+                index,
+                len: table.len(),
+            });
+        }
+        let mut gathered = std::mem::take(&mut self.gathered);
+        table.gather(grasp, &mut gathered);
+        Ok(gathered)
+    }
+
+    /// Builds and solves the ray-shooting LP in scaled units:
+    /// `max -P.x s.t. (w_i - P).x <= 1`.
+    fn shoot(&mut self, wrenches: &[Wrench], prep: &Prepared) -> Result<Ray, ClosureError> {
+        let backend = self.solver.name();
+        self.rows.clear();
+        for w in wrenches {
+            self.rows
+                .extend(w.iter().zip(&prep.p).map(|(&x, &p)| x * prep.s - p));
+        }
+        self.rhs.clear();
+        self.rhs.resize(prep.k, 1.0);
+        let t = prep.p.map(|x| -x);
+        let lp = DenseLp::new(&t, &self.rows, &self.rhs)?;
+        self.solver.solve(&lp, &mut self.ws, &mut self.sol)?;
+        match self.sol.status {
+            LpStatus::Optimal => {
+                let x: &Wrench =
+                    self.sol
+                        .x
+                        .as_slice()
+                        .try_into()
+                        .map_err(|_| ClosureError::LpInconsistent {
+                            backend,
+                            what: "the optimum does not have 6 entries",
+                        })?;
+                let z = dot(&t, x);
+                if !(z >= -Z_NEGATIVE_TOL) {
+                    return Err(ClosureError::LpInconsistent {
+                        backend,
+                        what: "the optimum is worse than x = 0",
+                    });
+                }
+                Ok(Ray::Optimal { z: z.max(0.0) })
+            }
+            LpStatus::Unbounded => Ok(Ray::Unbounded),
+            LpStatus::Infeasible => Err(ClosureError::LpInconsistent {
+                backend,
+                what: "infeasible, though x = 0 is feasible",
+            }),
+        }
+    }
+
+    /// The verdict from the LP outcome (`shoot` left the rows and the solution).
+    fn lp_verdict(
+        &mut self,
+        wrenches: &[Wrench],
+        prep: &Prepared,
+        ray: Ray,
+    ) -> Result<Verdict, ClosureError> {
+        let tol = self.options.tolerances;
+        let sum = summary_of(prep, ray, &tol);
+        let s = prep.s;
+        let x: Option<Wrench> = match ray {
+            Ray::Optimal { z } if z > 0.0 => self.sol.x.as_slice().try_into().ok(),
+            _ => None,
+        };
+        let facet = x.map(|x| x.map(|v| v * s));
+        if sum.form_closure {
+            let (alpha, residual) = self.fc_certificate(wrenches, prep, x.as_ref())?;
+            let separating = x.as_ref().and_then(unit).unwrap_or(AXIS_0);
+            return Ok(Verdict {
+                form_closure: true,
+                po: sum.po,
+                pq: sum.pq,
+                rank: sum.rank,
+                facet,
+                separating_hyperplane: separating,
+                certificate: Certificate::FormClosure {
+                    alpha,
+                    residual: residual / s,
+                },
+            });
+        }
+        let direction = if prep.rank() < 6 {
+            orthogonal_direction(wrenches, prep)
+        } else {
+            match (ray, x.as_ref().and_then(unit)) {
+                (Ray::Optimal { .. }, Some(e)) => e,
+                _ => self.affine_normal(prep),
+            }
+        };
+        let max_dot = max_dot_scaled(wrenches, s, &direction);
+        let limit = tol.separation * prep.frob;
+        if !(max_dot <= limit) {
+            return Err(VerifyError::Separation {
+                index: None,
+                dot: max_dot / s,
+                limit: limit / s,
+            }
+            .into());
+        }
+        Ok(Verdict {
+            form_closure: false,
+            po: sum.po,
+            pq: sum.pq,
+            rank: sum.rank,
+            facet,
+            separating_hyperplane: direction,
+            certificate: Certificate::NotFormClosure {
+                direction,
+                max_dot: max_dot / s,
+            },
+        })
+    }
+
+    /// For an unbounded LP with full rank: the unit normal `e` of the affine hyperplane
+    /// holding the wrenches (the null direction of the centred Gram matrix), signed so that
+    /// `e.P < 0`.
+    fn affine_normal(&self, prep: &Prepared) -> Wrench {
+        let mut g: Mat6 = [[0.0; 6]; 6];
+        for r in self.rows.chunks_exact(6) {
+            let r: Wrench = std::array::from_fn(|j| r[j]);
+            linalg::add_outer_lower(&mut g, &r);
+        }
+        linalg::symmetrize_from_lower(&mut g);
+        let trace: f64 = (0..6).map(|i| g[i][i]).sum();
+        let tol = self.options.tolerances.rank;
+        let (v, _) = linalg::pivoted_ldl(&g, tol * tol * trace).null_direction();
+        if dot(&v, &prep.p) <= 0.0 {
+            v
+        } else {
+            v.map(|x| -x)
+        }
+    }
+
+    /// `alpha > 0` with `W alpha ~ 0` from the duals, or from non-negative least squares on
+    /// the active rows. Returns `alpha` and the scaled residual.
+    fn fc_certificate(
+        &mut self,
+        wrenches: &[Wrench],
+        prep: &Prepared,
+        x: Option<&Wrench>,
+    ) -> Result<(Vec<f64>, f64), ClosureError> {
+        let tol = self.options.tolerances;
+        let k = prep.k;
+        let limit = tol.certificate * prep.frob;
+        let mut last = None;
+        if self.sol.duals.len() == k {
+            self.y.clear();
+            self.y.extend(self.sol.duals.iter().map(|&d| d.max(0.0)));
+            match alpha_from_y(wrenches, prep, &self.y, limit) {
+                Ok(a) => return Ok(a),
+                Err(e) => last = Some(e),
+            }
+        }
+        let Some(x) = x else {
+            // z = 0: no active rows are needed, y = 0.
+            self.y.clear();
+            self.y.resize(k, 0.0);
+            return alpha_from_y(wrenches, prep, &self.y, limit).map_err(Into::into);
+        };
+        let t = prep.p.map(|v| -v);
+        for widen in ACTIVE_WIDENING {
+            let threshold = 1.0 - tol.active * widen;
+            self.active.clear();
+            self.active_idx.clear();
+            for (i, r) in self.rows.chunks_exact(6).enumerate() {
+                let r: Wrench = std::array::from_fn(|j| r[j]);
+                if dot(&r, x) >= threshold {
+                    self.active.push(r);
+                    self.active_idx.push(i);
+                }
+            }
+            self.nnls.solve(&self.active, &t, NNLS_GRAD_TOL);
+            self.y.clear();
+            self.y.resize(k, 0.0);
+            for (&i, &yi) in self.active_idx.iter().zip(&self.nnls.y) {
+                self.y[i] = yi;
+            }
+            match alpha_from_y(wrenches, prep, &self.y, limit) {
+                Ok(a) => return Ok(a),
+                Err(e) => last = Some(e),
+            }
+        }
+        Err(last
+            .unwrap_or(VerifyError::Residual {
+                residual: f64::INFINITY,
+                limit,
+            })
+            .into())
+    }
+}
+
+/// `alpha_i = y_i + (1 - sum y) / k`, checked: every `alpha_i > 0` and the scaled residual
+/// at most `limit`.
+fn alpha_from_y(
+    wrenches: &[Wrench],
+    prep: &Prepared,
+    y: &[f64],
+    limit: f64,
+) -> Result<(Vec<f64>, f64), VerifyError> {
+    let k = prep.k as f64;
+    let sum: f64 = y.iter().sum();
+    let share = (1.0 - sum) / k;
+    let alpha: Vec<f64> = y.iter().map(|&v| v + share).collect();
+    if let Some((index, &value)) = alpha.iter().enumerate().find(|(_, &a)| !(a > 0.0)) {
+        return Err(VerifyError::AlphaNotPositive { index, value });
+    }
+    let residual = residual_scaled(wrenches, prep.s, &alpha);
+    if !(residual <= limit) {
+        return Err(VerifyError::Residual {
+            residual: residual / prep.s,
+            limit: limit / prep.s,
+        });
+    }
+    Ok((alpha, residual))
+}
+
+/// `P = O`: form-closure iff rank 6, with `alpha = 1/k`.
+fn verdict_at_origin(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> Verdict {
+    let sum = summary_of(prep, Ray::AtOrigin, tol);
+    let (separating, certificate) = if sum.form_closure {
+        let alpha = vec![1.0 / prep.k as f64; prep.k];
+        let residual = residual_scaled(wrenches, prep.s, &alpha) / prep.s;
+        (AXIS_0, Certificate::FormClosure { alpha, residual })
+    } else {
+        let e = orthogonal_direction(wrenches, prep);
+        let max_dot = max_dot_scaled(wrenches, prep.s, &e) / prep.s;
+        (
+            e,
+            Certificate::NotFormClosure {
+                direction: e,
+                max_dot,
+            },
+        )
+    };
+    Verdict {
+        form_closure: sum.form_closure,
+        po: sum.po,
+        pq: sum.pq,
+        rank: sum.rank,
+        facet: None,
+        separating_hyperplane: separating,
+        certificate,
+    }
+}
+
+/// The 7-wrench fast path; `None` sends the caller to the LP.
+fn fast_verdict(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> Option<Verdict> {
+    let cols = scaled_cols(wrenches, prep.s)?;
+    let (lambda, j, z) = fast_lambda(&cols)?;
+    let mut a: Mat6 = [[0.0; 6]; 6];
+    let mut row = 0;
+    for (i, c) in cols.iter().enumerate() {
+        if i != j {
+            a[row] = std::array::from_fn(|m| c[m] - prep.p[m]);
+            row += 1;
+        }
+    }
+    let e = linalg::solve6(a, [1.0; 6], FAST_PIVOT_TOL)?;
+    let z_facet = -dot(&prep.p, &e);
+    if !((z_facet - z).abs() <= FAST_CONSISTENCY_TOL * z.max(1.0)) {
+        return None;
+    }
+    // Report the facet's own z (so that `verify` finds pq = po / z exactly), unless the two
+    // values fall on different sides of the boundary.
+    let z = z_facet.max(0.0);
+    let sum = summary_of(prep, Ray::Optimal { z }, tol);
+    if sum.form_closure
+        != is_form_closure(
+            6,
+            Ray::Optimal {
+                z: 1.0 - 7.0 * lambda[j],
+            },
+            tol,
+        )
+    {
+        return None;
+    }
+    let s = prep.s;
+    let dir = unit(&e)?;
+    let certificate = if sum.form_closure {
+        let residual = residual_scaled(wrenches, s, &lambda);
+        if !(residual <= tol.certificate * prep.frob) || lambda.iter().any(|&l| !(l > 0.0)) {
+            return None;
+        }
+        Certificate::FormClosure {
+            alpha: lambda.to_vec(),
+            residual: residual / s,
+        }
+    } else {
+        let max_dot = max_dot_scaled(wrenches, s, &dir);
+        if !(max_dot <= tol.separation * prep.frob) {
+            return None;
+        }
+        Certificate::NotFormClosure {
+            direction: dir,
+            max_dot: max_dot / s,
+        }
+    };
+    Some(Verdict {
+        form_closure: sum.form_closure,
+        po: sum.po,
+        pq: sum.pq,
+        rank: sum.rank,
+        facet: (z > 0.0).then(|| e.map(|v| v * s)),
+        separating_hyperplane: dir,
+        certificate,
+    })
+}
