@@ -1,1 +1,46 @@
-fn main() {}
+//! Project chores, run as `cargo xtask TASK [ARGS]` (the alias lives in
+//! `.cargo/config.toml`).
+//!
+//! Each task is one module with a `run(args)` function; add a task by adding a module and
+//! a line to the `match` in [`main`].
+
+mod fixtures;
+
+use std::process::ExitCode;
+
+const USAGE: &str = "\
+usage: cargo xtask TASK [ARGS]
+
+tasks:
+  fixtures [--check]   write fixtures/objects/*.ply from the built-in generators
+                       (--check: only report the ones that are out of date)
+";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (task, rest) = match args.split_first() {
+        Some((task, rest)) => (task.as_str(), rest),
+        None => {
+            eprint!("{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match task {
+        "fixtures" => fixtures::run(rest),
+        "help" | "-h" | "--help" => {
+            print!("{USAGE}");
+            Ok(())
+        }
+        other => {
+            eprint!("error: unknown task {other:?}\n\n{USAGE}");
+            return ExitCode::from(2);
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -29,6 +29,7 @@
 
 pub mod com;
 pub mod error;
+pub mod generators;
 pub mod graph;
 pub mod io;
 mod load;

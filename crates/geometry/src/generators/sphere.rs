@@ -1,0 +1,69 @@
+//! `sphere` (thesis Example 7).
+
+use std::f64::consts::PI;
+
+use super::{
+    check_grid, finish, pole_quads, positive, wrapped_grid_quads, Caps, Generated, Layout, Phase,
+};
+use crate::error::GeometryError;
+
+/// Parameters of [`sphere`]: a latitude-longitude grid.
+///
+/// ```text
+///     p(theta, phi) = radius (sin phi cos theta, sin phi sin theta, -cos phi)
+///     theta_i = 2 pi (i + phase) / columns,   phi_j = pi (j + 1/2) / rows
+/// ```
+/// Row 0 rings the south pole (`-z`), the last row the north pole. Normals are `p / radius`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SphereParams {
+    /// Points per latitude ring. Even, at least 4. Default 40.
+    pub columns: usize,
+    /// Latitude rings. At least 2. Default 20.
+    pub rows: usize,
+    /// The radius. Default 1.
+    pub radius: f64,
+    /// The grid's phase in longitude. Default [`Phase::Seeded`].
+    pub phase: Phase,
+}
+
+impl Default for SphereParams {
+    fn default() -> Self {
+        SphereParams {
+            columns: 40,
+            rows: 20,
+            radius: 1.0,
+            phase: Phase::Seeded,
+        }
+    }
+}
+
+/// The sphere of thesis Example 7: `columns x rows` points (40 x 20 = 800 by default) on a
+/// latitude-longitude grid, every point with four neighbours (the end rings link across the
+/// poles). The origin is the centre, which is the centroid. See [`SphereParams`].
+pub fn sphere(params: &SphereParams, seed: u64) -> Result<Generated, GeometryError> {
+    let radius = positive("radius", params.radius)?;
+    let (columns, rows) = (params.columns, params.rows);
+    let len = check_grid(columns, rows, 0)?;
+    let phase = params.phase.resolve(seed)?;
+    let mut positions = Vec::with_capacity(len);
+    let mut normals = Vec::with_capacity(len);
+    for j in 0..rows {
+        let (sp, cp) = (PI * (j as f64 + 0.5) / rows as f64).sin_cos();
+        for i in 0..columns {
+            let (st, ct) = (2.0 * PI * (i as f64 + phase) / columns as f64).sin_cos();
+            let n = [sp * ct, sp * st, -cp];
+            positions.push(n.map(|x| radius * x));
+            normals.push(n);
+        }
+    }
+    let mut faces = wrapped_grid_quads(columns, rows);
+    faces.extend(pole_quads(columns, 0));
+    faces.extend(pole_quads(columns, rows - 1));
+    let layout = Layout {
+        columns,
+        rows,
+        wrap: true,
+        caps: Caps::Poles,
+    };
+    finish(positions, normals, faces, layout, [0.0; 3])
+}
