@@ -133,17 +133,17 @@ fn check<F: FeasibilityFilter>(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(40))]
+    #![proptest_config(ProptestConfig::with_cases(250))]
 
     #[test]
-    fn frictionless_seven(n in 8usize..=13, aperture in 60.0f64..180.0, seed in 0u64..u64::MAX) {
+    fn frictionless_seven(n in 8usize..=14, aperture in 60.0f64..180.0, seed in 0u64..u64::MAX) {
         let set = instance(n, aperture, seed);
         check(&set, ContactModel::Frictionless, 7, &NoFilter, seed);
     }
 
     #[test]
     fn frictional_three_and_four(
-        n in 4usize..=16, fingers in 3usize..=4, m in 4usize..=8, mu in 0.2f64..0.8,
+        n in 4usize..=20, fingers in 3usize..=4, m in 4usize..=8, mu in 0.2f64..0.8,
         aperture in 60.0f64..180.0, seed in 0u64..u64::MAX,
     ) {
         let set = instance(n, aperture, seed);
