@@ -229,6 +229,16 @@ pub enum TreeError {
     Search(#[from] SearchError),
 }
 
+/// A node about to be searched.
+#[derive(Debug)]
+struct Pending {
+    cells: Vec<Cell>,
+    id: usize,
+    depth: usize,
+    h: f64,
+    parent: Option<usize>,
+}
+
 /// A pending child: one composition index per parent cell.
 #[derive(Debug)]
 struct ChildSpec {
@@ -341,12 +351,23 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         };
         stats.nodes_created = 1;
         let mut stack: Vec<Frame> = Vec::new();
-        let mut pending: Option<(Vec<Cell>, usize, usize, f64, Option<usize>)> =
-            Some((root, 0, 0, 0.0, None));
+        let mut pending = Some(Pending {
+            cells: root,
+            id: 0,
+            depth: 0,
+            h: 0.0,
+            parent: None,
+        });
         let mut next_id = 1usize;
         let mut root_empty = false;
         loop {
-            let (cells, id, depth, h, parent) = match pending.take() {
+            let Pending {
+                cells,
+                id,
+                depth,
+                h,
+                parent,
+            } = match pending.take() {
                 Some(p) => p,
                 None => match next_child(&mut stack) {
                     Some(c) => c,
@@ -621,8 +642,7 @@ fn refine(
 }
 
 /// Pops the next child to visit (depth first), building its cells.
-#[allow(clippy::type_complexity)]
-fn next_child(stack: &mut Vec<Frame>) -> Option<(Vec<Cell>, usize, usize, f64, Option<usize>)> {
+fn next_child(stack: &mut Vec<Frame>) -> Option<Pending> {
     loop {
         let frame = stack.last_mut()?;
         if frame.next >= frame.children.len() {
@@ -644,6 +664,12 @@ fn next_child(stack: &mut Vec<Frame>) -> Option<(Vec<Cell>, usize, usize, f64, O
                 }
             }
         }
-        return Some((cells, spec.id, frame.depth + 1, spec.h, Some(frame.id)));
+        return Some(Pending {
+            cells,
+            id: spec.id,
+            depth: frame.depth + 1,
+            h: spec.h,
+            parent: Some(frame.id),
+        });
     }
 }

@@ -420,12 +420,12 @@ mod tests {
         for w in t.point(0) {
             let len = w.iter().map(|x| x * x).sum::<f64>().sqrt();
             assert!((len - 1.0).abs() < 1e-12);
-            for k in 0..6 {
-                sum[k] += w[k];
+            for (s, x) in sum.iter_mut().zip(w) {
+                *s += x;
             }
         }
-        for k in 0..6 {
-            assert!((sum[k] - t.sum(0)[k]).abs() < 1e-12);
+        for (s, x) in sum.iter().zip(t.sum(0)) {
+            assert!((s - x).abs() < 1e-12);
         }
         let mut out = Vec::new();
         t.gather(&[0, 0], &mut out);
