@@ -41,12 +41,17 @@ pub struct ObjectArgs {
 
     /// Draw N points uniformly by area on the mesh's faces instead of using its vertices
     /// (seeded by --seed; neighbours by knn).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub resample: Option<usize>,
 
     /// The seed of every random choice: the built-in objects' grid phase, resampling,
     /// and the searches' initial grasps.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0,
+        allow_negative_numbers = true
+    )]
     pub seed: u64,
 }
 
@@ -83,7 +88,12 @@ pub struct ModelArgs {
 
     /// Sides of the polyhedral cone that linearises the friction cone (3 to 1024;
     /// default 8). Needs --friction.
-    #[arg(long, value_name = "M", requires = "friction")]
+    #[arg(
+        long,
+        value_name = "M",
+        requires = "friction",
+        allow_negative_numbers = true
+    )]
     pub cone_sides: Option<usize>,
 
     /// The torque scale rho in the wrenches (f, (r x f) / rho): auto (the object's radius)
@@ -219,7 +229,7 @@ impl HandArgs {
 pub struct RunArgs {
     /// Threads for the parallel parts (default: one per core). The answer does not depend
     /// on it.
-    #[arg(long, value_name = "T", value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_name = "T", value_parser = clap::value_parser!(u64).range(1..=1024), allow_negative_numbers = true)]
     pub threads: Option<u64>,
 
     /// No progress indicator on stderr (it is never shown when stderr is not a terminal).

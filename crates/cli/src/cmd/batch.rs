@@ -49,7 +49,7 @@ pub struct Args {
     pub shard: Option<(usize, usize)>,
 
     /// Entries planned at the same time.
-    #[arg(long, value_name = "J", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    #[arg(long, value_name = "J", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024), allow_negative_numbers = true)]
     pub jobs: u64,
 
     /// No summary line on stderr.

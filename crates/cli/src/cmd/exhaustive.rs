@@ -26,7 +26,7 @@ pub struct Args {
     pub model: ModelArgs,
 
     /// Fingers (default: 7 frictionless, 3 with friction; with a hand, its finger count).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub fingers: Option<usize>,
 
     /// Count every form-closure grasp instead of stopping at the first.
@@ -34,7 +34,7 @@ pub struct Args {
     pub count_all: bool,
 
     /// Refuse to start when the search space is larger than this.
-    #[arg(long, value_name = "N", default_value_t = fcgrasp::DEFAULT_MAX_GRASPS)]
+    #[arg(long, value_name = "N", default_value_t = fcgrasp::DEFAULT_MAX_GRASPS, allow_negative_numbers = true)]
     pub max_grasps: u64,
 
     #[command(flatten)]

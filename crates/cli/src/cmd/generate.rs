@@ -27,7 +27,12 @@ pub struct Args {
     pub out: PathBuf,
 
     /// The seed of the object's grid phase (the airfoil ignores it).
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0,
+        allow_negative_numbers = true
+    )]
     pub seed: u64,
 
     /// Print one JSON document instead of a summary.

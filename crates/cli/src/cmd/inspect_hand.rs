@@ -26,11 +26,21 @@ pub struct Args {
     pub options: HandOptions,
 
     /// Random joint configurations sampled per finger for the workspace summary.
-    #[arg(long, value_name = "N", default_value_t = 20_000)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 20_000,
+        allow_negative_numbers = true
+    )]
     pub samples: usize,
 
     /// The seed of the workspace sampling.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0,
+        allow_negative_numbers = true
+    )]
     pub seed: u64,
 
     /// Print one JSON document instead of a summary.

@@ -27,7 +27,7 @@ pub const DEFAULT_TIME_LIMIT: &str = "60";
 #[derive(Debug, clap::Args)]
 pub struct SearchArgs {
     /// Fingers (default: 7 frictionless, 3 with friction; with a hand, its finger count).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub fingers: Option<usize>,
 
     /// tree: complete (a grasp, or a proof that none exists); local: the local search
@@ -51,19 +51,19 @@ pub struct SearchArgs {
     pub local_optimal: bool,
 
     /// Local-search starts: per tree node, or in all with --method local.
-    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1_000_000), allow_negative_numbers = true)]
     pub starts: u64,
 
     /// The most moves of one local search.
-    #[arg(long, value_name = "K", default_value_t = fcgrasp::DEFAULT_MAX_ITERATIONS)]
+    #[arg(long, value_name = "K", default_value_t = fcgrasp::DEFAULT_MAX_ITERATIONS, allow_negative_numbers = true)]
     pub max_iterations: usize,
 
     /// The most tree nodes searched (default: no limit).
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_negative_numbers = true)]
     pub max_nodes: Option<usize>,
 
     /// The wall-time budget in seconds; 0 means no limit.
-    #[arg(long, value_name = "SECONDS", default_value = DEFAULT_TIME_LIMIT, value_parser = parse_time_limit)]
+    #[arg(long, value_name = "SECONDS", default_value = DEFAULT_TIME_LIMIT, value_parser = parse_time_limit, allow_negative_numbers = true)]
     pub time_limit: Duration,
 
     /// Leave the trace out of the answer (it can be large for long tree searches).
