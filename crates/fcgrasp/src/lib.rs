@@ -73,3 +73,8 @@ pub use planner::{
     DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS,
 };
 pub use report::{CertificateReport, CheckReport, ContactReport, InspectReport, TraceEntry};
+
+/// The examples of `docs/library.md`, run as doctests so the page stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/library.md")]
+pub struct LibraryDocs;

@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use clap::Parser;
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value};
 
 use crate::cmd::plan;
 use crate::exit::{self, bad};
@@ -130,8 +130,9 @@ fn entry_words(m: &Map<String, Value>) -> Result<Vec<String>, String> {
     Ok(words)
 }
 
-/// Plans one entry: the plan's JSON, or the error as one line.
-fn plan_entry(entry: &Entry) -> Result<Value, String> {
+/// Plans one entry: the plan's JSON (fields in `plan --json`'s order), or the error as
+/// one line.
+fn plan_entry(entry: &Entry) -> Result<String, String> {
     let m = entry.value.as_ref().map_err(Clone::clone)?;
     let words = entry_words(m)?;
     let args = EntryArgs::try_parse_from(words).map_err(|e| {
@@ -140,10 +141,10 @@ fn plan_entry(entry: &Entry) -> Result<Value, String> {
         first.trim_start_matches("error: ").to_owned()
     })?;
     let a = args.plan;
-    let run = || -> anyhow::Result<Value> {
+    let run = || -> anyhow::Result<String> {
         let (_, loaded) = a.object.load()?;
         let p = plan::planner(&a, loaded.set)?.plan()?;
-        Ok(serde_json::to_value(&p)?)
+        Ok(serde_json::to_string(&p)?)
     };
     run().map_err(|e| exit::one_line(&e))
 }
@@ -239,18 +240,17 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     let worker = || loop {
         let i = next.fetch_add(1, Ordering::SeqCst);
         let Some(entry) = todo.get(i) else { break };
-        let mut line = json!({ "entry": entry.line, "object": entry.object() });
-        match plan_entry(entry) {
+        let head = format!("{{\"entry\":{},\"object\":{}", entry.line, entry.object());
+        let mut text = match plan_entry(entry) {
             Ok(p) => {
-                line["plan"] = p;
                 ok.fetch_add(1, Ordering::SeqCst);
+                format!("{head},\"plan\":{p}}}")
             }
             Err(e) => {
-                line["error"] = Value::String(e);
                 failed.fetch_add(1, Ordering::SeqCst);
+                format!("{head},\"error\":{}}}", Value::String(e))
             }
-        }
-        let mut text = line.to_string();
+        };
         text.push('\n');
         let mut f = out.lock().unwrap_or_else(|e| e.into_inner());
         if let Err(e) = f.write_all(text.as_bytes()).and_then(|()| f.flush()) {
