@@ -1,0 +1,154 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! Thesis Examples 8 and 9: a kinematically feasible form-closure grasp on the bulb with
+//! five fingers of the Yaskawa hand (mu = 0.3), and the tree against the exhaustive
+//! baseline under a real hand's reachability.
+
+use fcgrasp_closure::verify;
+use fcgrasp_geometry::generators::by_name;
+use fcgrasp_geometry::{Neighbors, PointSet};
+use fcgrasp_kinematics::{FilterOptions, Hand, HandFilter};
+use fcgrasp_lp::builtin::Builtin;
+use fcgrasp_search::{FeasibilityFilter, HeuristicKind, Neighborhood, SearchOptions};
+use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch};
+use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
+
+/// Plans on the bulb with the Yaskawa hand and checks the grasp is executable.
+fn check_bulb(seed: u64, neighborhood: Neighborhood) {
+    let bulb = by_name("bulb", 0).unwrap();
+    let filter = HandFilter::new(Hand::yaskawa(), &bulb.set, FilterOptions::default()).unwrap();
+    let table = WrenchTable::new(
+        &bulb.set,
+        ContactModel::frictional(0.3, 20).unwrap(),
+        TorqueScale::Auto,
+    )
+    .unwrap();
+    let options = TreeOptions {
+        search: SearchOptions {
+            neighborhood,
+            ..SearchOptions::default()
+        },
+        time_limit: Some(std::time::Duration::from_secs(60)),
+        ..TreeOptions::default()
+    };
+    let r = TreeSearch::new(Builtin, &options)
+        .run(
+            &bulb.set,
+            &table,
+            5,
+            &filter,
+            &HeuristicKind::Po,
+            &options,
+            seed,
+        )
+        .unwrap();
+    let Outcome::FormClosure { grasp, verdict } = r.outcome else {
+        panic!("no grasp: {:?}", r.outcome)
+    };
+    let mut w = Vec::new();
+    table.gather(&grasp, &mut w);
+    verify(&w, &verdict, &options.search.closure.tolerances).unwrap();
+    let angles = filter.joint_angles(&grasp).unwrap();
+    let hand = filter.hand();
+    assert_eq!(angles.len(), 5);
+    for (f, q) in angles.iter().enumerate() {
+        assert!(filter.allows(f, grasp[f]));
+        let finger = hand.finger(f).unwrap();
+        assert_eq!(q.len(), 3, "the Yaskawa fingers have theta1..theta3");
+        for (angle, lim) in q.iter().zip(finger.limits()) {
+            assert!(
+                lim.contains(*angle),
+                "finger {f}: {angle} outside [{}, {}]",
+                lim.lower(),
+                lim.upper()
+            );
+        }
+        let tip = hand.fingertip(f, q).unwrap();
+        let target = bulb.set.position(grasp[f]);
+        let err = (0..3)
+            .map(|k| (tip[k] - target[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let scale = (0..3)
+            .map(|k| target[k].powi(2))
+            .sum::<f64>()
+            .sqrt()
+            .max(1.0);
+        assert!(
+            err / scale <= 1e-6,
+            "finger {f}: fingertip {tip:?} misses contact {target:?} by {err}"
+        );
+    }
+}
+
+#[test]
+fn example_8_bulb_with_the_yaskawa_hand() {
+    check_bulb(8, Neighborhood::Graph);
+}
+
+#[test]
+fn example_9_bulb_with_the_yaskawa_hand_another_start() {
+    check_bulb(9, Neighborhood::Cell);
+}
+
+/// A small random subset of the bulb under the hand's filter: the tree and the exhaustive
+/// baseline (over ordered assignments) agree.
+#[test]
+fn tree_agrees_with_exhaustive_under_the_hand() {
+    let bulb = by_name("bulb", 0).unwrap();
+    let model = ContactModel::frictional(0.15, 6).unwrap();
+    let mut agree = [0usize; 2];
+    for trial in 0..10u64 {
+        // Every (97 + 20 trial)-th point with a trial offset: 7 to 16 points spread over the bulb.
+        let keep: Vec<usize> = (0..bulb.set.len())
+            .filter(|i| (i + 13 * trial as usize) % (97 + 20 * trial as usize) == 0)
+            .collect();
+        let sub = bulb.set.subset(&keep).unwrap();
+        let sub = PointSet::with_center_of_mass(
+            sub.positions().to_vec(),
+            sub.normals().to_vec(),
+            Neighbors::empty(sub.len()).unwrap(),
+            [0.0; 3],
+        )
+        .unwrap();
+        let filter = HandFilter::new(Hand::yaskawa(), &sub, FilterOptions::default()).unwrap();
+        let table = WrenchTable::new(&sub, model, TorqueScale::Auto).unwrap();
+        let fingers = 3;
+        let ex = exhaustive(
+            &Builtin,
+            &table,
+            fingers,
+            &filter,
+            &ExhaustiveOptions::default(),
+        )
+        .unwrap();
+        let options = TreeOptions::default();
+        let r = TreeSearch::new(Builtin, &options)
+            .run(
+                &sub,
+                &table,
+                fingers,
+                &filter,
+                &HeuristicKind::Po,
+                &options,
+                trial,
+            )
+            .unwrap();
+        let tree_found = matches!(r.outcome, Outcome::FormClosure { .. });
+        assert_eq!(
+            tree_found,
+            ex.first.is_some(),
+            "trial {trial}: tree {:?}",
+            r.outcome
+        );
+        assert!(!matches!(r.outcome, Outcome::BudgetExhausted(_)));
+        agree[tree_found as usize] += 1;
+    }
+    println!(
+        "hand-filtered subsets: {} with a grasp, {} without",
+        agree[1], agree[0]
+    );
+    assert!(
+        agree[0] >= 1 && agree[1] >= 1,
+        "both outcomes should occur: {agree:?}"
+    );
+}
