@@ -40,8 +40,11 @@
 //! iteration cap turns anything else into [`LpError`].
 //!
 //! The inverse is refactorised (Gauss-Jordan with partial pivoting on row-normalised `M`)
-//! every [`REFACTOR_INTERVAL`] pivots and once more before optimality is declared, and `x`
-//! and the slacks are then recomputed from the active rows, so drift does not accumulate.
+//! every [`REFACTOR_INTERVAL`] pivots; at optimality `x = M^-1 r` and `y = M^-T c` are
+//! recomputed with one step of iterative refinement against the basis rows, so the
+//! returned vertex and duals do not inherit the drift of the updates. `M^-1` is stored
+//! column by column (every per-iteration operation reads columns), the per-row state in one
+//! array, and the loops are specialised for `n = 6` and `n = 7` (phase 1 of `n = 6`).
 //!
 //! When some `b_i < 0`, a phase 1 first solves
 //!
@@ -114,11 +117,9 @@ pub struct Builtin;
 #[derive(Debug, Default)]
 pub struct BuiltinWorkspace {
     core: Core,
-    norms: Vec<f64>,
     p1_a: Vec<f64>,
     p1_b: Vec<f64>,
     p1_c: Vec<f64>,
-    p1_norms: Vec<f64>,
     iterations: usize,
 }
 
@@ -136,8 +137,6 @@ struct Problem<'a> {
     a: &'a [f64],
     b: &'a [f64],
     c: &'a [f64],
-    /// `||a_i||_2`, or 1 for a zero row.
-    norms: &'a [f64],
 }
 
 impl Problem<'_> {
@@ -155,12 +154,27 @@ enum Outcome {
     Unbounded,
 }
 
+/// Per-row state, kept together so the ratio pass streams through one array.
+#[derive(Debug, Clone, Copy, Default)]
+struct RowState {
+    /// `b_i - a_i . x` (for inactive rows, up to the pending step).
+    slack: f64,
+    /// `a_i . d` of the last pass that visited the row.
+    ad: f64,
+    /// `||a_i||_2`, or 1 for a zero row.
+    norm: f64,
+    /// `1 / norm`.
+    inv_norm: f64,
+    /// The row is in the basis (`a_i . x = b_i`).
+    active: bool,
+}
+
 /// The simplex state.
 #[derive(Debug, Default)]
 struct Core {
     n: usize,
     m: usize,
-    /// `M^-1`, row-major `n x n`.
+    /// `M^-1`, column-major `n x n` (column `p` is `M^-1 e_p`, contiguous).
     minv: Vec<f64>,
     /// Scratch for refactorisation (`n x n`).
     lu: Vec<f64>,
@@ -168,14 +182,17 @@ struct Core {
     y: Vec<f64>,
     /// The column `M^-1 e_p` of the current pivot.
     u: Vec<f64>,
-    /// Scratch row vector.
+    /// Scratch vectors.
     v: Vec<f64>,
+    w: Vec<f64>,
     /// Basis position -> row index (`< m`) or pseudo row `m + k` for `x_k`.
     basis: Vec<usize>,
-    active: Vec<bool>,
-    slack: Vec<f64>,
-    /// `a_i . d` of the current iteration.
-    ad: Vec<f64>,
+    rows: Vec<RowState>,
+    /// The slacks of the inactive rows must be recomputed as `b - A x` in the next pass.
+    fresh: bool,
+    /// The step `t` of the last pivot, not yet applied to the slacks of the inactive rows
+    /// (the next ratio pass applies `slack_i -= t * ad_i` as it goes).
+    pending: f64,
     iterations: usize,
 }
 
@@ -192,37 +209,80 @@ fn reset_vec<T: Clone>(v: &mut Vec<T>, len: usize, value: T) {
     v.resize(len, value);
 }
 
-/// Row 2-norms of the row-major `m x n` matrix `a`, 1 for zero rows.
-fn row_norms(a: &[f64], n: usize, out: &mut Vec<f64>) {
-    out.clear();
-    out.extend(a.chunks_exact(n).map(|r| {
-        let s = norm(r);
-        if s > 0.0 {
-            s
-        } else {
-            1.0
+/// `||a||_2`, or 1 for a zero row.
+fn row_norm(a: &[f64]) -> f64 {
+    let s = norm(a);
+    if s > 0.0 {
+        s
+    } else {
+        1.0
+    }
+}
+
+/// `a . b` for slices of length `N` (unrolled, no bounds checks), or of any equal length
+/// when `N == 0`.
+#[inline(always)]
+fn dot_n<const N: usize>(a: &[f64], b: &[f64]) -> f64 {
+    if N > 0 {
+        if let (Ok(a), Ok(b)) = (<&[f64; N]>::try_from(a), <&[f64; N]>::try_from(b)) {
+            let mut s = 0.0;
+            for k in 0..N {
+                s += a[k] * b[k];
+            }
+            return s;
         }
-    }));
+    }
+    dot(a, b)
+}
+
+/// `y -= f * x`.
+#[inline(always)]
+fn axpy_n<const N: usize>(f: f64, x: &[f64], y: &mut [f64]) {
+    if N > 0 {
+        if let (Ok(x), Ok(y)) = (<&[f64; N]>::try_from(x), <&mut [f64; N]>::try_from(&mut *y)) {
+            for k in 0..N {
+                y[k] -= f * x[k];
+            }
+            return;
+        }
+    }
+    for (yk, xk) in y.iter_mut().zip(x) {
+        *yk -= f * xk;
+    }
 }
 
 impl Core {
-    /// Sets up `M = I` (all pseudo rows) for an `n`-variable, `m`-row problem at the current
+    /// Sets up the row states and `M = I` (all pseudo rows) for problem `p` at the current
     /// `x` (which must have `n` entries).
     fn start(&mut self, p: &Problem<'_>) {
         let n = p.n;
         let m = p.m();
         self.n = n;
         self.m = m;
+        let at_origin = self.x.iter().all(|&v| v == 0.0);
+        self.rows.clear();
+        self.rows
+            .extend(p.a.chunks_exact(n).zip(p.b).map(|(row, &b)| {
+                let norm = row_norm(row);
+                RowState {
+                    slack: b,
+                    ad: 0.0,
+                    norm,
+                    inv_norm: 1.0 / norm,
+                    active: false,
+                }
+            }));
         self.identity_basis();
+        // At x = 0 the slacks are b; otherwise the first pass computes them.
+        self.fresh = !at_origin;
         reset_vec(&mut self.lu, n * n, 0.0);
         reset_vec(&mut self.y, n, 0.0);
         reset_vec(&mut self.u, n, 0.0);
         reset_vec(&mut self.v, n, 0.0);
-        reset_vec(&mut self.slack, m, 0.0);
-        reset_vec(&mut self.ad, m, 0.0);
-        self.compute_slacks(p);
+        reset_vec(&mut self.w, n, 0.0);
     }
 
+    /// `M = I`: every basis position a pseudo row, no active row.
     fn identity_basis(&mut self) {
         let (n, m) = (self.n, self.m);
         reset_vec(&mut self.minv, n * n, 0.0);
@@ -231,45 +291,41 @@ impl Core {
         }
         self.basis.clear();
         self.basis.extend(m..m + n);
-        reset_vec(&mut self.active, m, false);
+        self.rows.iter_mut().for_each(|r| r.active = false);
+        self.fresh = true;
+        self.pending = 0.0;
     }
 
-    fn compute_slacks(&mut self, p: &Problem<'_>) {
-        for (i, s) in self.slack.iter_mut().enumerate() {
-            *s = p.b[i] - dot(p.row(i), &self.x);
+    /// Row `p` of `M`, dotted with `z`.
+    fn basis_row_dot(&self, p: &Problem<'_>, pos: usize, z: &[f64]) -> f64 {
+        let e = self.basis[pos];
+        if e < self.m {
+            dot(p.row(e), z)
+        } else {
+            z[e - self.m]
         }
     }
 
-    /// `y = M^-T c`.
-    fn compute_multipliers(&mut self, c: &[f64]) {
-        let n = self.n;
-        self.y.iter_mut().for_each(|v| *v = 0.0);
-        for (i, &ci) in c.iter().enumerate() {
-            if ci != 0.0 {
-                let row = &self.minv[i * n..(i + 1) * n];
-                for (yj, &mij) in self.y.iter_mut().zip(row) {
-                    *yj += ci * mij;
-                }
-            }
-        }
-    }
-
-    fn column_norm_sq(&self, j: usize) -> f64 {
-        let n = self.n;
-        (0..n).map(|i| self.minv[i * n + j].powi(2)).sum()
-    }
-
-    /// The improving basis position and the direction sign, or `None` at optimality.
-    fn price(&self, p: &Problem<'_>, threshold: f64, bland: bool) -> Option<(usize, f64)> {
+    /// Computes the multipliers `y = M^-T c` (`y_p` = column `p` of `M^-1` dotted with `c`)
+    /// and returns the improving basis position and the direction sign, or `None` at
+    /// optimality.
+    #[inline(always)]
+    fn price<const N: usize>(
+        &mut self,
+        p: &Problem<'_>,
+        threshold: f64,
+        bland: bool,
+    ) -> Option<(usize, f64)> {
         let (n, m) = (self.n, self.m);
         let mut best: Option<(usize, f64)> = None;
         let mut best_score = 0.0;
         let mut best_index = usize::MAX;
-        for pos in 0..n {
-            let e = self.basis[pos];
-            let y = self.y[pos];
+        let cols = self.minv.chunks_exact(n).zip(&self.basis).zip(&mut self.y);
+        for (pos, ((col, &e), yp)) in cols.enumerate() {
+            let y = dot_n::<N>(col, p.c);
+            *yp = y;
             let (eligible, sigma, gain, index) = if e < m {
-                (-y * p.norms[e] > threshold, -1.0, -y, n + e)
+                (-y * self.rows[e].norm > threshold, -1.0, -y, n + e)
             } else {
                 (y.abs() > threshold, y.signum(), y.abs(), e - m)
             };
@@ -282,7 +338,8 @@ impl Core {
                     best = Some((pos, sigma));
                 }
             } else {
-                let score = gain * gain / self.column_norm_sq(pos);
+                // Steepest edge: gain per unit length of d = +-M^-1 e_p.
+                let score = gain * gain / dot_n::<N>(col, col);
                 if score > best_score {
                     best_score = score;
                     best = Some((pos, sigma));
@@ -292,16 +349,72 @@ impl Core {
         best
     }
 
-    /// Rebuilds `M^-1` from the basis rows and recomputes `x` and the slacks. Returns
-    /// `false` (leaving `minv` unspecified) when the basis is numerically singular.
+    /// `x = M^-1 r` and `y = M^-T c`, each with one step of iterative refinement against
+    /// the basis rows (`r_p = b_e` for a row, the pinned `x_k` for a pseudo row), so the
+    /// returned vertex and duals are accurate even when `M^-1` carries update error.
+    fn polish(&mut self, p: &Problem<'_>) {
+        let n = self.n;
+        for pos in 0..n {
+            let e = self.basis[pos];
+            self.v[pos] = if e < self.m {
+                p.b[e]
+            } else {
+                self.x[e - self.m]
+            };
+        }
+        // x0 = M^-1 r.
+        let mut x0 = std::mem::take(&mut self.w);
+        x0.iter_mut().for_each(|v| *v = 0.0);
+        for (col, &rp) in self.minv.chunks_exact(n).zip(&self.v) {
+            for (xi, &ci) in x0.iter_mut().zip(col) {
+                *xi += rp * ci;
+            }
+        }
+        // res = r - M x0 (in v), then x = x0 + M^-1 res.
+        for pos in 0..n {
+            let mx = self.basis_row_dot(p, pos, &x0);
+            self.v[pos] -= mx;
+        }
+        for (col, &rp) in self.minv.chunks_exact(n).zip(&self.v) {
+            for (xi, &ci) in x0.iter_mut().zip(col) {
+                *xi += rp * ci;
+            }
+        }
+        self.x.copy_from_slice(&x0);
+        // y0 = M^-T c; rc = c - M^T y0 (in x0's buffer); y = y0 + M^-T rc.
+        for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(n)) {
+            *yp = dot(col, p.c);
+        }
+        x0.copy_from_slice(p.c);
+        for pos in 0..n {
+            let e = self.basis[pos];
+            let yp = self.y[pos];
+            if e < self.m {
+                for (rk, &a) in x0.iter_mut().zip(p.row(e)) {
+                    *rk -= yp * a;
+                }
+            } else {
+                x0[e - self.m] -= yp;
+            }
+        }
+        for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(n)) {
+            *yp += dot(col, &x0);
+        }
+        self.w = x0;
+    }
+
+    /// Rebuilds `M^-1` from the basis rows and recomputes `x` (the slacks follow in the next
+    /// ratio pass). Returns `false` (leaving `minv` unspecified) when the basis is
+    /// numerically singular.
     fn refactor(&mut self, p: &Problem<'_>) -> bool {
         let (n, m) = (self.n, self.m);
-        // lu = D M with unit rows; minv starts as I and becomes (D M)^-1 by Gauss-Jordan.
+        // lu = D M with unit rows; minv starts as I and becomes (D M)^-1, row-major, by
+        // Gauss-Jordan with partial pivoting.
         for pos in 0..n {
             let e = self.basis[pos];
             let dst = &mut self.lu[pos * n..(pos + 1) * n];
             if e < m {
-                let s = 1.0 / p.norms[e];
+                let s = self.rows[e].inv_norm;
                 for (d, &a) in dst.iter_mut().zip(p.row(e)) {
                     *d = a * s;
                 }
@@ -351,31 +464,35 @@ impl Core {
                 }
             }
         }
-        // M^-1 = (D M)^-1 D: scale column pos by 1 / ||row||.
+        // M^-1 = (D M)^-1 D: scale column pos by 1 / ||row||; then transpose to the
+        // column-major storage.
         for pos in 0..n {
             let e = self.basis[pos];
             if e < m {
-                let s = 1.0 / p.norms[e];
+                let s = self.rows[e].inv_norm;
                 for i in 0..n {
                     self.minv[i * n + pos] *= s;
                 }
             }
         }
-        // x = M^-1 r, r_p = b_e for rows, the pinned value for pseudo rows.
+        for i in 0..n {
+            for j in i + 1..n {
+                self.minv.swap(i * n + j, j * n + i);
+            }
+        }
+        // x = M^-1 r = sum_p r_p col_p, r_p = b_e for rows, the pinned value for pseudo rows.
         for pos in 0..n {
             let e = self.basis[pos];
             self.v[pos] = if e < m { p.b[e] } else { self.x[e - m] };
         }
-        for i in 0..n {
-            self.x[i] = dot(&self.minv[i * n..(i + 1) * n], &self.v);
-        }
-        self.compute_slacks(p);
-        for pos in 0..n {
-            let e = self.basis[pos];
-            if e < m {
-                self.slack[e] = 0.0;
+        self.x.iter_mut().for_each(|v| *v = 0.0);
+        for (col, &r) in self.minv.chunks_exact(n).zip(&self.v) {
+            for (xi, &ci) in self.x.iter_mut().zip(col) {
+                *xi += r * ci;
             }
         }
+        self.fresh = true;
+        self.pending = 0.0;
         true
     }
 
@@ -393,13 +510,99 @@ impl Core {
             ));
         }
         self.identity_basis();
-        self.compute_slacks(p);
         Ok(())
+    }
+
+    /// One pass over the inactive rows: applies the pending step to the slacks (or
+    /// recomputes them), stores `a_i . d` for `d = sigma u`, and keeps the row with the
+    /// smallest ratio `max(slack_i, 0) / (a_i . d)` among those with `a_i . d > pivot_tol
+    /// ||a_i||`. Ratios within a relative [`RATIO_TIE_TOL`] of the smallest are ties, won by
+    /// the largest `a_i . d / ||a_i||` (Bland: by the first row). `None`: no row blocks.
+    #[inline(always)]
+    fn ratio_pass<const N: usize>(
+        &mut self,
+        p: &Problem<'_>,
+        sigma: f64,
+        pivot_tol: f64,
+        bland: bool,
+    ) -> Option<(usize, f64)> {
+        let n = self.n;
+        let u = &self.u[..n];
+        let x = &self.x[..n];
+        let fresh = self.fresh;
+        let t_prev = self.pending;
+        let mut best = None;
+        let mut rmin = f64::INFINITY;
+        let mut best_cos = 0.0;
+        let rows = p.a.chunks_exact(n).zip(p.b).zip(self.rows.iter_mut());
+        for (i, ((row, &b), st)) in rows.enumerate() {
+            if st.active {
+                continue;
+            }
+            let slack = if fresh {
+                b - dot_n::<N>(row, x)
+            } else {
+                st.slack - t_prev * st.ad
+            };
+            st.slack = slack;
+            let ad = sigma * dot_n::<N>(row, u);
+            st.ad = ad;
+            let cos = ad * st.inv_norm;
+            if cos > pivot_tol {
+                let sc = slack.max(0.0);
+                let lim = rmin * ad;
+                if sc < lim * (1.0 - RATIO_TIE_TOL) {
+                    rmin = sc / ad;
+                    best = Some((i, rmin));
+                    best_cos = cos;
+                } else if !bland && sc <= lim * (1.0 + RATIO_TIE_TOL) && cos > best_cos {
+                    let r = sc / ad;
+                    best = Some((i, r));
+                    best_cos = cos;
+                    rmin = rmin.min(r);
+                }
+            }
+        }
+        self.fresh = false;
+        self.pending = 0.0;
+        best
+    }
+
+    /// Replaces basis row `pos` by row `q`:
+    /// `M^-1 <- M^-1 - u (a_q^T M^-1 - e_p^T) / (a_q . u)` with `u` the old column `pos`,
+    /// i.e. column `j != pos` loses `u (a_q . col_j) / alpha` and column `pos` becomes
+    /// `u / alpha`, `alpha = a_q . u`.
+    #[inline(always)]
+    fn pivot<const N: usize>(&mut self, p: &Problem<'_>, pos: usize, q: usize, alpha: f64) {
+        let n = self.n;
+        let aq = p.row(q);
+        let u = &self.u[..n];
+        for (j, col) in self.minv.chunks_exact_mut(n).enumerate() {
+            if j == pos {
+                for (c, &uk) in col.iter_mut().zip(u) {
+                    *c = uk / alpha;
+                }
+            } else {
+                let f = dot_n::<N>(aq, col) / alpha;
+                if f != 0.0 {
+                    axpy_n::<N>(f, u, col);
+                }
+            }
+        }
     }
 
     /// Runs the simplex from `M = I` at the current (feasible) `x`.
     fn run(&mut self, p: &Problem<'_>) -> Result<Outcome, LpError> {
         self.start(p);
+        match p.n {
+            6 => self.iterate::<6>(p),
+            7 => self.iterate::<7>(p),
+            _ => self.iterate::<0>(p),
+        }
+    }
+
+    /// The simplex loop, specialised for `n == N` (or any `n` when `N == 0`).
+    fn iterate<const N: usize>(&mut self, p: &Problem<'_>) -> Result<Outcome, LpError> {
         let (n, m) = (self.n, self.m);
         let threshold = OPTIMALITY_TOL * norm(p.c);
         let limit = ITERATION_LIMIT_BASE + ITERATION_LIMIT_PER_DIM * (m + n);
@@ -409,15 +612,10 @@ impl Core {
         let mut resets = 0;
         let mut iterations = 0;
         loop {
-            self.compute_multipliers(p.c);
-            let Some((pos, sigma)) = self.price(p, threshold, bland) else {
-                if since_refactor == 0 {
-                    self.iterations += iterations;
-                    return Ok(Outcome::Optimal);
-                }
-                self.refactor_or_reset(p, &mut resets)?;
-                since_refactor = 0;
-                continue;
+            let Some((pos, sigma)) = self.price::<N>(p, threshold, bland) else {
+                self.polish(p);
+                self.iterations += iterations;
+                return Ok(Outcome::Optimal);
             };
             if iterations >= limit {
                 return Err(LpError::solver(
@@ -426,63 +624,17 @@ impl Core {
                 ));
             }
             iterations += 1;
-            for i in 0..n {
-                self.u[i] = self.minv[i * n + pos];
-            }
+            self.u.copy_from_slice(&self.minv[pos * n..(pos + 1) * n]);
             let dnorm = norm(&self.u);
-
-            // Ratio test, first pass: the smallest ratio.
-            let mut t_min = f64::INFINITY;
-            for i in 0..m {
-                if self.active[i] {
-                    self.ad[i] = 0.0;
-                    continue;
-                }
-                let ad = sigma * dot(p.row(i), &self.u);
-                self.ad[i] = ad;
-                if ad > PIVOT_TOL * p.norms[i] * dnorm {
-                    let r = self.slack[i].max(0.0) / ad;
-                    if r < t_min {
-                        t_min = r;
-                    }
-                }
-            }
-            if t_min == f64::INFINITY {
+            let Some((q, t)) = self.ratio_pass::<N>(p, sigma, PIVOT_TOL * dnorm, bland) else {
                 self.iterations += iterations;
                 return Ok(Outcome::Unbounded);
-            }
-            // Second pass: among the ties, the largest normalised pivot (or the first row).
-            let bound = t_min * (1.0 + RATIO_TIE_TOL);
-            let mut q = usize::MAX;
-            let mut t = t_min;
-            let mut best = f64::NEG_INFINITY;
-            for i in 0..m {
-                let ad = self.ad[i];
-                if self.active[i] || ad <= PIVOT_TOL * p.norms[i] * dnorm {
-                    continue;
-                }
-                let r = self.slack[i].max(0.0) / ad;
-                if r <= bound {
-                    let cos = ad / p.norms[i];
-                    if bland {
-                        q = i;
-                        t = r;
-                        break;
-                    }
-                    if cos > best {
-                        best = cos;
-                        q = i;
-                        t = r;
-                    }
-                }
-            }
-            if q == usize::MAX {
-                return Err(LpError::solver(NAME, "ratio test found no row"));
-            }
+            };
 
+            let entering = self.rows[q];
             let xinf = self.x.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
             let degenerate =
-                self.slack[q].max(0.0) <= FEASIBILITY_TOL * (p.b[q].abs() + p.norms[q] * xinf);
+                entering.slack.max(0.0) <= FEASIBILITY_TOL * (p.b[q].abs() + entering.norm * xinf);
             if degenerate {
                 degenerate_run += 1;
                 if degenerate_run >= DEGENERATE_PIVOTS_BEFORE_BLAND {
@@ -493,47 +645,24 @@ impl Core {
                 bland = false;
             }
 
-            // Step.
+            // Step; the inactive rows' slacks are updated by the next ratio pass. The
+            // leaving row's slack becomes 0 - t * (a . d) = t with a . d = sigma = -1.
             let step = t * sigma;
             for (xi, &ui) in self.x.iter_mut().zip(&self.u) {
                 *xi += step * ui;
             }
-            for i in 0..m {
-                if !self.active[i] {
-                    self.slack[i] -= t * self.ad[i];
-                }
-            }
-            self.slack[q] = 0.0;
+            self.pending = t;
             let leaving = self.basis[pos];
             if leaving < m {
-                self.active[leaving] = false;
-                self.slack[leaving] = t;
+                let st = &mut self.rows[leaving];
+                st.active = false;
+                st.slack = 0.0;
+                st.ad = sigma;
             }
 
-            // M^-1 <- M^-1 - u (a_q^T M^-1 - e_p^T) / (a_q . u).
-            let alpha = sigma * self.ad[q];
-            let aq = p.row(q);
-            for j in 0..n {
-                let mut s = 0.0;
-                for (i, &a) in aq.iter().enumerate() {
-                    s += a * self.minv[i * n + j];
-                }
-                self.v[j] = s;
-            }
-            for j in 0..n {
-                let f = if j == pos {
-                    (self.v[j] - 1.0) / alpha
-                } else {
-                    self.v[j] / alpha
-                };
-                if f != 0.0 {
-                    for i in 0..n {
-                        self.minv[i * n + j] -= self.u[i] * f;
-                    }
-                }
-            }
+            self.pivot::<N>(p, pos, q, sigma * entering.ad);
             self.basis[pos] = q;
-            self.active[q] = true;
+            self.rows[q].active = true;
 
             since_refactor += 1;
             if since_refactor >= REFACTOR_INTERVAL {
@@ -566,15 +695,12 @@ impl LpSolver for Builtin {
 
         let BuiltinWorkspace {
             core,
-            norms,
             p1_a,
             p1_b,
             p1_c,
-            p1_norms,
             iterations,
         } = ws;
         core.iterations = 0;
-        row_norms(lp.constraints(), n, norms);
         reset_vec(&mut core.x, n, 0.0);
 
         if lp.rhs().iter().any(|&b| b < 0.0) {
@@ -584,9 +710,8 @@ impl LpSolver for Builtin {
             p1_b.clear();
             let mut bmax = 0.0f64;
             let mut s0 = 0.0f64;
-            let rows = lp.constraints().chunks_exact(n);
-            for ((row, &nrm), &b) in rows.zip(norms.iter()).zip(lp.rhs()) {
-                let inv = 1.0 / nrm;
+            for (row, &b) in lp.constraints().chunks_exact(n).zip(lp.rhs()) {
+                let inv = 1.0 / row_norm(row);
                 p1_a.extend(row.iter().map(|a| a * inv));
                 p1_a.push(-1.0);
                 let bi = b * inv;
@@ -599,14 +724,12 @@ impl LpSolver for Builtin {
             p1_b.push(0.0);
             reset_vec(p1_c, n1, 0.0);
             p1_c[n] = -1.0;
-            row_norms(p1_a, n1, p1_norms);
             core.x.push(s0);
             let phase1 = Problem {
                 n: n1,
                 a: p1_a,
                 b: p1_b,
                 c: p1_c,
-                norms: p1_norms,
             };
             match core.run(&phase1)? {
                 Outcome::Optimal => {}
@@ -630,7 +753,6 @@ impl LpSolver for Builtin {
             a: lp.constraints(),
             b: lp.rhs(),
             c: lp.objective(),
-            norms,
         };
         let outcome = core.run(&phase2);
         *iterations = core.iterations;
@@ -693,15 +815,12 @@ mod tests {
             f(&c.y, c.y.capacity()),
             f(&c.u, c.u.capacity()),
             f(&c.v, c.v.capacity()),
+            f(&c.w, c.w.capacity()),
             (c.basis.as_ptr() as usize, c.basis.capacity()),
-            (c.active.as_ptr() as usize, c.active.capacity()),
-            f(&c.slack, c.slack.capacity()),
-            f(&c.ad, c.ad.capacity()),
-            f(&ws.norms, ws.norms.capacity()),
+            (c.rows.as_ptr() as usize, c.rows.capacity()),
             f(&ws.p1_a, ws.p1_a.capacity()),
             f(&ws.p1_b, ws.p1_b.capacity()),
             f(&ws.p1_c, ws.p1_c.capacity()),
-            f(&ws.p1_norms, ws.p1_norms.capacity()),
             f(&out.x, out.x.capacity()),
             f(&out.duals, out.duals.capacity()),
         ]
