@@ -23,15 +23,15 @@ use crate::{DenseLp, LpError, LpSolver, Solution};
 /// The LP backends fcgrasp knows, compiled in or not (see [`Backend::available`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Backend {
-    /// [`crate::builtin::Builtin`], feature `builtin`.
+    /// `Builtin` (module `builtin`), feature `builtin`.
     Builtin,
-    /// [`crate::minilp::Minilp`], feature `minilp`.
+    /// `Minilp` (module `minilp`), feature `minilp`.
     Minilp,
-    /// [`crate::good_lp::GoodLpMicrolp`], feature `good_lp`.
+    /// `GoodLpMicrolp` (module `good_lp`), feature `good_lp`.
     Microlp,
-    /// [`crate::good_lp::GoodLpClarabel`], feature `good_lp`.
+    /// `GoodLpClarabel` (module `good_lp`), feature `good_lp`.
     Clarabel,
-    /// `GoodLpHighs` in [`crate::good_lp`], feature `highs`.
+    /// `GoodLpHighs` (module `good_lp`), feature `highs`.
     Highs,
 }
 
