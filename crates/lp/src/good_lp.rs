@@ -1,5 +1,5 @@
 //! Backends through [`good_lp`](https://docs.rs/good_lp): [`GoodLpMicrolp`],
-//! [`GoodLpClarabel`] and, with the `highs` feature, [`GoodLpHighs`].
+//! [`GoodLpClarabel`] and, with the `highs` feature, `GoodLpHighs`.
 //!
 //! Each solve builds a good_lp model with `n` free variables and one `<=` constraint per
 //! non-zero row (a zero row `0 . x <= b_i` is checked directly: infeasible when `b_i < 0`,
