@@ -1156,3 +1156,63 @@ fn batch_runs_resumes_and_shards() {
     let foreign = f.write("foreign.jsonl", "{\"something\": 1}\n");
     check_error(&["batch", &manifest, "--out", &foreign], 2, "foreign.jsonl");
 }
+
+#[test]
+fn batch_sigint_stops_after_the_current_entry_and_resumes() {
+    let f = Files::new();
+    // Entries slow enough (resampling builds a kNN graph) that the signal lands mid-run.
+    let entries = 10;
+    let line = "{\"object\": \"builtin:airfoil\", \"resample\": 12000, \"friction\": 0.5, \"no_trace\": true}\n";
+    let manifest = f.write("slow.jsonl", &line.repeat(entries));
+    let out = PathBuf::from(f.path("slow-results.jsonl"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fcgrasp"))
+        .args([
+            "batch",
+            &manifest,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the first result line, then interrupt.
+    let start = std::time::Instant::now();
+    while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) == 0 {
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no result line within 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    let partial = result_lines(&out);
+    assert!(
+        !partial.is_empty() && partial.len() < entries,
+        "{} of {entries} lines",
+        partial.len()
+    );
+    // A rerun resumes: every entry exactly once, every line whole.
+    let (code, _, err) = fcgrasp(&[
+        "batch",
+        &manifest,
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let all = result_lines(&out);
+    assert_eq!(all.len(), entries);
+    let mut seen: Vec<u64> = all.iter().map(|l| l["entry"].as_u64().unwrap()).collect();
+    seen.sort_unstable();
+    seen.dedup();
+    assert_eq!(seen.len(), entries);
+}

@@ -12,7 +12,7 @@ use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use clap::Parser;
@@ -213,8 +213,19 @@ fn done_entries(path: &Path) -> anyhow::Result<HashSet<usize>> {
     Ok(done)
 }
 
+/// Set by the SIGINT handler: workers finish their current entry and take no new one.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// The exit code after SIGINT (128 + SIGINT's number, as shells report it).
+const EXIT_INTERRUPTED: u8 = 130;
+
 /// Runs the subcommand.
+///
+/// SIGINT (Ctrl-C) stops the run after the entries in progress: every result line already
+/// written is whole, so a rerun with the same arguments resumes where it stopped.
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
+    // A second handler cannot be installed in one process; that only matters in tests.
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
     let entries = read_manifest(&a.manifest)?;
     let done = done_entries(&a.out)?;
     let shard: Vec<&Entry> = entries
@@ -238,6 +249,9 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     let (ok, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
     let worker = || loop {
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            break;
+        }
         let i = next.fetch_add(1, Ordering::SeqCst);
         let Some(entry) = todo.get(i) else { break };
         let head = format!("{{\"entry\":{},\"object\":{}", entry.line, entry.object());
@@ -269,6 +283,14 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     });
     if let Some(e) = write_error.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
+    }
+    if INTERRUPTED.load(Ordering::SeqCst) {
+        eprintln!(
+            "interrupted: {} entries written to {}; rerun the same command to resume",
+            ok.load(Ordering::SeqCst) + failed.load(Ordering::SeqCst),
+            a.out.display()
+        );
+        return Ok(ExitCode::from(EXIT_INTERRUPTED));
     }
     if !a.quiet {
         eprintln!(
