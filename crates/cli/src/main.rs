@@ -10,6 +10,7 @@ mod args;
 mod cmd;
 mod exit;
 mod output;
+mod render;
 
 use std::panic::{self, AssertUnwindSafe};
 use std::process::ExitCode;
