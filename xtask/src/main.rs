@@ -4,6 +4,7 @@
 //! Each task is one module with a `run(args)` function; add a task by adding a module and
 //! a line to the `match` in [`main`].
 
+mod bench;
 mod fixtures;
 
 use std::process::ExitCode;
@@ -14,6 +15,11 @@ usage: cargo xtask TASK [ARGS]
 tasks:
   fixtures [--check]   write fixtures/objects/*.ply from the built-in generators
                        (--check: only report the ones that are out of date)
+  bench [--quick] [--examples] [--no-peers]
+                       measure closure tests, local search, the thesis examples,
+                       planning against sampling, tree against exhaustive and the
+                       Python peers; write docs/performance.md and docs/examples.md
+                       (re-runs itself in release; --quick: about 3 minutes)
 ";
 
 fn main() -> ExitCode {
@@ -27,6 +33,8 @@ fn main() -> ExitCode {
     };
     let result = match task {
         "fixtures" => fixtures::run(rest),
+        "bench" => bench::run(rest),
+        "bench-inner" => bench::run_inner(rest),
         "help" | "-h" | "--help" => {
             print!("{USAGE}");
             Ok(())

@@ -1,0 +1,509 @@
+//! `cargo xtask bench [--quick] [--examples] [--no-peers]`: one seeded run of every
+//! performance measurement, printed as tables and written to `docs/performance.md` and
+//! `docs/examples.md`.
+//!
+//! The measurements run in-process, so they must be optimised: when the xtask itself was
+//! built without optimisations (`cargo xtask` builds it in debug), `bench` re-executes
+//! itself as `cargo run --release -p xtask --features minilp,good_lp -- bench-inner ARGS`.
+//!
+//! Timing: every figure is a distribution over batches. A batch runs the measured call
+//! in a loop (the count calibrated once so a batch takes about [`Mode::batch_target`]) and
+//! records the mean time per call; the tables give the median and the 10th-90th
+//! percentile range over batches.
+
+mod cases;
+mod peers;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context};
+
+/// The command line this module documents in the generated docs.
+const COMMAND_FULL: &str = "cargo xtask bench";
+/// The quick variant.
+const COMMAND_QUICK: &str = "cargo xtask bench --quick";
+
+/// How much to measure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// `--quick`: fewer batches, seeds and sizes (about 3 minutes on 2 cores).
+    pub quick: bool,
+    /// Run the Python peers.
+    pub peers: bool,
+    /// Only the thesis examples (`--examples`).
+    pub examples_only: bool,
+}
+
+impl Mode {
+    /// Batches per distribution.
+    pub fn batches(&self) -> usize {
+        if self.quick {
+            7
+        } else {
+            21
+        }
+    }
+
+    /// The wall time one batch aims at.
+    pub fn batch_target(&self) -> Duration {
+        if self.quick {
+            Duration::from_millis(15)
+        } else {
+            Duration::from_millis(60)
+        }
+    }
+
+    /// Seeds for experiments over seeds.
+    pub fn seeds(&self) -> u64 {
+        if self.quick {
+            5
+        } else {
+            15
+        }
+    }
+}
+
+/// A distribution of per-call times, in seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dist {
+    /// The median.
+    pub median: f64,
+    /// The 10th percentile.
+    pub p10: f64,
+    /// The 90th percentile.
+    pub p90: f64,
+}
+
+impl Dist {
+    /// The quantiles of `samples` (nearest rank); `None` when empty.
+    pub fn of(mut samples: Vec<f64>) -> Option<Dist> {
+        if samples.is_empty() {
+            return None;
+        }
+        samples.sort_by(f64::total_cmp);
+        let q = |p: f64| {
+            let i = ((samples.len() - 1) as f64 * p).round() as usize;
+            samples.get(i).copied().unwrap_or(f64::NAN)
+        };
+        Some(Dist {
+            median: q(0.5),
+            p10: q(0.1),
+            p90: q(0.9),
+        })
+    }
+
+    /// `median (p10-p90)` with units.
+    pub fn show(&self) -> String {
+        format!(
+            "{} ({}-{})",
+            fmt_time(self.median),
+            fmt_time(self.p10),
+            fmt_time(self.p90)
+        )
+    }
+}
+
+/// The median of integers (the lower middle for even counts).
+pub fn median_u(mut v: Vec<u64>) -> Option<u64> {
+    v.sort_unstable();
+    v.get(v.len().saturating_sub(1) / 2).copied()
+}
+
+/// Times `f` per call: one calibration loop of about `mode.batch_target()`, then
+/// `mode.batches()` loops of the calibrated count.
+pub fn per_call(mode: &Mode, mut f: impl FnMut()) -> Dist {
+    let target = mode.batch_target();
+    let t = Instant::now();
+    let mut n = 0u64;
+    while t.elapsed() < target {
+        f();
+        n += 1;
+    }
+    let n = n.max(1);
+    let samples = (0..mode.batches())
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..n {
+                f();
+            }
+            t.elapsed().as_secs_f64() / n as f64
+        })
+        .collect();
+    Dist::of(samples).unwrap_or(Dist {
+        median: f64::NAN,
+        p10: f64::NAN,
+        p90: f64::NAN,
+    })
+}
+
+/// Seconds with a unit chosen for 3 significant figures.
+pub fn fmt_time(s: f64) -> String {
+    if !s.is_finite() {
+        return "-".into();
+    }
+    let (v, u) = if s < 1e-6 {
+        (s * 1e9, "ns")
+    } else if s < 1e-3 {
+        (s * 1e6, "µs")
+    } else if s < 1.0 {
+        (s * 1e3, "ms")
+    } else {
+        (s, "s")
+    };
+    if v < 10.0 {
+        format!("{v:.2} {u}")
+    } else if v < 100.0 {
+        format!("{v:.1} {u}")
+    } else {
+        format!("{v:.0} {u}")
+    }
+}
+
+/// A ratio `a / b` as `x.xx`.
+pub fn fmt_ratio(a: f64, b: f64) -> String {
+    let r = a / b;
+    if !r.is_finite() {
+        "-".into()
+    } else if r < 10.0 {
+        format!("{r:.2}")
+    } else {
+        format!("{r:.0}")
+    }
+}
+
+/// A markdown table (also what the terminal shows).
+#[derive(Debug, Clone, Default)]
+pub struct Table {
+    /// Column headers.
+    pub head: Vec<String>,
+    /// Rows of cells.
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    /// A table with these headers.
+    pub fn new(head: &[&str]) -> Self {
+        Table {
+            head: head.iter().map(|s| s.to_string()).collect(),
+            rows: Vec::new(),
+        }
+    }
+
+    /// Adds a row.
+    pub fn row(&mut self, cells: Vec<String>) {
+        self.rows.push(cells);
+    }
+
+    /// Markdown with padded columns.
+    pub fn markdown(&self) -> String {
+        let cols = self.head.len();
+        let mut w: Vec<usize> = self.head.iter().map(|h| h.chars().count()).collect();
+        for r in &self.rows {
+            for (i, c) in r.iter().enumerate().take(cols) {
+                w[i] = w[i].max(c.chars().count());
+            }
+        }
+        let line = |cells: &[String]| {
+            let mut s = String::from("|");
+            for (i, width) in w.iter().enumerate() {
+                let c = cells.get(i).map(String::as_str).unwrap_or("");
+                let pad = width.saturating_sub(c.chars().count());
+                let _ = write!(s, " {c}{} |", " ".repeat(pad));
+            }
+            s.push('\n');
+            s
+        };
+        let mut out = line(&self.head);
+        out.push('|');
+        for width in &w {
+            let _ = write!(out, "{}|", "-".repeat(width + 2));
+        }
+        out.push('\n');
+        for r in &self.rows {
+            out.push_str(&line(r));
+        }
+        out
+    }
+}
+
+/// One section of the report: a heading, prose and tables, in order.
+#[derive(Debug, Clone, Default)]
+pub struct Section {
+    /// Heading.
+    pub title: String,
+    /// Markdown body.
+    pub body: String,
+}
+
+impl Section {
+    /// A section with this heading.
+    pub fn new(title: &str) -> Self {
+        Section {
+            title: title.into(),
+            body: String::new(),
+        }
+    }
+
+    /// Appends a paragraph.
+    pub fn para(&mut self, text: &str) {
+        self.body.push_str(text.trim());
+        self.body.push_str("\n\n");
+    }
+
+    /// Appends a table.
+    pub fn table(&mut self, t: &Table) {
+        self.body.push_str(&t.markdown());
+        self.body.push('\n');
+    }
+
+    /// Prints the section to stdout.
+    pub fn print(&self) {
+        println!("## {}\n\n{}", self.title, self.body);
+    }
+
+    fn markdown(&self) -> String {
+        format!("## {}\n\n{}", self.title, self.body)
+    }
+}
+
+/// The workspace root (xtask's parent).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
+/// `cargo xtask bench ARGS`: re-executes in release when this build is unoptimised.
+pub fn run(args: &[String]) -> anyhow::Result<()> {
+    if cfg!(debug_assertions) {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        eprintln!("bench: building the xtask in release (the measurements run in-process)");
+        let status = Command::new(cargo)
+            .current_dir(workspace_root())
+            .args([
+                "run",
+                "--release",
+                "--package",
+                "xtask",
+                "--features",
+                "minilp,good_lp",
+                "--",
+                "bench-inner",
+            ])
+            .args(args)
+            .status()
+            .context("running cargo")?;
+        if !status.success() {
+            bail!("the release bench run failed ({status})");
+        }
+        return Ok(());
+    }
+    run_inner(args)
+}
+
+/// `bench-inner ARGS`: the measurements themselves.
+pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
+    let mut mode = Mode {
+        quick: false,
+        peers: true,
+        examples_only: false,
+    };
+    for a in args {
+        match a.as_str() {
+            "--quick" => mode.quick = true,
+            "--examples" => mode.examples_only = true,
+            "--no-peers" => mode.peers = false,
+            other => {
+                bail!("unknown bench option {other:?} (expected --quick, --examples, --no-peers)")
+            }
+        }
+    }
+    let started = Instant::now();
+    let root = workspace_root();
+    let command = match (mode.quick, mode.examples_only) {
+        (_, true) => format!(
+            "{COMMAND_FULL} --examples{}",
+            if mode.quick { " --quick" } else { "" }
+        ),
+        (true, _) => COMMAND_QUICK.to_string(),
+        (false, _) => COMMAND_FULL.to_string(),
+    };
+    let examples = cases::examples(&mode)?;
+    examples.print();
+    write_examples_doc(&root, &command, &examples)?;
+    if mode.examples_only {
+        return Ok(());
+    }
+    let mut sections = Vec::new();
+    let closure = cases::closure(&mode)?;
+    closure.section.print();
+    sections.push(closure.section.clone());
+    let local = cases::local_search(&mode)?;
+    local.print();
+    sections.push(local);
+    sections.push(examples);
+    let sampling = cases::sampling(&mode)?;
+    sampling.print();
+    sections.push(sampling);
+    let exhaustive = cases::tree_vs_exhaustive(&mode)?;
+    exhaustive.print();
+    sections.push(exhaustive);
+    // Quick mode runs the peers only when the rest left time in its 3-minute budget.
+    let peer_budget = Duration::from_secs(150);
+    let peers = if !mode.peers {
+        peers::skipped("skipped (`--no-peers`)")
+    } else if mode.quick && started.elapsed() > peer_budget {
+        peers::skipped("skipped: quick mode had no time left after the Rust measurements")
+    } else {
+        peers::run(&root, &mode, &closure.pools)
+    };
+    peers.print();
+    sections.push(peers);
+    write_performance_doc(&root, &command, &mode, &sections, started.elapsed())?;
+    eprintln!(
+        "bench: done in {:.0} s; wrote docs/performance.md and docs/examples.md",
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// The machine, from `nproc` and `/proc/cpuinfo`.
+fn machine() -> String {
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get().to_string())
+        .unwrap_or_else(|_| "?".into());
+    let model = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let rustc = Command::new("rustc")
+        .arg("--version")
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_default();
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next().map(str::to_string))
+        .unwrap_or_else(|| "?".into());
+    format!(
+        "{cores} logical cores (`nproc`), {model}; {rustc}; 1-minute load average {load} \
+         when the run ended (the machine is shared, so other work competes for the cores)"
+    )
+}
+
+fn today() -> String {
+    Command::new("date")
+        .args(["-u", "+%Y-%m-%d %H:%M UTC"])
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown date".into())
+}
+
+fn write_performance_doc(
+    root: &Path,
+    command: &str,
+    mode: &Mode,
+    sections: &[Section],
+    took: Duration,
+) -> anyhow::Result<()> {
+    let mut s = String::new();
+    s.push_str("# Performance\n\n");
+    s.push_str(
+        "Generated by `cargo xtask bench` (xtask/src/bench.rs); every number below was \
+         measured by the run described here, none typed by hand. Rerun it to refresh this \
+         file.\n\n",
+    );
+    let _ = writeln!(s, "- Machine: {}", machine());
+    let _ = writeln!(s, "- Date: {}", today());
+    let _ = writeln!(
+        s,
+        "- Command: `{command}` ({} mode, {} batches per distribution, {} seeds; took {:.0} s). \
+         The full run is `{COMMAND_FULL}`; `{COMMAND_QUICK}` is the quick one.",
+        if mode.quick { "quick" } else { "full" },
+        mode.batches(),
+        mode.seeds(),
+        took.as_secs_f64()
+    );
+    s.push_str(
+        "- Times are medians with the 10th-90th percentile range over batches in \
+         parentheses; a batch is the mean over a calibrated loop of calls.\n\
+         - The bench builds the xtask in release with the `minilp` and `good_lp` backends \
+         (`cargo run --release -p xtask --features minilp,good_lp -- bench-inner`).\n\n",
+    );
+    for sec in sections {
+        s.push_str(&sec.markdown());
+    }
+    let path = root.join("docs/performance.md");
+    std::fs::write(&path, s).with_context(|| format!("writing {}", path.display()))
+}
+
+fn write_examples_doc(root: &Path, command: &str, sec: &Section) -> anyhow::Result<()> {
+    let mut s = String::new();
+    s.push_str("# The thesis's examples\n\n");
+    let _ = writeln!(
+        s,
+        "Generated by `{command}` (also part of `{COMMAND_FULL}`); machine: {}; {}.\n",
+        machine(),
+        today()
+    );
+    s.push_str(&sec.markdown());
+    let path = root.join("docs/examples.md");
+    std::fs::write(&path, s).with_context(|| format!("writing {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check_dist(samples: &[f64], expected: Option<(f64, f64, f64)>) {
+        let d = Dist::of(samples.to_vec()).map(|d| (d.median, d.p10, d.p90));
+        assert_eq!(d, expected, "{samples:?}");
+    }
+
+    #[test]
+    fn quantiles() {
+        check_dist(&[], None);
+        check_dist(&[3.0], Some((3.0, 3.0, 3.0)));
+        check_dist(&[5.0, 1.0, 3.0], Some((3.0, 1.0, 5.0)));
+        let ten: Vec<f64> = (0..11).rev().map(f64::from).collect();
+        check_dist(&ten, Some((5.0, 1.0, 9.0)));
+    }
+
+    fn check_time(s: f64, expected: &str) {
+        assert_eq!(fmt_time(s), expected, "{s}");
+    }
+
+    #[test]
+    fn time_units() {
+        check_time(2.5e-9, "2.50 ns");
+        check_time(3.8e-5, "38.0 µs");
+        check_time(0.482, "482 ms");
+        check_time(1.57, "1.57 s");
+        check_time(f64::NAN, "-");
+    }
+
+    #[test]
+    fn table_pads_columns() {
+        let mut t = Table::new(&["a", "bb"]);
+        t.row(vec!["xyz".into(), "1".into()]);
+        assert_eq!(t.markdown(), "| a   | bb |\n|-----|----|\n| xyz | 1  |\n");
+    }
+
+    #[test]
+    fn integer_median() {
+        assert_eq!(median_u(vec![]), None);
+        assert_eq!(median_u(vec![9, 1, 5]), Some(5));
+        assert_eq!(median_u(vec![4, 1, 3, 2]), Some(2));
+    }
+}

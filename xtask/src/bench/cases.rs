@@ -1,0 +1,758 @@
+//! The Rust measurements: closure tests per backend, local-search steps, the thesis's
+//! examples, planning against random sampling, and the tree against exhaustive search.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use fcgrasp_closure::{ClosureOptions, ClosureTester, Wrench};
+use fcgrasp_geometry::generators::by_name;
+use fcgrasp_geometry::PointSet;
+use fcgrasp_lp::{AnySolver, Backend, Builtin};
+use fcgrasp_search::{
+    AllowedSets, HeuristicKind, LocalSearch, Neighborhood, NoFilter, Par, Problem, SearchOptions,
+};
+use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch};
+use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::{fmt_ratio, fmt_time, median_u, per_call, Dist, Mode, Section, Table};
+
+/// The generator seed of the committed fixtures (`cargo xtask fixtures`).
+const FIXTURE_SEED: u64 = crate::fixtures::SEED;
+
+/// Grasps per closure-test pool.
+const POOL: usize = 256;
+
+/// Friction of the frictional closure-test pools (the issue names none; the closure
+/// crate's criterion bench uses the same).
+const POOL_MU: f64 = 0.5;
+
+/// Cone edges everywhere (the thesis's m = 20).
+const CONE_EDGES: usize = 20;
+
+/// Random sampling gives up after this many grasps.
+const SAMPLING_CAP: u64 = 2_000_000;
+
+/// One closure-test pool: a label, its contact count and model, and the wrench sets.
+#[derive(Debug, Clone)]
+pub struct Pool {
+    /// Short label, e.g. `a: 7 x 1`.
+    pub label: String,
+    /// The wrench sets.
+    pub grasps: Vec<Vec<Wrench>>,
+    /// The built-in backend's certified verdicts.
+    pub ours: Vec<bool>,
+    /// The built-in backend's median time per test, in seconds.
+    pub builtin_median: f64,
+}
+
+/// The closure section and the pools it measured (the Python peers reuse them).
+#[derive(Debug, Clone)]
+pub struct ClosureOut {
+    /// The report.
+    pub section: Section,
+    /// The pools.
+    pub pools: Vec<Pool>,
+}
+
+fn object(name: &str) -> anyhow::Result<PointSet> {
+    Ok(by_name(name, FIXTURE_SEED)
+        .with_context(|| format!("generating {name}"))?
+        .set)
+}
+
+fn table(set: &PointSet, model: ContactModel) -> anyhow::Result<WrenchTable> {
+    WrenchTable::new(set, model, TorqueScale::Auto).context("building the wrench table")
+}
+
+fn frictional(mu: f64) -> anyhow::Result<ContactModel> {
+    ContactModel::frictional(mu, CONE_EDGES).context("contact model")
+}
+
+/// `fingers` distinct uniformly random points.
+fn random_grasp(n: usize, fingers: usize, rng: &mut ChaCha8Rng, out: &mut Vec<usize>) {
+    out.clear();
+    while out.len() < fingers {
+        let i = rng.random_range(0..n);
+        if !out.contains(&i) {
+            out.push(i);
+        }
+    }
+}
+
+fn pool(label: &str, table: &WrenchTable, fingers: usize, rng: &mut ChaCha8Rng) -> Pool {
+    let mut g = Vec::new();
+    let grasps = (0..POOL)
+        .map(|_| {
+            random_grasp(table.len(), fingers, rng, &mut g);
+            let mut ws = Vec::new();
+            table.gather(&g, &mut ws);
+            ws
+        })
+        .collect();
+    Pool {
+        label: label.into(),
+        grasps,
+        ours: Vec::new(),
+        builtin_median: f64::NAN,
+    }
+}
+
+/// 1. The certified closure test ([`ClosureTester::test`]) per enabled backend.
+pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
+    eprintln!("bench: closure tests");
+    let set = object("airfoil")?;
+    let mut rng = ChaCha8Rng::seed_from_u64(0x00c1_05e5);
+    let t1 = table(&set, ContactModel::Frictionless)?;
+    let tf = table(&set, frictional(POOL_MU)?)?;
+    let mut pools = vec![
+        pool("a: 7 x 1 (frictionless)", &t1, 7, &mut rng),
+        pool("b: 4 x 20", &tf, 4, &mut rng),
+        pool("c: 5 x 20", &tf, 5, &mut rng),
+    ];
+    let mut tbl = Table::new(&[
+        "case",
+        "backend",
+        "time per test",
+        "ratio to minilp",
+        "form-closure",
+        "errors",
+        "verdicts differing from builtin",
+    ]);
+    for p in &mut pools {
+        let mut tester = ClosureTester::new(Builtin);
+        p.ours = p
+            .grasps
+            .iter()
+            .map(|g| tester.test(g).map(|v| v.form_closure).unwrap_or(false))
+            .collect();
+        let mut rows: Vec<(String, Dist, usize, usize, usize)> = Vec::new();
+        let mut minilp = None;
+        let variants: &[bool] = if p.label.starts_with('a') {
+            &[true, false]
+        } else {
+            &[true]
+        };
+        for &fast_path in variants {
+            for &b in Backend::available() {
+                let solver = AnySolver::new(b)?;
+                let options = ClosureOptions {
+                    fast_path,
+                    ..ClosureOptions::default()
+                };
+                let mut tester = ClosureTester::with_options(solver, options);
+                let mut fc = 0;
+                let mut errors = 0;
+                let mut differ = 0;
+                for (g, &ours) in p.grasps.iter().zip(&p.ours) {
+                    match tester.test(g) {
+                        Ok(v) => {
+                            fc += usize::from(v.form_closure);
+                            differ += usize::from(v.form_closure != ours);
+                        }
+                        Err(_) => errors += 1,
+                    }
+                }
+                let mut i = 0;
+                let grasps = &p.grasps;
+                let d = per_call(mode, || {
+                    i = (i + 1) % grasps.len();
+                    if let Some(g) = grasps.get(i) {
+                        let _ = black_box(tester.test(black_box(g)).map(|v| v.form_closure));
+                    }
+                });
+                if fast_path && b == Backend::Builtin {
+                    p.builtin_median = d.median;
+                }
+                if fast_path && b == Backend::Minilp {
+                    minilp = Some(d.median);
+                }
+                let name = if fast_path {
+                    b.name().to_string()
+                } else {
+                    format!("{} (no fast path)", b.name())
+                };
+                rows.push((name, d, fc, errors, differ));
+            }
+        }
+        for (name, d, fc, errors, differ) in rows {
+            tbl.row(vec![
+                p.label.clone(),
+                name,
+                d.show(),
+                minilp.map_or("-".into(), |m| fmt_ratio(d.median, m)),
+                format!("{fc}/{}", p.grasps.len()),
+                errors.to_string(),
+                differ.to_string(),
+            ]);
+        }
+    }
+    let mut s = Section::new("1. Closure test per LP backend");
+    s.para(&format!(
+        "The certified test (`ClosureTester::test`, default options, so the 7-contact \
+         fast path, which needs no LP, decides (a) for every backend; (a) is also timed \
+         with it off) on pools of {POOL} seeded random grasps of distinct points \
+         of `airfoil` (seed {FIXTURE_SEED}); frictional pools use mu = {POOL_MU}, m = \
+         {CONE_EDGES}. Each batch cycles through the pool. `ratio to minilp` is this \
+         backend's median over minilp's (below 1 is faster). Errors are tests the backend \
+         could not certify (`ClosureError`)."
+    ));
+    s.table(&tbl);
+    Ok(ClosureOut { section: s, pools })
+}
+
+/// Per-step time of the local search: total search time over total moves, per batch of
+/// seeded searches.
+#[allow(clippy::too_many_arguments)]
+fn step_time(
+    batches: usize,
+    set: &PointSet,
+    table: &WrenchTable,
+    fingers: usize,
+    h: HeuristicKind,
+    options: &SearchOptions,
+    seeds: u64,
+) -> anyhow::Result<(Dist, usize)> {
+    let allowed = AllowedSets::all(set.len(), fingers);
+    let problem = Problem {
+        set,
+        table,
+        allowed: &allowed,
+        filter: &NoFilter,
+    };
+    let mut search = LocalSearch::new(Builtin, options.closure);
+    let mut samples = Vec::new();
+    let mut moves = 0;
+    // Warm-up: one search (scratch allocation).
+    search.run(&problem, &h, options, 0)?;
+    for _ in 0..batches {
+        let mut time = 0.0;
+        let mut it = 0usize;
+        for seed in 0..seeds {
+            let t = Instant::now();
+            let r = search.run(&problem, &h, options, seed)?;
+            time += t.elapsed().as_secs_f64();
+            it += r.iterations;
+        }
+        moves = it;
+        if it > 0 {
+            samples.push(time / it as f64);
+        }
+    }
+    let d = Dist::of(samples).context("no search made a move")?;
+    Ok((d, moves))
+}
+
+/// A local-search timing case: label, object, table, fingers, heuristic, neighbourhood,
+/// move cap, seeds per batch.
+type StepCase<'a> = (
+    String,
+    &'a PointSet,
+    &'a WrenchTable,
+    usize,
+    HeuristicKind,
+    Neighborhood,
+    usize,
+    u64,
+);
+
+/// 2. Local-search step time, sequential against a 2-thread rayon pool.
+pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
+    eprintln!("bench: local search steps");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .context("building a 2-thread rayon pool")?;
+    let revolved = object("revolved")?;
+    let airfoil = object("airfoil")?;
+    let t_rev = table(&revolved, ContactModel::Frictionless)?;
+    let t_air = table(&airfoil, frictional(0.2)?)?;
+    // (b) with the cell neighbourhood tests thousands of candidates per step; a few steps
+    // give its per-step time.
+    let b_cap = if mode.quick { 3 } else { 10 };
+    let cases: Vec<StepCase<'_>> = vec![
+        (
+            "a: ||PO||, revolved, 7 frictionless".into(),
+            &revolved,
+            &t_rev,
+            7,
+            HeuristicKind::Po,
+            Neighborhood::Graph,
+            10_000,
+            8,
+        ),
+        (
+            "a: ||PO||, revolved, 7 frictionless".into(),
+            &revolved,
+            &t_rev,
+            7,
+            HeuristicKind::Po,
+            Neighborhood::Cell,
+            10_000,
+            8,
+        ),
+        (
+            "b: ||PO|| - ||PQ||, airfoil, 5 x 20, mu 0.2".into(),
+            &airfoil,
+            &t_air,
+            5,
+            HeuristicKind::PoMinusPq,
+            Neighborhood::Graph,
+            10_000,
+            2,
+        ),
+        (
+            "b: ||PO|| - ||PQ||, airfoil, 5 x 20, mu 0.2".into(),
+            &airfoil,
+            &t_air,
+            5,
+            HeuristicKind::PoMinusPq,
+            Neighborhood::Cell,
+            b_cap,
+            1,
+        ),
+    ];
+    let mut tbl = Table::new(&[
+        "case",
+        "neighbourhood",
+        "points",
+        "moves per batch",
+        "sequential per step",
+        "rayon (2 threads) per step",
+        "speed-up",
+    ]);
+    // The costly cell-neighbourhood po-pq case (about half a second per step) uses
+    // few batches.
+    let few_batches = if mode.quick { 3 } else { 7 };
+    for (label, set, table, fingers, h, hood, cap, seeds) in cases {
+        let options = SearchOptions {
+            neighborhood: hood,
+            record_trace: false,
+            max_iterations: cap,
+            ..SearchOptions::default()
+        };
+        let m = if cap < 100 {
+            few_batches
+        } else {
+            mode.batches()
+        };
+        let (seq, moves) = step_time(m, set, table, fingers, h, &options, seeds)?;
+        let par_options = SearchOptions {
+            par: Par::Rayon,
+            ..options
+        };
+        let (par, _) =
+            pool.install(|| step_time(m, set, table, fingers, h, &par_options, seeds))?;
+        tbl.row(vec![
+            label,
+            format!("{hood:?}").to_lowercase(),
+            set.len().to_string(),
+            moves.to_string(),
+            seq.show(),
+            par.show(),
+            fmt_ratio(seq.median, par.median),
+        ]);
+    }
+    let mut s = Section::new("2. Local search: time per step, sequential against parallel");
+    s.para(&format!(
+        "Total search time over total moves for a batch of seeded searches from random \
+         initial grasps (`LocalSearch::run`, no trace); the rayon runs use `Par::Rayon` \
+         inside a 2-thread pool. `Par::Rayon` only splits a step whose work is at least \
+         `PAR_MIN_WORK` = {} units (one `||PO||` evaluation = 1, one closure test = \
+         `LP_WORK` = {}), so small steps run sequentially either way. The cell-neighbourhood \
+         po-pq case stops after {b_cap} moves per search. Speed-up = sequential / rayon.",
+        fcgrasp_search::local::PAR_MIN_WORK,
+        fcgrasp_search::local::LP_WORK,
+    ));
+    s.table(&tbl);
+    Ok(s)
+}
+
+/// One of the thesis's examples.
+struct Example {
+    label: &'static str,
+    object: &'static str,
+    model: ContactModel,
+    fingers: usize,
+    heuristic: HeuristicKind,
+    local_optimal: bool,
+    seed: u64,
+    thesis_iterations: usize,
+}
+
+fn thesis_examples() -> anyhow::Result<Vec<Example>> {
+    let fl = ContactModel::Frictionless;
+    let e = |label, object, model, fingers, heuristic, local_optimal, seed, thesis_iterations| {
+        Example {
+            label,
+            object,
+            model,
+            fingers,
+            heuristic,
+            local_optimal,
+            seed,
+            thesis_iterations,
+        }
+    };
+    Ok(vec![
+        e("1", "revolved", fl, 7, HeuristicKind::Po, false, 0, 84),
+        e(
+            "2 (no solution)",
+            "patch",
+            fl,
+            7,
+            HeuristicKind::Po,
+            false,
+            0,
+            311,
+        ),
+        e("3", "airfoil", fl, 7, HeuristicKind::Po, false, 0, 68),
+        e("4", "airfoil", fl, 7, HeuristicKind::Po, false, 1, 171),
+        e(
+            "5",
+            "airfoil",
+            frictional(0.2)?,
+            4,
+            HeuristicKind::Po,
+            false,
+            0,
+            71,
+        ),
+        e(
+            "6",
+            "airfoil",
+            frictional(0.2)?,
+            3,
+            HeuristicKind::Po,
+            false,
+            0,
+            43,
+        ),
+        e(
+            "7",
+            "sphere",
+            frictional(0.3)?,
+            5,
+            HeuristicKind::PoMinusPq,
+            false,
+            0,
+            23,
+        ),
+        e(
+            "7 revised",
+            "sphere",
+            frictional(0.3)?,
+            5,
+            HeuristicKind::PoMinusPq,
+            true,
+            0,
+            77,
+        ),
+    ])
+}
+
+fn outcome_name(o: &Outcome) -> String {
+    match o {
+        Outcome::FormClosure { .. } => "form-closure".into(),
+        Outcome::NoSolution(_) => "no solution (proved)".into(),
+        Outcome::BudgetExhausted(b) => format!("budget ({b:?})"),
+    }
+}
+
+/// The safety time limit of every tree run (not reached in the recorded runs unless the
+/// table says "budget").
+const TREE_TIME_LIMIT: Duration = Duration::from_secs(60);
+
+/// 3. The thesis's examples 1-7 on the fixture objects.
+pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
+    eprintln!("bench: thesis examples");
+    let reps = if mode.quick { 5 } else { 21 };
+    let mut tbl = Table::new(&[
+        "example",
+        "object",
+        "fingers, model",
+        "heuristic",
+        "seed",
+        "neighbourhood",
+        "outcome",
+        "iterations (thesis)",
+        "local minima",
+        "nodes",
+        "time",
+    ]);
+    for ex in thesis_examples()? {
+        let set = object(ex.object)?;
+        let t = table(&set, ex.model)?;
+        for hood in [Neighborhood::Cell, Neighborhood::Graph] {
+            let mut options = TreeOptions {
+                time_limit: Some(TREE_TIME_LIMIT),
+                ..TreeOptions::default()
+            };
+            options.search.neighborhood = hood;
+            options.search.local_optimal = ex.local_optimal;
+            let mut tree = TreeSearch::new(Builtin, &options);
+            let mut times = Vec::new();
+            let mut last = None;
+            for _ in 0..reps {
+                let t0 = Instant::now();
+                let r = tree.run(
+                    &set,
+                    &t,
+                    ex.fingers,
+                    &NoFilter,
+                    &ex.heuristic,
+                    &options,
+                    ex.seed,
+                )?;
+                times.push(t0.elapsed().as_secs_f64());
+                last = Some(r);
+            }
+            let r = last.context("no repetitions")?;
+            let d = Dist::of(times).context("no times")?;
+            tbl.row(vec![
+                ex.label.into(),
+                ex.object.into(),
+                match ex.model {
+                    ContactModel::Frictionless => format!("{} frictionless", ex.fingers),
+                    ContactModel::Frictional { mu, cone_sides } => {
+                        format!("{} x {cone_sides}, mu {mu}", ex.fingers)
+                    }
+                    #[allow(unreachable_patterns)]
+                    _ => format!("{}", ex.fingers),
+                },
+                format!(
+                    "{}{}",
+                    match ex.heuristic {
+                        HeuristicKind::Po => "po",
+                        HeuristicKind::PoMinusPq => "po-pq",
+                    },
+                    if ex.local_optimal {
+                        ", local_optimal"
+                    } else {
+                        ""
+                    }
+                ),
+                ex.seed.to_string(),
+                format!("{hood:?}").to_lowercase(),
+                outcome_name(&r.outcome),
+                format!("{} ({})", r.stats.iterations, ex.thesis_iterations),
+                r.stats.local_minima.to_string(),
+                r.stats.nodes_expanded.to_string(),
+                d.show(),
+            ]);
+        }
+    }
+    let mut s = Section::new("3. The thesis's Examples 1-7");
+    s.para(&format!(
+        "The tree (`TreeSearch::run` with `TreeOptions::default()` and \
+         `SearchOptions::default()`: the `cell` neighbourhood, one start per node, union \
+         pruning on, a trace recorded; plus the same with the `graph` neighbourhood, and a \
+         {}-s safety time limit) on the fixture objects (generator seed {FIXTURE_SEED}), \
+         built-in LP backend, one thread. Time is the median (p10-p90) over {reps} \
+         repetitions of the whole search. `nodes` counts node searches. Our objects are \
+         reconstructions of the thesis's, and the local search is not the thesis's code, \
+         so the iteration counts are not expected to match the thesis's (in parentheses); \
+         the thesis reports no times.",
+        TREE_TIME_LIMIT.as_secs()
+    ));
+    s.table(&tbl);
+    Ok(s)
+}
+
+/// 4. Planning (the tree) against random sampling with the same closure test.
+pub fn sampling(mode: &Mode) -> anyhow::Result<Section> {
+    eprintln!("bench: planning against random sampling");
+    let seeds = mode.seeds();
+    let mut tbl = Table::new(&[
+        "example",
+        "object",
+        "fingers",
+        "random: grasps tested (median)",
+        "random: time (median)",
+        "random: found",
+        "tree: closure tests (median)",
+        "tree: time (median)",
+        "tree: found",
+        "time ratio random / tree",
+    ]);
+    for ex in thesis_examples()? {
+        if ex.local_optimal || ex.object == "patch" {
+            continue;
+        }
+        let set = object(ex.object)?;
+        let t = table(&set, ex.model)?;
+        let mut tester = ClosureTester::new(Builtin);
+        let mut r_tests = Vec::new();
+        let mut r_times = Vec::new();
+        let mut r_found = 0;
+        let options = TreeOptions {
+            time_limit: Some(TREE_TIME_LIMIT),
+            ..TreeOptions::default()
+        };
+        let mut tree = TreeSearch::new(Builtin, &options);
+        let mut t_tests = Vec::new();
+        let mut t_times = Vec::new();
+        let mut t_found = 0;
+        let mut g = Vec::new();
+        for seed in 0..seeds {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let t0 = Instant::now();
+            let mut n = 0u64;
+            let mut found = false;
+            while n < SAMPLING_CAP {
+                random_grasp(t.len(), ex.fingers, &mut rng, &mut g);
+                n += 1;
+                if tester.summary_grasp(&t, &g)?.form_closure {
+                    found = true;
+                    break;
+                }
+            }
+            r_times.push(t0.elapsed().as_secs_f64());
+            r_tests.push(n);
+            r_found += usize::from(found);
+            let t0 = Instant::now();
+            let r = tree.run(
+                &set,
+                &t,
+                ex.fingers,
+                &NoFilter,
+                &ex.heuristic,
+                &options,
+                seed,
+            )?;
+            t_times.push(t0.elapsed().as_secs_f64());
+            t_tests.push(r.stats.fc_tests as u64);
+            t_found += usize::from(matches!(r.outcome, Outcome::FormClosure { .. }));
+        }
+        let rt = Dist::of(r_times).context("no times")?.median;
+        let tt = Dist::of(t_times).context("no times")?.median;
+        tbl.row(vec![
+            ex.label.into(),
+            ex.object.into(),
+            ex.fingers.to_string(),
+            median_u(r_tests).unwrap_or(0).to_string(),
+            fmt_time(rt),
+            format!("{r_found}/{seeds}"),
+            median_u(t_tests).unwrap_or(0).to_string(),
+            fmt_time(tt),
+            format!("{t_found}/{seeds}"),
+            fmt_ratio(rt, tt),
+        ]);
+    }
+    let mut s = Section::new("4. Planning against random sampling");
+    s.para(&format!(
+        "Seeds 0..{seeds} per example (the examples with a solution, thesis configurations \
+         as in section 3). Random sampling draws grasps of distinct uniformly random points \
+         (ChaCha8, the seed) and runs the same closure test (`ClosureTester::summary_grasp`, \
+         built-in backend) until the first form-closure grasp, giving up after \
+         {SAMPLING_CAP} grasps. The tree runs with `TreeOptions::default()` and the same \
+         seed until its first form-closure grasp; its closure tests include those of the \
+         `||PO||` local search's verdicts and of union pruning."
+    ));
+    s.table(&tbl);
+    Ok(s)
+}
+
+/// A no-solution family: a name and the candidate points of an object.
+fn family_points(set: &PointSet, family: &str) -> Vec<usize> {
+    (0..set.len())
+        .filter(|&i| match family {
+            // Every inward force -n has f_z < 0: nothing resists a downward push.
+            "sphere, n_z > 0.05" => set.normal(i)[2] > NZ_MIN,
+            // The thesis's no-solution object: every subset has no solution either.
+            _ => true,
+        })
+        .collect()
+}
+
+/// The least `n_z` of the first family's points.
+const NZ_MIN: f64 = 0.05;
+
+/// 5. The tree against the exhaustive baseline on no-solution instances.
+pub fn tree_vs_exhaustive(mode: &Mode) -> anyhow::Result<Section> {
+    eprintln!("bench: tree against exhaustive");
+    let sizes: Vec<usize> = if mode.quick {
+        vec![16, 20, 24]
+    } else {
+        (16..=30).step_by(2).collect()
+    };
+    let mut tbl = Table::new(&[
+        "instance",
+        "N",
+        "grasps C(N,7)",
+        "exhaustive: verdict",
+        "exhaustive: time",
+        "tree: outcome",
+        "tree: nodes",
+        "tree: closure tests",
+        "tree: time",
+        "ratio exhaustive / tree",
+    ]);
+    let sphere = object("sphere")?;
+    let patch = object("patch")?;
+    for (family, base) in [("sphere, n_z > 0.05", &sphere), ("patch", &patch)] {
+        let mut candidates = family_points(base, family);
+        for &n in &sizes {
+            let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+            candidates.shuffle(&mut rng);
+            let Some(keep) = candidates.get(..n) else {
+                continue;
+            };
+            let mut keep = keep.to_vec();
+            keep.sort_unstable();
+            let set = base.subset(&keep).context("subset")?;
+            let t = table(&set, ContactModel::Frictionless)?;
+            let t0 = Instant::now();
+            let ex = exhaustive(&Builtin, &t, 7, &NoFilter, &ExhaustiveOptions::default())?;
+            let ex_time = t0.elapsed().as_secs_f64();
+            let options = TreeOptions {
+                time_limit: Some(TREE_TIME_LIMIT),
+                ..TreeOptions::default()
+            };
+            let mut tree = TreeSearch::new(Builtin, &options);
+            let mut times = Vec::new();
+            let mut last = None;
+            for _ in 0..5 {
+                let t0 = Instant::now();
+                let r = tree.run(&set, &t, 7, &NoFilter, &HeuristicKind::Po, &options, 0)?;
+                times.push(t0.elapsed().as_secs_f64());
+                last = Some(r);
+            }
+            let r = last.context("no runs")?;
+            let tt = Dist::of(times).context("no times")?;
+            tbl.row(vec![
+                family.into(),
+                n.to_string(),
+                ex.grasps_tested.to_string(),
+                if ex.first.is_some() {
+                    "has form-closure (stopped at the first)".into()
+                } else {
+                    "none".into()
+                },
+                fmt_time(ex_time),
+                outcome_name(&r.outcome),
+                r.stats.nodes_expanded.to_string(),
+                r.stats.fc_tests.to_string(),
+                tt.show(),
+                fmt_ratio(ex_time, tt.median),
+            ]);
+        }
+    }
+    let mut s = Section::new("5. Tree against exhaustive search on no-solution instances");
+    s.para(&format!(
+        "Frictionless, 7 fingers, N seeded random points (seed N) of: `sphere` points whose \
+         outward normal has n_z > {NZ_MIN} (every inward force pushes down, so no grasp is \
+         form-closure; the tree's union pruning proves it at the root); and `patch`, the \
+         thesis's no-solution object (Example 2), whose subsets have no solution either \
+         (the tree needs a local minimum and a refinement). Where exhaustive search found a \
+         form-closure grasp the row would say so. Exhaustive: \
+         `fcgrasp_tree::exhaustive`, sequential, one run, every 7-subset tested with the \
+         closure test (`grasps` is how many it tested). Tree: `TreeOptions::default()`, \
+         `||PO||`, seed 0, median (p10-p90) of 5 runs."
+    ));
+    s.table(&tbl);
+    Ok(s)
+}

@@ -1,0 +1,169 @@
+//! Section 6, the Python peers: `scipy.optimize.linprog` (HiGHS) on the same ray-shooting
+//! LP, and a `scipy.spatial.ConvexHull` (qhull) origin-inside test, on the closure pools,
+//! in a virtual environment the bench makes under `target/bench-venv`.
+
+use std::path::Path;
+use std::process::Command;
+
+use anyhow::{bail, Context};
+use serde_json::{json, Value};
+
+use super::cases::Pool;
+use super::{fmt_ratio, Dist, Mode, Section, Table};
+
+/// Grasps per pool handed to the peers in quick mode (qhull in 6-D is slow on 100 points).
+const QUICK_PEER_GRASPS: usize = 32;
+
+fn section() -> Section {
+    Section::new("6. Python peers (scipy HiGHS LP, qhull)")
+}
+
+/// The section when the peers did not run.
+pub fn skipped(why: &str) -> Section {
+    let mut s = section();
+    s.para(&format!("Python peers: {why}."));
+    s
+}
+
+/// Makes the venv (if missing), runs `xtask/peers/peers.py`, and tabulates its answer.
+pub fn run(root: &Path, mode: &Mode, pools: &[Pool]) -> Section {
+    match try_run(root, mode, pools) {
+        Ok(s) => s,
+        Err(e) => skipped(&format!("not run: {e:#}")),
+    }
+}
+
+fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> {
+    eprintln!("bench: python peers");
+    let venv = root.join("target/bench-venv");
+    let python = venv.join("bin/python");
+    if !python.exists() {
+        let ok = Command::new("python3")
+            .args(["-m", "venv"])
+            .arg(&venv)
+            .status()
+            .context("running python3 -m venv")?
+            .success();
+        if !ok {
+            bail!("`python3 -m venv target/bench-venv` failed");
+        }
+    }
+    let have = Command::new(&python)
+        .args(["-c", "import numpy, scipy"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !have {
+        let ok = Command::new(venv.join("bin/pip"))
+            .args(["install", "--quiet", "numpy", "scipy"])
+            .status()
+            .context("running pip")?
+            .success();
+        if !ok {
+            bail!("`pip install numpy scipy` into target/bench-venv failed");
+        }
+    }
+    let take = if mode.quick {
+        QUICK_PEER_GRASPS
+    } else {
+        usize::MAX
+    };
+    let cases: Vec<Value> = pools
+        .iter()
+        .map(|p| {
+            json!({
+                "label": p.label,
+                "grasps": p.grasps.iter().take(take).collect::<Vec<_>>(),
+                "ours": p.ours.iter().take(take).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let dir = root.join("target/bench");
+    std::fs::create_dir_all(&dir)?;
+    let input = dir.join("wrenches.json");
+    let output = dir.join("peers.json");
+    std::fs::write(
+        &input,
+        serde_json::to_string(
+            &json!({ "batches": if mode.quick { 3 } else { 7 }, "cases": cases }),
+        )?,
+    )?;
+    let ok = Command::new(&python)
+        .arg(root.join("xtask/peers/peers.py"))
+        .arg(&input)
+        .arg(&output)
+        .status()
+        .context("running peers.py")?
+        .success();
+    if !ok {
+        bail!("xtask/peers/peers.py failed");
+    }
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&output)?)?;
+    let version = v["versions"].as_str().unwrap_or("?").to_string();
+    let mut tbl = Table::new(&[
+        "case",
+        "peer",
+        "grasps",
+        "time per test",
+        "ratio to our builtin",
+        "verdicts differing from ours",
+    ]);
+    for c in v["cases"].as_array().map(Vec::as_slice).unwrap_or(&[]) {
+        let label = c["label"].as_str().unwrap_or("?");
+        let n = c["grasps"].as_u64().unwrap_or(0);
+        let builtin = pools
+            .iter()
+            .find(|p| p.label == label)
+            .map_or(f64::NAN, |p| p.builtin_median);
+        for peer in c["peers"].as_array().map(Vec::as_slice).unwrap_or(&[]) {
+            let samples: Vec<f64> = peer["batch_s"]
+                .as_array()
+                .map(|a| a.iter().filter_map(Value::as_f64).collect())
+                .unwrap_or_default();
+            let d = Dist::of(samples);
+            let differ: Vec<String> = peer["disagreements"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .map(|x| {
+                            format!(
+                                "{} at {}",
+                                x["count"].as_u64().unwrap_or(0),
+                                x["tolerance"].as_str().unwrap_or("?")
+                            )
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+            tbl.row(vec![
+                label.into(),
+                peer["name"].as_str().unwrap_or("?").into(),
+                n.to_string(),
+                d.map_or("-".into(), |d| d.show()),
+                d.map_or("-".into(), |d| fmt_ratio(d.median, builtin)),
+                differ.join("; "),
+            ]);
+        }
+    }
+    let mut s = section();
+    s.para(&format!(
+        "`xtask/peers/peers.py` ({version}) reads the closure pools of section 1 \
+         (`target/bench/wrenches.json`{}), with our builtin verdicts, and times per grasp: \
+         `scipy.optimize.linprog(method=\"highs\")` on the same ray-shooting LP (max t.x \
+         s.t. (w_i - P).x <= 1, t = -P; form-closure iff rank 6 and z < 1 - 1e-9, rank by \
+         SVD against 1e-6 ||W||_F as ours), and the GraspIt!/Dex-Net way: \
+         `scipy.spatial.ConvexHull` of the wrenches, form-closure iff the origin is inside \
+         every facet by more than a tolerance (min over facets of -offset > tol; a qhull \
+         error, e.g. a flat set, counts as not form-closure). Disagreements are counted at \
+         each tolerance. `ratio to our builtin` divides by our builtin backend's median \
+         from section 1, timed on the whole pool; Python times include the interpreter's \
+         per-call overhead, which is what a user of these peers pays.",
+        if mode.quick {
+            format!(", the first {QUICK_PEER_GRASPS} grasps of each pool in quick mode")
+        } else {
+            String::new()
+        }
+    ));
+    s.table(&tbl);
+    Ok(s)
+}
