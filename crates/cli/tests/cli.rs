@@ -1165,7 +1165,7 @@ fn batch_sigint_stops_after_the_current_entry_and_resumes() {
     let line = "{\"object\": \"builtin:airfoil\", \"resample\": 12000, \"friction\": 0.5, \"no_trace\": true}\n";
     let manifest = f.write("slow.jsonl", &line.repeat(entries));
     let out = PathBuf::from(f.path("slow-results.jsonl"));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fcgrasp"))
+    let child = Command::new(env!("CARGO_BIN_EXE_fcgrasp"))
         .args([
             "batch",
             &manifest,
@@ -1215,4 +1215,49 @@ fn batch_sigint_stops_after_the_current_entry_and_resumes() {
     seen.sort_unstable();
     seen.dedup();
     assert_eq!(seen.len(), entries);
+}
+
+#[test]
+fn plan_writes_plots_and_the_viewer() {
+    let f = Files::new();
+    let dir = f.path("pictures");
+    let html = f.path("view.html");
+    let (code, _, err) = fcgrasp(&[
+        "plan",
+        "builtin:sphere",
+        "--friction",
+        "0.3",
+        "--cone-sides",
+        "6",
+        "--fingers",
+        "5",
+        "--neighborhood",
+        "graph",
+        "--plot",
+        &dir,
+        "--html",
+        &html,
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for name in [
+        "convergence.svg",
+        "view_front.svg",
+        "view_top.svg",
+        "view_iso.svg",
+    ] {
+        let text = std::fs::read_to_string(Path::new(&dir).join(name)).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+            "{name}"
+        );
+    }
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("<canvas"));
+    // Self-contained: no address but the SVG namespace name.
+    let outside = page.replace("http://www.w3.org/2000/svg", "");
+    assert!(
+        !outside.contains("http://") && !outside.contains("https://"),
+        "the viewer refers to the network"
+    );
 }

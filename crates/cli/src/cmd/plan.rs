@@ -10,6 +10,7 @@ use fcgrasp::{Method, Plan, PlanStatus, Planner};
 use crate::args::{parse_time_limit, HandArgs, ModelArgs, ObjectArgs, RunArgs};
 use crate::exit;
 use crate::output::{self, num, v3, Spinner};
+use crate::render;
 
 /// The help's examples.
 pub const EXAMPLES: &str = "Examples:\n  \
@@ -92,6 +93,16 @@ pub struct Args {
     /// Print one JSON document instead of a summary.
     #[arg(long)]
     pub json: bool,
+
+    /// Write SVG pictures into DIR: convergence.svg (||PO|| and ||PO|| - ||PQ|| against the
+    /// iteration, local minima marked) and view_front/top/iso.svg (the object, the
+    /// contacts with their forces or friction cones, the fingers' trajectories).
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<std::path::PathBuf>,
+
+    /// Write one self-contained HTML viewer (rotate with the mouse, zoom with the wheel).
+    #[arg(long, value_name = "FILE")]
+    pub html: Option<std::path::PathBuf>,
 }
 
 /// The planner these flags describe, for the loaded object.
@@ -132,18 +143,118 @@ pub fn exit_code(plan: &Plan) -> ExitCode {
 
 /// Runs the subcommand.
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
-    let (_, loaded) = a.object.load()?;
+    let (source, loaded) = a.object.load()?;
+    let set = loaded.set.clone();
     let planner = planner(a, loaded.set)?;
     let spinner = Spinner::start("planning", a.run.quiet);
     let plan = planner.plan();
     spinner.finish();
     let plan = plan?;
+    if a.plot.is_some() || a.html.is_some() {
+        let (scene, convergence) = pictures(a, &source.to_string(), &set, &plan)?;
+        if let Some(dir) = &a.plot {
+            render::write_plots(dir, &scene, &convergence)?;
+        }
+        if let Some(file) = &a.html {
+            render::write_html(file, &scene, &convergence)?;
+        }
+    }
     if a.json {
         output::print_json(&plan)?;
     } else {
         output::print(&text(&plan))?;
     }
     Ok(exit_code(&plan))
+}
+
+/// The pictures' inputs: the object, the contacts, one trajectory per finger and node
+/// search, the fingers of the hand, and the convergence series.
+fn pictures(
+    a: &Args,
+    name: &str,
+    set: &fcgrasp::geometry::PointSet,
+    plan: &Plan,
+) -> anyhow::Result<(render::Scene, render::Convergence)> {
+    use fcgrasp::wrench::ContactModel;
+    let cone = match a.model.contact_model()? {
+        ContactModel::Frictional { mu, cone_sides } => Some((mu, cone_sides)),
+        ContactModel::Frictionless => None,
+    };
+    let contacts = plan
+        .contacts
+        .iter()
+        .map(|c| render::Contact {
+            position: c.position,
+            normal: c.normal,
+            cone,
+        })
+        .collect();
+    // A new group of paths whenever the trace moves to another tree node, so the jump
+    // between node searches is not drawn through the object.
+    let mut trajectories: Vec<render::Trajectory> = Vec::new();
+    let mut group_start = 0;
+    let mut node = None;
+    for t in &plan.trace {
+        if t.node != node || trajectories.is_empty() {
+            node = t.node;
+            group_start = trajectories.len();
+            for finger in 0..t.grasp.len() {
+                trajectories.push(render::Trajectory {
+                    finger,
+                    path: Vec::new(),
+                });
+            }
+        }
+        for (f, &p) in t.grasp.iter().enumerate() {
+            let Some(traj) = trajectories.get_mut(group_start + f) else {
+                continue;
+            };
+            let q = set.position(p);
+            if traj.path.last() != Some(&q) {
+                traj.path.push(q);
+            }
+        }
+    }
+    let mut fingers = Vec::new();
+    if let (Some(hand), Some(angles)) = (a.hand.load()?, &plan.joint_angles) {
+        for (finger, q) in hand.fingers().iter().zip(angles) {
+            let frames = finger.frames(q)?;
+            let mut line = vec![hand.palm().apply(frames.base.translation)];
+            line.extend(
+                frames
+                    .joints
+                    .iter()
+                    .map(|j| hand.palm().apply(j.translation)),
+            );
+            line.push(hand.palm().apply(frames.tip));
+            fingers.push(line);
+        }
+    }
+    let mut local_minima: Vec<usize> = plan
+        .trace
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| t.local_minimum == Some(true))
+        .map(|(k, _)| k)
+        .collect();
+    if plan.status == PlanStatus::LocalMinimum && !plan.trace.is_empty() {
+        local_minima.push(plan.trace.len() - 1);
+    }
+    let convergence = render::Convergence {
+        po: plan.trace.iter().map(|t| t.po).collect(),
+        po_minus_pq: plan.trace.iter().map(|t| t.pq.map(|q| t.po - q)).collect(),
+        local_minima,
+        title: format!("{name}: convergence"),
+    };
+    let scene = render::Scene {
+        points: set.positions().to_vec(),
+        normals: set.normals().to_vec(),
+        contacts,
+        trajectories,
+        fingers,
+        title: name.to_string(),
+    };
+    Ok((scene, convergence))
 }
 
 /// The readable summary of a plan.
