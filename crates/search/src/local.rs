@@ -501,10 +501,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         let scratch = &self.scratch;
         let eval = |&(f, p): &(u32, u32)| -> Result<Option<Scored>, SearchError> {
             let (fu, pu) = (f as usize, p as usize);
-            let mut s = *sum;
-            sub_into(&mut s, table.sum(grasp[fu]));
-            add_into(&mut s, table.sum(pu));
-            let po = centroid_norm(&s, k);
+            let po = po_after_move(table, grasp, sum, k, fu, pu);
             let (index, form_closure) = if needs_lp {
                 let slot = rayon::current_thread_index()
                     .map_or(scratch.len() - 1, |i| i.min(scratch.len() - 1));
@@ -575,10 +572,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             .candidates
             .iter()
             .filter_map(|&(f, p)| {
-                let mut s = *sum;
-                sub_into(&mut s, table.sum(grasp[f as usize]));
-                add_into(&mut s, table.sum(p as usize));
-                let po = centroid_norm(&s, k);
+                let po = po_after_move(table, grasp, sum, k, f as usize, p as usize);
                 let idx = heuristic.index(po, None);
                 (idx < index).then_some(Scored {
                     index: idx,
@@ -621,6 +615,24 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
     fn verdict(&mut self, table: &WrenchTable, grasp: &[usize]) -> Result<Verdict, SearchError> {
         Ok(self.with_scratch(|sc| sc.tester.test_grasp(table, grasp))?)
     }
+}
+
+/// `||PO||` of `grasp` (whose wrenches sum to `sum`, `k` of them) after finger `f` moves to
+/// point `p`: the same arithmetic as the incremental update of an accepted move, so the
+/// new grasp's index equals the candidate's exactly.
+#[inline]
+fn po_after_move(
+    table: &WrenchTable,
+    grasp: &[usize],
+    sum: &Wrench,
+    k: f64,
+    f: usize,
+    p: usize,
+) -> f64 {
+    let mut s = *sum;
+    sub_into(&mut s, table.sum(grasp[f]));
+    add_into(&mut s, table.sum(p));
+    centroid_norm(&s, k)
 }
 
 #[inline]
