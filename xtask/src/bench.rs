@@ -197,11 +197,15 @@ impl Table {
         self.rows.push(cells);
     }
 
-    /// Markdown with padded columns.
+    /// Markdown with padded columns (`|` inside a cell is escaped).
     pub fn markdown(&self) -> String {
-        let cols = self.head.len();
-        let mut w: Vec<usize> = self.head.iter().map(|h| h.chars().count()).collect();
-        for r in &self.rows {
+        let esc =
+            |r: &[String]| -> Vec<String> { r.iter().map(|c| c.replace('|', "\\|")).collect() };
+        let head = esc(&self.head);
+        let rows: Vec<Vec<String>> = self.rows.iter().map(|r| esc(r)).collect();
+        let cols = head.len();
+        let mut w: Vec<usize> = head.iter().map(|h| h.chars().count()).collect();
+        for r in &rows {
             for (i, c) in r.iter().enumerate().take(cols) {
                 w[i] = w[i].max(c.chars().count());
             }
@@ -216,13 +220,13 @@ impl Table {
             s.push('\n');
             s
         };
-        let mut out = line(&self.head);
+        let mut out = line(&head);
         out.push('|');
         for width in &w {
             let _ = write!(out, "{}|", "-".repeat(width + 2));
         }
         out.push('\n');
-        for r in &self.rows {
+        for r in &rows {
             out.push_str(&line(r));
         }
         out
@@ -497,7 +501,11 @@ mod tests {
     fn table_pads_columns() {
         let mut t = Table::new(&["a", "bb"]);
         t.row(vec!["xyz".into(), "1".into()]);
-        assert_eq!(t.markdown(), "| a   | bb |\n|-----|----|\n| xyz | 1  |\n");
+        t.row(vec!["|x|".into(), String::new()]);
+        assert_eq!(
+            t.markdown(),
+            "| a     | bb |\n|-------|----|\n| xyz   | 1  |\n| \\|x\\| |    |\n"
+        );
     }
 
     #[test]

@@ -33,6 +33,26 @@ const POOL_MU: f64 = 0.5;
 /// Cone edges everywhere (the thesis's m = 20).
 const CONE_EDGES: usize = 20;
 
+/// Issue 3's target for the built-in backend's speed-up over minilp.
+const SPEEDUP_TARGET: f64 = 20.0;
+
+/// Issue 5's target for each example's median time, in seconds.
+const EXAMPLE_TARGET: f64 = 2e-3;
+
+/// Issue 5's target for the no-solution proof on `patch`, in seconds.
+const PATCH_TARGET: f64 = 50e-3;
+
+/// Issue 4's target for the parallel speed-up of case (b) on 2 cores.
+const PAR_TARGET: f64 = 1.5;
+
+fn met(ok: bool) -> &'static str {
+    if ok {
+        "met"
+    } else {
+        "not met"
+    }
+}
+
 /// Random sampling gives up after this many grasps.
 const SAMPLING_CAP: u64 = 2_000_000;
 
@@ -122,6 +142,7 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
         "errors",
         "verdicts differing from builtin",
     ]);
+    let mut targets = Vec::new();
     for p in &mut pools {
         let mut tester = ClosureTester::new(Builtin);
         p.ours = p
@@ -178,6 +199,26 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
                 rows.push((name, d, fc, errors, differ));
             }
         }
+        let target = if p.label.starts_with('a') {
+            Some(1e-6)
+        } else if p.label.starts_with('b') {
+            Some(10e-6)
+        } else {
+            None
+        };
+        if let (Some(target), Some(m)) = (target, minilp) {
+            let speedup = m / p.builtin_median;
+            targets.push(format!(
+                "{}: builtin {} against a target of at most {} ({}), {} times faster than \
+                 minilp against a target of at least 20 ({})",
+                p.label,
+                fmt_time(p.builtin_median),
+                fmt_time(target),
+                met(p.builtin_median <= target),
+                fmt_ratio(m, p.builtin_median),
+                met(speedup >= SPEEDUP_TARGET),
+            ));
+        }
         for (name, d, fc, errors, differ) in rows {
             tbl.row(vec![
                 p.label.clone(),
@@ -201,6 +242,9 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
          could not certify (`ClosureError`)."
     ));
     s.table(&tbl);
+    if !targets.is_empty() {
+        s.para(&format!("Targets of issue 3: {}.", targets.join("; ")));
+    }
     Ok(ClosureOut { section: s, pools })
 }
 
@@ -275,7 +319,7 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
     let b_cap = if mode.quick { 3 } else { 10 };
     let cases: Vec<StepCase<'_>> = vec![
         (
-            "a: ||PO||, revolved, 7 frictionless".into(),
+            "a: ‖PO‖, revolved, 7 frictionless".into(),
             &revolved,
             &t_rev,
             7,
@@ -285,7 +329,7 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
             8,
         ),
         (
-            "a: ||PO||, revolved, 7 frictionless".into(),
+            "a: ‖PO‖, revolved, 7 frictionless".into(),
             &revolved,
             &t_rev,
             7,
@@ -295,7 +339,7 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
             8,
         ),
         (
-            "b: ||PO|| - ||PQ||, airfoil, 5 x 20, mu 0.2".into(),
+            "b: ‖PO‖ - ‖PQ‖, airfoil, 5 x 20, mu 0.2".into(),
             &airfoil,
             &t_air,
             5,
@@ -305,7 +349,7 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
             2,
         ),
         (
-            "b: ||PO|| - ||PQ||, airfoil, 5 x 20, mu 0.2".into(),
+            "b: ‖PO‖ - ‖PQ‖, airfoil, 5 x 20, mu 0.2".into(),
             &airfoil,
             &t_air,
             5,
@@ -327,6 +371,7 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
     // The costly cell-neighbourhood po-pq case (about half a second per step) uses
     // few batches.
     let few_batches = if mode.quick { 3 } else { 7 };
+    let mut par_note = String::new();
     for (label, set, table, fingers, h, hood, cap, seeds) in cases {
         let options = SearchOptions {
             neighborhood: hood,
@@ -346,6 +391,14 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
         };
         let (par, _) =
             pool.install(|| step_time(m, set, table, fingers, h, &par_options, seeds))?;
+        if h == HeuristicKind::PoMinusPq && hood == Neighborhood::Cell {
+            par_note = format!(
+                "Target of issue 4 for (b): parallel at least {PAR_TARGET} times faster on 2 \
+                 cores; measured {} with the cell neighbourhood ({}).",
+                fmt_ratio(seq.median, par.median),
+                met(seq.median / par.median >= PAR_TARGET)
+            );
+        }
         tbl.row(vec![
             label,
             format!("{hood:?}").to_lowercase(),
@@ -368,6 +421,7 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
         fcgrasp_search::local::LP_WORK,
     ));
     s.table(&tbl);
+    s.para(&par_note);
     Ok(s)
 }
 
@@ -483,6 +537,7 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
         "nodes",
         "time",
     ]);
+    let mut over = Vec::new();
     for ex in thesis_examples()? {
         let set = object(ex.object)?;
         let t = table(&set, ex.model)?;
@@ -512,6 +567,19 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
             }
             let r = last.context("no repetitions")?;
             let d = Dist::of(times).context("no times")?;
+            let target = if ex.object == "patch" {
+                PATCH_TARGET
+            } else {
+                EXAMPLE_TARGET
+            };
+            if d.median > target {
+                over.push(format!(
+                    "{} ({}, {})",
+                    ex.label,
+                    format!("{hood:?}").to_lowercase(),
+                    fmt_time(d.median)
+                ));
+            }
             tbl.row(vec![
                 ex.label.into(),
                 ex.object.into(),
@@ -559,6 +627,17 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
         TREE_TIME_LIMIT.as_secs()
     ));
     s.table(&tbl);
+    s.para(&format!(
+        "Targets of issue 5: each example at most {} median, the `patch` proof at most {}; \
+         over target: {}.",
+        fmt_time(EXAMPLE_TARGET),
+        fmt_time(PATCH_TARGET),
+        if over.is_empty() {
+            "none".to_string()
+        } else {
+            over.join(", ")
+        }
+    ));
     Ok(s)
 }
 
