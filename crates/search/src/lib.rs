@@ -13,6 +13,28 @@
 //! [`FeasibilityFilter`] accepts. Ties are broken by the lowest finger, then the lowest
 //! point, so results and traces are identical for any thread count ([`Par`]).
 //!
+//! # Example
+//! ```
+//! use fcgrasp_geometry::{Neighbors, PointSet};
+//! use fcgrasp_lp::builtin::Builtin;
+//! use fcgrasp_search::*;
+//! use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
+//!
+//! // The six face centres of a cube, normals outward, neighbours around the equator and poles.
+//! let p = vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+//! let edges = [(0, 2), (2, 1), (1, 3), (3, 0), (0, 4), (4, 1), (1, 5), (5, 0)];
+//! let set = PointSet::new(p.clone(), p, Neighbors::from_edges(6, edges).unwrap()).unwrap();
+//! let table = WrenchTable::new(&set, ContactModel::frictional(0.5, 8).unwrap(), TorqueScale::Auto).unwrap();
+//! let allowed = AllowedSets::all(set.len(), 4);
+//! let problem = Problem { set: &set, table: &table, allowed: &allowed, filter: &NoFilter };
+//! let options = SearchOptions::default();
+//! let mut search = LocalSearch::new(Builtin, options.closure);
+//! let r = search.run(&problem, &Po, &options, 42).unwrap();
+//! // Either answer comes with the closure verdict of the final grasp.
+//! assert!(matches!(r.status, Status::FormClosure | Status::LocalMinimum));
+//! assert_eq!(r.verdict.form_closure, r.status == Status::FormClosure);
+//! ```
+//!
 //! Architecture invariant: this crate knows nothing about the tree or kinematics; it sees
 //! kinematics only through [`FeasibilityFilter`], and LP backends only through the
 //! `fcgrasp_lp::LpSolver` trait.

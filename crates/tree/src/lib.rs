@@ -14,6 +14,30 @@
 //! parent's grasps that can possibly be form-closure, and none of them contains the local
 //! minimum that refined the parent, so each path strictly shrinks a finite grasp space.
 //!
+//! # Example
+//! ```
+//! use fcgrasp_geometry::{Neighbors, PointSet};
+//! use fcgrasp_lp::builtin::Builtin;
+//! use fcgrasp_search::{HeuristicKind, NoFilter};
+//! use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch};
+//! use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
+//!
+//! // Eight points on the top of a box, all normals up: nothing pushes the object up, so
+//! // no grasp can be form-closure, and the tree proves it.
+//! let p: Vec<[f64; 3]> = (0..8).map(|i| [(i % 4) as f64, (i / 4) as f64, 1.0]).collect();
+//! let set = PointSet::new(p, vec![[0.0, 0.0, 1.0]; 8], Neighbors::empty(8).unwrap()).unwrap();
+//! let table = WrenchTable::new(&set, ContactModel::frictional(0.3, 6).unwrap(), TorqueScale::Auto).unwrap();
+//! let options = TreeOptions::default();
+//! let r = TreeSearch::new(Builtin, &options)
+//!     .run(&set, &table, 3, &NoFilter, &HeuristicKind::Po, &options, 0)
+//!     .unwrap();
+//! assert!(matches!(r.outcome, Outcome::NoSolution(_)));
+//! // The exhaustive baseline agrees.
+//! let ex = exhaustive(&Builtin, &table, 3, &NoFilter, &ExhaustiveOptions::default()).unwrap();
+//! assert!(ex.first.is_none());
+//! assert_eq!(ex.grasps_tested, 56);
+//! ```
+//!
 //! Architecture invariant: this crate knows nothing about kinematics (it sees them through
 //! `FeasibilityFilter`), JSON, or the terminal.
 #![deny(missing_docs)]
