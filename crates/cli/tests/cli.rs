@@ -1261,3 +1261,41 @@ fn plan_writes_plots_and_the_viewer() {
         "the viewer refers to the network"
     );
 }
+
+#[test]
+fn example_manifest_shards_cover_every_entry() {
+    let f = Files::new();
+    let manifest = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/batch/example.jsonl"
+    );
+    let mut all = Vec::new();
+    for k in 0..2 {
+        let out = PathBuf::from(f.path(&format!("shard-{k}.jsonl")));
+        let shard = format!("{k}/2");
+        let (code, _, err) = fcgrasp(&[
+            "batch",
+            manifest,
+            "--out",
+            out.to_str().unwrap(),
+            "--shard",
+            &shard,
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        all.extend(result_lines(&out));
+    }
+    let mut entries: Vec<u64> = all.iter().map(|l| l["entry"].as_u64().unwrap()).collect();
+    entries.sort_unstable();
+    assert_eq!(
+        entries,
+        (1..=6).collect::<Vec<u64>>(),
+        "every entry exactly once"
+    );
+    for l in &all {
+        let status = l["plan"]["status"]
+            .as_str()
+            .unwrap_or_else(|| panic!("entry failed: {l}"));
+        assert!(["form_closure", "no_solution"].contains(&status), "{l}");
+    }
+}
