@@ -1,0 +1,555 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! Hostile numbers and bounded fuzzing through the umbrella crate (issue 8):
+//!
+//! - units: the same object in millimetres and in metres gives the same verdicts and, with
+//!   the automatic torque scale, the same plans;
+//! - near-degenerate contact sets never give a form-closure verdict whose certificate
+//!   fails `verify`;
+//! - time limits are honoured within 10 percent;
+//! - the cargo-fuzz harnesses of `fuzz/src/lib.rs` (included below) as seeded, bounded
+//!   property tests, plus every kept crashing input under `fuzz/regressions/`.
+//!
+//! Randomness is seeded: proptest runs with a deterministic ChaCha generator.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use fcgrasp::closure::{verify, ClosureOptions};
+use fcgrasp::geometry::{Format, LoadOptions, Neighbors, PointSet};
+use fcgrasp::lp::{default_backend, AnySolver};
+use fcgrasp::search::Neighborhood;
+use fcgrasp::wrench::{ContactModel, TorqueScale};
+use fcgrasp::{BudgetKind, Checker, Method, ObjectSource, PlanStatus, Planner};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+#[path = "../../../fuzz/src/lib.rs"]
+mod harness;
+
+/// A proptest runner with `cases` cases and a fixed seed.
+fn runner(cases: u32) -> TestRunner {
+    TestRunner::new_with_rng(
+        Config {
+            cases,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    )
+}
+
+fn builtin(name: &str) -> PointSet {
+    let source: ObjectSource = format!("builtin:{name}").parse().unwrap();
+    source.load(&LoadOptions::default(), 0).unwrap().set
+}
+
+/// `set` with every coordinate (positions and centre of mass) multiplied by `factor`; the
+/// normals and the neighbour graph are unchanged.
+fn scaled(set: &PointSet, factor: f64) -> PointSet {
+    let c = set.center_of_mass();
+    let s = |v: [f64; 3]| [v[0] * factor, v[1] * factor, v[2] * factor];
+    let absolute = set
+        .positions()
+        .iter()
+        .map(|r| s([r[0] + c[0], r[1] + c[1], r[2] + c[2]]))
+        .collect();
+    PointSet::with_center_of_mass(
+        absolute,
+        set.normals().to_vec(),
+        set.neighbors().clone(),
+        s(c),
+    )
+    .unwrap()
+}
+
+fn solver() -> AnySolver {
+    AnySolver::new(default_backend()).unwrap()
+}
+
+/// Grasps of `fingers` distinct points of `n`, from a seeded runner.
+fn grasps(n: usize, fingers: usize, count: usize, seed: u64) -> Vec<Vec<usize>> {
+    let mut rng = TestRng::from_seed(RngAlgorithm::ChaCha, &seed_bytes(seed));
+    let mut out = Vec::new();
+    while out.len() < count {
+        let mut g: Vec<usize> = Vec::new();
+        while g.len() < fingers {
+            let p = (rng.next_u64() % n as u64) as usize;
+            if !g.contains(&p) {
+                g.push(p);
+            }
+        }
+        out.push(g);
+    }
+    out
+}
+
+fn seed_bytes(seed: u64) -> [u8; 32] {
+    let mut b = [0u8; 32];
+    b[..8].copy_from_slice(&seed.to_le_bytes());
+    b
+}
+
+/// Millimetres (x 1000) and metres: the same form-closure verdicts on random grasps, and the
+/// same plan (status, grasp, counts) with the same seed.
+#[test]
+fn millimetres_and_metres_agree() {
+    let cases: &[(&str, ContactModel, usize)] = &[
+        ("sphere", ContactModel::frictional(0.5, 8).unwrap(), 3),
+        ("bulb", ContactModel::frictional(0.3, 6).unwrap(), 3),
+        ("airfoil", ContactModel::frictional(0.2, 4).unwrap(), 4),
+        ("bulb", ContactModel::Frictionless, 7),
+        ("revolved", ContactModel::Frictionless, 7),
+    ];
+    for (i, &(name, model, fingers)) in cases.iter().enumerate() {
+        let metres = builtin(name);
+        let millimetres = scaled(&metres, 1000.0);
+        let mut a = Checker::new(&metres, model, TorqueScale::Auto, solver()).unwrap();
+        let mut b = Checker::new(&millimetres, model, TorqueScale::Auto, solver()).unwrap();
+        let ratio = b.table().rho() / a.table().rho();
+        assert!(
+            (ratio - 1000.0).abs() < 1e-9 * 1000.0,
+            "{name}: rho x {ratio}"
+        );
+        let mut closed = 0;
+        for g in grasps(metres.len(), fingers, 150, i as u64) {
+            let va = a.verdict(&g).unwrap();
+            let vb = b.verdict(&g).unwrap();
+            assert_eq!(va.form_closure, vb.form_closure, "{name} {g:?}");
+            assert_eq!(va.rank, vb.rank, "{name} {g:?}");
+            closed += usize::from(va.form_closure);
+        }
+        if model != ContactModel::Frictionless {
+            assert!(closed > 0, "{name}: some random grasps are form-closure");
+        }
+
+        let plan = |set: &PointSet| {
+            Planner::new(set.clone())
+                .contact_model(model)
+                .fingers(Some(fingers))
+                .seed(5)
+                .max_nodes(Some(200))
+                .record_trace(false)
+                .plan()
+                .unwrap()
+        };
+        let (pa, pb) = (plan(&metres), plan(&millimetres));
+        assert_eq!(pa.status, pb.status, "{name}");
+        assert_eq!(pa.grasp, pb.grasp, "{name}");
+        assert_eq!(pa.fc_tests, pb.fc_tests, "{name}");
+        assert_eq!(pa.nodes_expanded, pb.nodes_expanded, "{name}");
+        if model != ContactModel::Frictionless {
+            assert_eq!(pa.status, PlanStatus::FormClosure, "{name}");
+        }
+    }
+}
+
+/// One family of near-degenerate contact sets.
+#[derive(Debug, Clone, Copy)]
+enum Family {
+    /// Well-spread points on a sphere (the control: many form-closure verdicts).
+    Spread,
+    /// All points in the plane z = 0, normals anywhere.
+    Coplanar,
+    /// Normals within `tilt` of +z.
+    NearlyParallel,
+    /// Every contact twice (identical position and normal).
+    Duplicated,
+}
+
+/// Contacts for `family`: `n` unit-sphere directions, scaled by `10^exponent`.
+fn contacts(
+    family: Family,
+    dirs: &[[f64; 3]],
+    tilt: f64,
+    exponent: i32,
+) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let unit = |v: [f64; 3]| {
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt().max(1e-300);
+        [v[0] / l, v[1] / l, v[2] / l]
+    };
+    let scale = 10f64.powi(exponent);
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    for &d in dirs {
+        let d = unit(d);
+        let (p, n) = match family {
+            Family::Spread | Family::Duplicated => (d, d),
+            Family::Coplanar => ([d[0], d[1], 0.0], d),
+            Family::NearlyParallel => (d, unit([d[0] * tilt, d[1] * tilt, 1.0])),
+        };
+        positions.push([p[0] * scale, p[1] * scale, p[2] * scale]);
+        normals.push(n);
+        if matches!(family, Family::Duplicated) {
+            positions.push([p[0] * scale, p[1] * scale, p[2] * scale]);
+            normals.push(n);
+        }
+    }
+    (positions, normals)
+}
+
+/// Near-degenerate sets (coplanar, nearly parallel normals, duplicated contacts, scales
+/// 1e-6 to 1e6, frictionless and frictional): a form-closure verdict always verifies.
+#[test]
+fn near_degenerate_sets_never_give_an_unverified_form_closure() {
+    let family = prop_oneof![
+        Just(Family::Spread),
+        Just(Family::Coplanar),
+        Just(Family::NearlyParallel),
+        Just(Family::Duplicated),
+    ];
+    let dir = (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0).prop_map(|(x, y, z)| [x, y, z + 1e-3]);
+    let strategy = (
+        family,
+        proptest::collection::vec(dir, 3..10),
+        -12i32..-1,
+        -6i32..=6,
+        prop_oneof![Just(None), (0.05f64..1.5, 3usize..9).prop_map(Some)],
+    );
+    let closed = std::cell::Cell::new(0usize);
+    runner(1200)
+        .run(&strategy, |(family, dirs, tilt_exp, exponent, friction)| {
+            let (positions, normals) = contacts(family, &dirs, 10f64.powi(tilt_exp), exponent);
+            let n = positions.len();
+            let set = PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap();
+            let model = match friction {
+                None => ContactModel::Frictionless,
+                Some((mu, sides)) => ContactModel::frictional(mu, sides).unwrap(),
+            };
+            let mut checker = Checker::new(&set, model, TorqueScale::Auto, solver()).unwrap();
+            let grasp: Vec<usize> = (0..n).collect();
+            let verdict = checker.verdict(&grasp).unwrap();
+            if verdict.form_closure {
+                closed.set(closed.get() + 1);
+                let mut wrenches = Vec::new();
+                checker.table().gather(&grasp, &mut wrenches);
+                let checked = verify(&wrenches, &verdict, &ClosureOptions::default().tolerances);
+                prop_assert!(checked.is_ok(), "{family:?} 1e{exponent}: {checked:?}");
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(
+        closed.get() > 50,
+        "only {} form-closure verdicts",
+        closed.get()
+    );
+}
+
+/// `n` points of a Fibonacci sphere (normals outward) with a 4-nearest-neighbour graph.
+fn fibonacci_sphere(n: usize) -> PointSet {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let positions: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let t = golden * i as f64;
+            [r * t.cos(), r * t.sin(), z]
+        })
+        .collect();
+    let graph = fcgrasp::geometry::graph::knn(&positions, 4).unwrap();
+    PointSet::new(positions.clone(), positions, graph).unwrap()
+}
+
+const LIMIT: Duration = Duration::from_millis(500);
+/// Set-up outside the search (the wrench table, the thread pool) and timer granularity.
+const SLACK: Duration = Duration::from_millis(60);
+
+/// Plans and checks that the time budget ran out within `1.1 * LIMIT + SLACK`.
+fn check_time_limit(name: &str, planner: Planner) {
+    let started = Instant::now();
+    let plan = planner
+        .threads(Some(1))
+        .record_trace(false)
+        .time_limit(Some(LIMIT))
+        .plan()
+        .unwrap();
+    let elapsed = started.elapsed();
+    assert!(
+        elapsed <= LIMIT.mul_f64(1.1) + SLACK,
+        "{name}: {elapsed:?} for a limit of {LIMIT:?}"
+    );
+    assert_eq!(plan.status, PlanStatus::BudgetExhausted, "{name}: {plan:?}");
+    assert_eq!(plan.budget, Some(BudgetKind::Time), "{name}");
+}
+
+/// A tree search that needs far longer than its limit (the revolved object, frictionless,
+/// graph moves, 4 moves per node: over 12,000 nodes in 2 s without an answer) stops within
+/// 10 percent of it.
+#[test]
+fn time_limits_are_honoured_within_ten_percent() {
+    check_time_limit(
+        "tree",
+        Planner::new(builtin("revolved"))
+            .neighborhood(Neighborhood::Graph)
+            .max_iterations(4)
+            .seed(0),
+    );
+}
+
+/// Many starts (local method, and per tree node): each start still runs after the deadline
+/// has passed, so 100,000 starts overshoot a 0.5 s limit (about 1.3 s in debug) and the
+/// plan reports the best local minimum instead of the time budget. A known defect of
+/// `fcgrasp_search::multi_start` (docs/reliability.md); run with `--ignored`.
+#[test]
+#[ignore = "multi_start does not stop launching starts at the deadline (docs/reliability.md)"]
+fn time_limits_are_honoured_with_many_starts() {
+    let sphere = fibonacci_sphere(4000);
+    check_time_limit(
+        "local, 100000 starts",
+        Planner::new(sphere.clone())
+            .method(Method::Local)
+            .neighborhood(Neighborhood::Graph)
+            .starts(100_000),
+    );
+    check_time_limit(
+        "tree, 20000 starts per node",
+        Planner::new(builtin("patch"))
+            .neighborhood(Neighborhood::Graph)
+            .starts(20_000),
+    );
+}
+
+/// Tokens the argument harness draws from: every flag, good values and bad ones.
+const TOKENS: &[&str] = &[
+    "--object",
+    "--scale",
+    "--neighbors",
+    "--friction",
+    "--cone-sides",
+    "--fingers",
+    "--method",
+    "--heuristic",
+    "--neighborhood",
+    "--seed",
+    "--starts",
+    "--max-iterations",
+    "--max-nodes",
+    "--time-limit",
+    "--torque-scale",
+    "--local-optimal",
+    "--bogus",
+    "tetra",
+    "octa",
+    "cube",
+    "icosa",
+    "flat",
+    "builtin:sphere",
+    "builtin:patch",
+    "builtin:teapot",
+    "/etc/passwd",
+    "knn:1",
+    "knn:3",
+    "knn:0",
+    "faces",
+    "auto",
+    "tree",
+    "local",
+    "po",
+    "po-pq",
+    "graph",
+    "cell",
+    "true",
+    "false",
+    "0",
+    "1",
+    "2",
+    "3",
+    "4",
+    "6",
+    "7",
+    "8",
+    "12",
+    "0.5",
+    "0.2",
+    "-1",
+    "-0.5",
+    "1e-6",
+    "1e6",
+    "1e308",
+    "1e-320",
+    "NaN",
+    "inf",
+    "-inf",
+    "18446744073709551615",
+    "99999999999999999999",
+    "abc",
+    "",
+];
+
+/// The argument-to-plan harness on token sequences and on raw bytes: no panics, every
+/// invariant of `harness::check_plan` holds, and some inputs do plan.
+#[test]
+fn plan_args_harness_as_a_property_test() {
+    // Half the inputs are free token sequences, half are `--flag value` pairs.
+    let free = proptest::collection::vec(proptest::sample::select(TOKENS), 0..14);
+    let pairs = proptest::collection::vec(
+        (
+            proptest::sample::select(&TOKENS[..16]),
+            proptest::sample::select(&TOKENS[17..]),
+        )
+            .prop_map(|(f, v)| vec![f, v]),
+        0..6,
+    )
+    .prop_map(|p| p.concat());
+    let tokens = prop_oneof![free, pairs].prop_map(|t| t.join(" "));
+    let planned = std::cell::Cell::new(0usize);
+    let form_closure = std::cell::Cell::new(0usize);
+    runner(400)
+        .run(&tokens, |text| {
+            if let harness::Outcome::Plan(p) = harness::plan_args(text.as_bytes()) {
+                planned.set(planned.get() + 1);
+                form_closure
+                    .set(form_closure.get() + usize::from(p.status == PlanStatus::FormClosure));
+            }
+            Ok(())
+        })
+        .unwrap();
+    assert!(planned.get() > 20, "only {} inputs planned", planned.get());
+    assert!(form_closure.get() > 0, "no input reached form closure");
+    runner(300)
+        .run(&proptest::collection::vec(any::<u8>(), 0..64), |bytes| {
+            harness::plan_args(&bytes);
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// Specific argument lines with the outcome they must get.
+#[test]
+fn plan_args_known_lines() {
+    #[derive(Debug, PartialEq)]
+    enum Want {
+        Rejected,
+        InputError(&'static str),
+        Status(PlanStatus),
+    }
+    fn check(line: &str, want: Want) {
+        let got = harness::plan_args(line.as_bytes());
+        match (&got, &want) {
+            (harness::Outcome::Rejected(_), Want::Rejected) => {}
+            (harness::Outcome::Error(e), Want::InputError(needle)) => {
+                assert!(e.to_string().contains(needle), "{line}: {e}");
+            }
+            (harness::Outcome::Plan(p), Want::Status(s)) => assert_eq!(p.status, *s, "{line}"),
+            _ => panic!("{line}: got {got:?}, want {want:?}"),
+        }
+    }
+    check("", Want::Status(PlanStatus::NoSolution));
+    check(
+        "--friction 0.5 --object icosa",
+        Want::Status(PlanStatus::FormClosure),
+    );
+    check(
+        "--friction 0.5 --scale 1e-6",
+        Want::Status(PlanStatus::FormClosure),
+    );
+    check(
+        "--friction 0.5 --scale 1e6",
+        Want::Status(PlanStatus::FormClosure),
+    );
+    check("--fingers 6", Want::Status(PlanStatus::NoSolution));
+    check("--friction 0", Want::InputError("friction"));
+    check("--friction NaN", Want::InputError("friction"));
+    check("--friction 0.5 --cone-sides 2", Want::InputError("sides"));
+    check("--fingers 0", Want::InputError("at least one finger"));
+    check(
+        "--object tetra --friction 0.5 --fingers 5",
+        Want::InputError("4 points"),
+    );
+    check("--object builtin:teapot", Want::InputError("teapot"));
+    check("--scale NaN", Want::InputError("non-finite"));
+    check("--neighbors knn:0", Want::Rejected);
+    check("--torque-scale 0", Want::InputError("torque"));
+    check("--starts 0", Want::InputError("start"));
+    check("--time-limit -1", Want::Rejected);
+    check("--seed abc", Want::Rejected);
+    check("--object /etc/passwd", Want::Rejected);
+    check("--friction", Want::Rejected);
+    check("--bogus 1", Want::Rejected);
+}
+
+fn geometry_data() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../geometry/tests/data")
+}
+
+/// The reader harness on mutated copies of the committed files and of a builtin object's
+/// PLY, for each format and sniffing.
+#[test]
+fn read_harness_as_a_property_test() {
+    let mut seeds: Vec<Vec<u8>> = [
+        "cube.ply",
+        "cube.obj",
+        "cube.off",
+        "cube_ascii.stl",
+        "points.txt",
+    ]
+    .iter()
+    .map(|n| std::fs::read(geometry_data().join(n)).unwrap())
+    .collect();
+    let g = fcgrasp::geometry::generators::by_name("patch", 0).unwrap();
+    let mut ply = Vec::new();
+    fcgrasp::geometry::write_ply_to(&mut ply, &g.set, &g.faces).unwrap();
+    seeds.push(ply);
+    let formats = [
+        None,
+        Some(Format::Ply),
+        Some(Format::Obj),
+        Some(Format::Stl),
+        Some(Format::Off),
+        Some(Format::Text),
+    ];
+    let strategy = (
+        0..seeds.len(),
+        proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 0..6),
+        any::<prop::sample::Index>(),
+        any::<bool>(),
+    );
+    runner(150)
+        .run(&strategy, |(which, edits, cut, truncate)| {
+            let mut bytes = seeds[which].clone();
+            for (at, b) in edits {
+                let i = at.index(bytes.len());
+                bytes[i] = b;
+            }
+            if truncate {
+                bytes.truncate(cut.index(bytes.len() + 1));
+            }
+            for f in formats {
+                harness::read(&bytes, f);
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// Every input a fuzzing run found crashing, kept under `fuzz/regressions/TARGET/`, and the
+/// seed corpus under `fuzz/seeds/TARGET/`, replayed through its harness.
+#[test]
+fn fuzz_regressions_and_seeds_replay() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz");
+    let mut replayed = 0;
+    for kind in ["regressions", "seeds"] {
+        let Ok(targets) = std::fs::read_dir(root.join(kind)) else {
+            continue;
+        };
+        for target in targets {
+            let target = target.unwrap().path();
+            let name = target.file_name().unwrap().to_string_lossy().into_owned();
+            for file in std::fs::read_dir(&target).unwrap() {
+                let bytes = std::fs::read(file.unwrap().path()).unwrap();
+                match name.as_str() {
+                    "plan_args" => drop(harness::plan_args(&bytes)),
+                    "read_sniff" => harness::read(&bytes, None),
+                    "read_ply" => harness::read(&bytes, Some(Format::Ply)),
+                    "read_obj" => harness::read(&bytes, Some(Format::Obj)),
+                    "read_stl" => harness::read(&bytes, Some(Format::Stl)),
+                    "read_off" => harness::read(&bytes, Some(Format::Off)),
+                    "read_text" => harness::read(&bytes, Some(Format::Text)),
+                    other => panic!("unknown fuzz target directory {other}"),
+                }
+                replayed += 1;
+            }
+        }
+    }
+    assert!(replayed > 0, "the seed corpus is committed");
+}
