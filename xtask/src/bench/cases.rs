@@ -824,9 +824,9 @@ pub fn tree_vs_exhaustive(mode: &Mode) -> anyhow::Result<Section> {
     s.para(&format!(
         "Frictionless, 7 fingers, N seeded random points (seed N) of: `sphere` points whose \
          outward normal has n_z > {NZ_MIN} (every inward force pushes down, so no grasp is \
-         form-closure; the tree's union pruning proves it at the root); and `patch`, the \
-         thesis's no-solution object (Example 2), whose subsets have no solution either \
-         (the tree needs a local minimum and a refinement). Where exhaustive search found a \
+         form-closure); and `patch`, the \
+         thesis's no-solution object (Example 2), whose subsets have no solution either. \
+         The tree searches a node or a few (column `nodes`). Where exhaustive search found a \
          form-closure grasp the row would say so. Exhaustive: \
          `fcgrasp_tree::exhaustive`, sequential, one run, every 7-subset tested with the \
          closure test (`grasps` is how many it tested). Tree: `TreeOptions::default()`, \

@@ -14,6 +14,9 @@ use super::{fmt_ratio, Dist, Mode, Section, Table};
 /// Grasps per pool handed to the peers in quick mode (qhull in 6-D is slow on 100 points).
 const QUICK_PEER_GRASPS: usize = 32;
 
+/// Grasps per pool handed to the peers in full mode.
+const FULL_PEER_GRASPS: usize = 128;
+
 fn section() -> Section {
     Section::new("6. Python peers (scipy HiGHS LP, qhull)")
 }
@@ -66,7 +69,7 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
     let take = if mode.quick {
         QUICK_PEER_GRASPS
     } else {
-        usize::MAX
+        FULL_PEER_GRASPS
     };
     let cases: Vec<Value> = pools
         .iter()
@@ -85,7 +88,7 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
     std::fs::write(
         &input,
         serde_json::to_string(
-            &json!({ "batches": if mode.quick { 3 } else { 7 }, "cases": cases }),
+            &json!({ "batches": if mode.quick { 3 } else { 5 }, "cases": cases }),
         )?,
     )?;
     let ok = Command::new(&python)
@@ -148,7 +151,7 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
     let mut s = section();
     s.para(&format!(
         "`xtask/peers/peers.py` ({version}) reads the closure pools of section 1 \
-         (`target/bench/wrenches.json`{}), with our builtin verdicts, and times per grasp: \
+         (`target/bench/wrenches.json`, the first {take} grasps of each pool), with our builtin verdicts, and times per grasp: \
          `scipy.optimize.linprog(method=\"highs\")` on the same ray-shooting LP (max t.x \
          s.t. (w_i - P).x <= 1, t = -P; form-closure iff rank 6 and z < 1 - 1e-9, rank by \
          SVD against 1e-6 ||W||_F as ours), and the GraspIt!/Dex-Net way: \
@@ -157,12 +160,7 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
          error, e.g. a flat set, counts as not form-closure). Disagreements are counted at \
          each tolerance. `ratio to our builtin` divides by our builtin backend's median \
          from section 1, timed on the whole pool; Python times include the interpreter's \
-         per-call overhead, which is what a user of these peers pays.",
-        if mode.quick {
-            format!(", the first {QUICK_PEER_GRASPS} grasps of each pool in quick mode")
-        } else {
-            String::new()
-        }
+         per-call overhead, which is what a user of these peers pays."
     ));
     s.table(&tbl);
     Ok(s)
