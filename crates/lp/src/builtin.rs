@@ -43,8 +43,14 @@
 //! every [`REFACTOR_INTERVAL`] pivots; at optimality `x = M^-1 r` and `y = M^-T c` are
 //! recomputed with one step of iterative refinement against the basis rows, so the
 //! returned vertex and duals do not inherit the drift of the updates. `M^-1` is stored
-//! column by column (every per-iteration operation reads columns), the per-row state in one
-//! array, and the loops are specialised for `n = 6` and `n = 7` (phase 1 of `n = 6`).
+//! column by column (every per-iteration operation reads columns), and the loops are
+//! specialised for `n = 6` and `n = 7` (phase 1 of `n = 6`).
+//!
+//! The ratio test is the only `O(m n)` step per pivot. It runs on a copy of `A` transposed
+//! in blocks of four rows, so `A d`, the slack update and the ratios of all rows are
+//! branch-free arithmetic on `[f64; 4]` that the compiler vectorises (active rows are masked
+//! out by an infinite gate, not by a branch); a second scan over the ratios, whose branch is
+//! almost never taken, picks the blocking row among the near-minimal ratios.
 //!
 //! When some `b_i < 0`, a phase 1 first solves
 //!
@@ -154,19 +160,38 @@ enum Outcome {
     Unbounded,
 }
 
-/// Per-row state, kept together so the ratio pass streams through one array.
+/// Rows per block of the blocked, transposed copy of `A` (see [`Block`]).
+const LANES: usize = 4;
+
+/// Per-row state that is read one row at a time.
 #[derive(Debug, Clone, Copy, Default)]
 struct RowState {
-    /// `b_i - a_i . x` (for inactive rows, up to the pending step).
-    slack: f64,
-    /// `a_i . d` of the last pass that visited the row.
-    ad: f64,
     /// `||a_i||_2`, or 1 for a zero row.
     norm: f64,
     /// `1 / norm`.
     inv_norm: f64,
     /// The row is in the basis (`a_i . x = b_i`).
     active: bool,
+}
+
+/// The ratio-pass state of [`LANES`] consecutive rows `i = LANES * blk + lane`, stored lane
+/// by lane so the pass over all rows is straight-line arithmetic on `[f64; LANES]` that the
+/// compiler vectorises. Rows past `m` (padding) have `a_i = 0` and `gate = inf`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Block {
+    /// `b_i`.
+    b: [f64; LANES],
+    /// `b_i - a_i . x` (for inactive rows, up to the pending step).
+    slack: [f64; LANES],
+    /// `a_i . d` of the last pass.
+    ad: [f64; LANES],
+    /// `||a_i||` for an inactive row, `inf` for an active or padding row: a row can block
+    /// the step only when `a_i . d > tol * gate_i`.
+    gate: [f64; LANES],
+    /// `1 / ||a_i||` (0 for padding).
+    inv_norm: [f64; LANES],
+    /// `max(slack_i, 0) / (a_i . d)` of the last pass for blocking rows, `inf` otherwise.
+    ratio: [f64; LANES],
 }
 
 /// The simplex state.
@@ -188,6 +213,11 @@ struct Core {
     /// Basis position -> row index (`< m`) or pseudo row `m + k` for `x_k`.
     basis: Vec<usize>,
     rows: Vec<RowState>,
+    /// `A` transposed in blocks of [`LANES`] rows: entry `blk * n + k` holds `a_{i, k}` for
+    /// the rows `i` of block `blk`.
+    at: Vec<[f64; LANES]>,
+    /// The ratio-pass state, one [`Block`] per [`LANES`] rows.
+    blocks: Vec<Block>,
     /// The slacks of the inactive rows must be recomputed as `b - A x` in the next pass.
     fresh: bool,
     /// The step `t` of the last pivot, not yet applied to the slacks of the inactive rows
@@ -235,6 +265,30 @@ fn dot_n<const N: usize>(a: &[f64], b: &[f64]) -> f64 {
     dot(a, b)
 }
 
+/// `s += M v` for the `LANES x N` block `cols` stored column by column (`cols[k]` is
+/// column `k`), or any column count when `N == 0`.
+#[inline(always)]
+fn mat_vec_n<const N: usize>(cols: &[[f64; LANES]], v: &[f64], s: &mut [f64; LANES]) {
+    if N > 0 {
+        if let (Ok(cols), Ok(v)) = (
+            <&[[f64; LANES]; N]>::try_from(cols),
+            <&[f64; N]>::try_from(v),
+        ) {
+            for k in 0..N {
+                for l in 0..LANES {
+                    s[l] += v[k] * cols[k][l];
+                }
+            }
+            return;
+        }
+    }
+    for (col, &vk) in cols.iter().zip(v) {
+        for l in 0..LANES {
+            s[l] += vk * col[l];
+        }
+    }
+}
+
 /// `y -= f * x`.
 #[inline(always)]
 fn axpy_n<const N: usize>(f: f64, x: &[f64], y: &mut [f64]) {
@@ -260,18 +314,32 @@ impl Core {
         self.n = n;
         self.m = m;
         let at_origin = self.x.iter().all(|&v| v == 0.0);
+        let nb = m.div_ceil(LANES);
         self.rows.clear();
-        self.rows
-            .extend(p.a.chunks_exact(n).zip(p.b).map(|(row, &b)| {
-                let norm = row_norm(row);
-                RowState {
-                    slack: b,
-                    ad: 0.0,
-                    norm,
-                    inv_norm: 1.0 / norm,
-                    active: false,
-                }
-            }));
+        reset_vec(&mut self.at, nb * n, [0.0; LANES]);
+        let pad = Block {
+            gate: [f64::INFINITY; LANES],
+            ..Block::default()
+        };
+        reset_vec(&mut self.blocks, nb, pad);
+        for (i, (row, &b)) in p.a.chunks_exact(n).zip(p.b).enumerate() {
+            let norm = row_norm(row);
+            let inv_norm = 1.0 / norm;
+            self.rows.push(RowState {
+                norm,
+                inv_norm,
+                active: false,
+            });
+            let (blk, lane) = (i / LANES, i % LANES);
+            let bl = &mut self.blocks[blk];
+            bl.b[lane] = b;
+            bl.slack[lane] = b;
+            bl.gate[lane] = norm;
+            bl.inv_norm[lane] = inv_norm;
+            for (k, &v) in row.iter().enumerate() {
+                self.at[blk * n + k][lane] = v;
+            }
+        }
         self.identity_basis();
         // At x = 0 the slacks are b; otherwise the first pass computes them.
         self.fresh = !at_origin;
@@ -292,18 +360,13 @@ impl Core {
         self.basis.clear();
         self.basis.extend(m..m + n);
         self.rows.iter_mut().for_each(|r| r.active = false);
+        for (bl, rows) in self.blocks.iter_mut().zip(self.rows.chunks(LANES)) {
+            for (g, r) in bl.gate.iter_mut().zip(rows) {
+                *g = r.norm;
+            }
+        }
         self.fresh = true;
         self.pending = 0.0;
-    }
-
-    /// Row `p` of `M`, dotted with `z`.
-    fn basis_row_dot(&self, p: &Problem<'_>, pos: usize, z: &[f64]) -> f64 {
-        let e = self.basis[pos];
-        if e < self.m {
-            dot(p.row(e), z)
-        } else {
-            z[e - self.m]
-        }
     }
 
     /// Computes the multipliers `y = M^-T c` (`y_p` = column `p` of `M^-1` dotted with `c`)
@@ -352,53 +415,44 @@ impl Core {
     /// `x = M^-1 r` and `y = M^-T c`, each with one step of iterative refinement against
     /// the basis rows (`r_p = b_e` for a row, the pinned `x_k` for a pseudo row), so the
     /// returned vertex and duals are accurate even when `M^-1` carries update error.
-    fn polish(&mut self, p: &Problem<'_>) {
-        let n = self.n;
-        for pos in 0..n {
-            let e = self.basis[pos];
-            self.v[pos] = if e < self.m {
-                p.b[e]
-            } else {
-                self.x[e - self.m]
-            };
+    #[inline(always)]
+    fn polish<const N: usize>(&mut self, p: &Problem<'_>) {
+        let (n, m) = (self.n, self.m);
+        for (vp, &e) in self.v.iter_mut().zip(&self.basis) {
+            *vp = if e < m { p.b[e] } else { self.x[e - m] };
         }
         // x0 = M^-1 r.
         let mut x0 = std::mem::take(&mut self.w);
         x0.iter_mut().for_each(|v| *v = 0.0);
         for (col, &rp) in self.minv.chunks_exact(n).zip(&self.v) {
-            for (xi, &ci) in x0.iter_mut().zip(col) {
-                *xi += rp * ci;
-            }
+            axpy_n::<N>(-rp, col, &mut x0);
         }
         // res = r - M x0 (in v), then x = x0 + M^-1 res.
-        for pos in 0..n {
-            let mx = self.basis_row_dot(p, pos, &x0);
-            self.v[pos] -= mx;
+        for (vp, &e) in self.v.iter_mut().zip(&self.basis) {
+            *vp -= if e < m {
+                dot_n::<N>(p.row(e), &x0)
+            } else {
+                x0[e - m]
+            };
         }
         for (col, &rp) in self.minv.chunks_exact(n).zip(&self.v) {
-            for (xi, &ci) in x0.iter_mut().zip(col) {
-                *xi += rp * ci;
-            }
+            axpy_n::<N>(-rp, col, &mut x0);
         }
         self.x.copy_from_slice(&x0);
         // y0 = M^-T c; rc = c - M^T y0 (in x0's buffer); y = y0 + M^-T rc.
         for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(n)) {
-            *yp = dot(col, p.c);
+            *yp = dot_n::<N>(col, p.c);
         }
         x0.copy_from_slice(p.c);
-        for pos in 0..n {
-            let e = self.basis[pos];
-            let yp = self.y[pos];
-            if e < self.m {
-                for (rk, &a) in x0.iter_mut().zip(p.row(e)) {
-                    *rk -= yp * a;
-                }
+        for (&e, &yp) in self.basis.iter().zip(&self.y) {
+            if e < m {
+                axpy_n::<N>(yp, p.row(e), &mut x0);
             } else {
-                x0[e - self.m] -= yp;
+                x0[e - m] -= yp;
             }
         }
         for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(n)) {
-            *yp += dot(col, &x0);
+            *yp += dot_n::<N>(col, &x0);
         }
         self.w = x0;
     }
@@ -513,15 +567,17 @@ impl Core {
         Ok(())
     }
 
-    /// One pass over the inactive rows: applies the pending step to the slacks (or
-    /// recomputes them), stores `a_i . d` for `d = sigma u`, and keeps the row with the
-    /// smallest ratio `max(slack_i, 0) / (a_i . d)` among those with `a_i . d > pivot_tol
-    /// ||a_i||`. Ratios within a relative [`RATIO_TIE_TOL`] of the smallest are ties, won by
-    /// the largest `a_i . d / ||a_i||` (Bland: by the first row). `None`: no row blocks.
+    /// One pass over all rows, block by block: applies the pending step to the slacks (or
+    /// recomputes them as `b - A x`), stores `a_i . d` for `d = sigma u`, and the ratio
+    /// `max(slack_i, 0) / (a_i . d)` of every row that can block (inactive, `a_i . d >
+    /// pivot_tol ||a_i||`). This part is branch-free arithmetic on `[f64; LANES]`.
+    ///
+    /// A second, cheap scan picks among the ratios within a relative [`RATIO_TIE_TOL`] of
+    /// the smallest the one with the largest `a_i . d / ||a_i||` (Bland: the first row).
+    /// `None`: no row blocks.
     #[inline(always)]
     fn ratio_pass<const N: usize>(
         &mut self,
-        p: &Problem<'_>,
         sigma: f64,
         pivot_tol: f64,
         bland: bool,
@@ -531,40 +587,51 @@ impl Core {
         let x = &self.x[..n];
         let fresh = self.fresh;
         let t_prev = self.pending;
-        let mut best = None;
-        let mut rmin = f64::INFINITY;
-        let mut best_cos = 0.0;
-        let rows = p.a.chunks_exact(n).zip(p.b).zip(self.rows.iter_mut());
-        for (i, ((row, &b), st)) in rows.enumerate() {
-            if st.active {
-                continue;
-            }
-            let slack = if fresh {
-                b - dot_n::<N>(row, x)
+        let mut rmin = [f64::INFINITY; LANES];
+        for (cols, bl) in self.at.chunks_exact(n).zip(self.blocks.iter_mut()) {
+            let mut s = [0.0; LANES];
+            mat_vec_n::<N>(cols, u, &mut s);
+            let slack: [f64; LANES] = if fresh {
+                let mut ax = [0.0; LANES];
+                mat_vec_n::<N>(cols, x, &mut ax);
+                std::array::from_fn(|l| bl.b[l] - ax[l])
             } else {
-                st.slack - t_prev * st.ad
+                std::array::from_fn(|l| bl.slack[l] - t_prev * bl.ad[l])
             };
-            st.slack = slack;
-            let ad = sigma * dot_n::<N>(row, u);
-            st.ad = ad;
-            let cos = ad * st.inv_norm;
-            if cos > pivot_tol {
-                let sc = slack.max(0.0);
-                let lim = rmin * ad;
-                if sc < lim * (1.0 - RATIO_TIE_TOL) {
-                    rmin = sc / ad;
-                    best = Some((i, rmin));
-                    best_cos = cos;
-                } else if !bland && sc <= lim * (1.0 + RATIO_TIE_TOL) && cos > best_cos {
-                    let r = sc / ad;
-                    best = Some((i, r));
-                    best_cos = cos;
-                    rmin = rmin.min(r);
-                }
+            for l in 0..LANES {
+                let ad = sigma * s[l];
+                let r = slack[l].max(0.0) / ad;
+                let blocks = ad > pivot_tol * bl.gate[l];
+                let r = if blocks { r } else { f64::INFINITY };
+                bl.slack[l] = slack[l];
+                bl.ad[l] = ad;
+                bl.ratio[l] = r;
+                rmin[l] = if r < rmin[l] { r } else { rmin[l] };
             }
         }
         self.fresh = false;
         self.pending = 0.0;
+        let rmin = rmin.iter().fold(f64::INFINITY, |a, &r| a.min(r));
+        if rmin == f64::INFINITY {
+            return None;
+        }
+        let lim = rmin * (1.0 + RATIO_TIE_TOL);
+        let mut best = None;
+        let mut best_cos = f64::NEG_INFINITY;
+        for (blk, bl) in self.blocks.iter().enumerate() {
+            for l in 0..LANES {
+                if bl.ratio[l] <= lim {
+                    let cos = bl.ad[l] * bl.inv_norm[l];
+                    if cos > best_cos {
+                        best = Some((blk * LANES + l, bl.ratio[l]));
+                        if bland {
+                            return best;
+                        }
+                        best_cos = cos;
+                    }
+                }
+            }
+        }
         best
     }
 
@@ -613,7 +680,7 @@ impl Core {
         let mut iterations = 0;
         loop {
             let Some((pos, sigma)) = self.price::<N>(p, threshold, bland) else {
-                self.polish(p);
+                self.polish::<N>(p);
                 self.iterations += iterations;
                 return Ok(Outcome::Optimal);
             };
@@ -625,16 +692,18 @@ impl Core {
             }
             iterations += 1;
             self.u.copy_from_slice(&self.minv[pos * n..(pos + 1) * n]);
-            let dnorm = norm(&self.u);
-            let Some((q, t)) = self.ratio_pass::<N>(p, sigma, PIVOT_TOL * dnorm, bland) else {
+            let dnorm = dot_n::<N>(&self.u, &self.u).sqrt();
+            let Some((q, t)) = self.ratio_pass::<N>(sigma, PIVOT_TOL * dnorm, bland) else {
                 self.iterations += iterations;
                 return Ok(Outcome::Unbounded);
             };
 
             let entering = self.rows[q];
+            let (qb, ql) = (q / LANES, q % LANES);
+            let (q_slack, q_ad) = (self.blocks[qb].slack[ql], self.blocks[qb].ad[ql]);
             let xinf = self.x.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
             let degenerate =
-                entering.slack.max(0.0) <= FEASIBILITY_TOL * (p.b[q].abs() + entering.norm * xinf);
+                q_slack.max(0.0) <= FEASIBILITY_TOL * (p.b[q].abs() + entering.norm * xinf);
             if degenerate {
                 degenerate_run += 1;
                 if degenerate_run >= DEGENERATE_PIVOTS_BEFORE_BLAND {
@@ -645,8 +714,8 @@ impl Core {
                 bland = false;
             }
 
-            // Step; the inactive rows' slacks are updated by the next ratio pass. The
-            // leaving row's slack becomes 0 - t * (a . d) = t with a . d = sigma = -1.
+            // Step; the slacks are updated by the next ratio pass. The leaving row's slack
+            // becomes 0 - t * (a . d) = t with a . d = sigma = -1; the entering row's stays 0.
             let step = t * sigma;
             for (xi, &ui) in self.x.iter_mut().zip(&self.u) {
                 *xi += step * ui;
@@ -654,15 +723,21 @@ impl Core {
             self.pending = t;
             let leaving = self.basis[pos];
             if leaving < m {
-                let st = &mut self.rows[leaving];
-                st.active = false;
-                st.slack = 0.0;
-                st.ad = sigma;
+                self.rows[leaving].active = false;
+                let bl = &mut self.blocks[leaving / LANES];
+                let l = leaving % LANES;
+                bl.slack[l] = 0.0;
+                bl.ad[l] = sigma;
+                bl.gate[l] = self.rows[leaving].norm;
             }
 
-            self.pivot::<N>(p, pos, q, sigma * entering.ad);
+            self.pivot::<N>(p, pos, q, sigma * q_ad);
             self.basis[pos] = q;
             self.rows[q].active = true;
+            let bl = &mut self.blocks[qb];
+            bl.slack[ql] = 0.0;
+            bl.ad[ql] = 0.0;
+            bl.gate[ql] = f64::INFINITY;
 
             since_refactor += 1;
             if since_refactor >= REFACTOR_INTERVAL {
@@ -818,6 +893,8 @@ mod tests {
             f(&c.w, c.w.capacity()),
             (c.basis.as_ptr() as usize, c.basis.capacity()),
             (c.rows.as_ptr() as usize, c.rows.capacity()),
+            (c.at.as_ptr() as usize, c.at.capacity()),
+            (c.blocks.as_ptr() as usize, c.blocks.capacity()),
             f(&ws.p1_a, ws.p1_a.capacity()),
             f(&ws.p1_b, ws.p1_b.capacity()),
             f(&ws.p1_c, ws.p1_c.capacity()),
