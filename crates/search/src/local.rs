@@ -390,8 +390,15 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 };
                 return Ok(done!(status));
             }
-            self.collect_candidates(problem, &grasp, options.neighborhood);
-            let best = if reached_fc {
+            let cell_fast = !reached_fc
+                && options.neighborhood == Neighborhood::Cell
+                && !heuristic.needs_closure_test()
+                && problem.filter.is_per_finger_only();
+            let best = if cell_fast {
+                best_cell_move(problem, heuristic, options.par, &grasp, &sum, k)
+                    .filter(|b| b.index < index)
+            } else if reached_fc {
+                self.collect_candidates(problem, &grasp, options.neighborhood);
                 self.best_form_closure_candidate(
                     problem,
                     heuristic,
@@ -403,6 +410,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                     &mut fc_tests,
                 )?
             } else {
+                self.collect_candidates(problem, &grasp, options.neighborhood);
                 let best = self.best_candidate(
                     problem,
                     heuristic,
@@ -614,6 +622,76 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
 
     fn verdict(&mut self, table: &WrenchTable, grasp: &[usize]) -> Result<Verdict, SearchError> {
         Ok(self.with_scratch(|sc| sc.tester.test_grasp(table, grasp))?)
+    }
+}
+
+/// Points per rayon task in [`best_cell_move`].
+const CELL_CHUNK: usize = 2048;
+
+/// The best `cell` move under a heuristic without closure tests, evaluated in place (no
+/// candidate list): for finger `f`, `base = S - s(g_f)` once, then `||base + s(p)||` per point
+/// `p` of its cell, in the same floating-point order as [`po_after_move`] so the accepted
+/// move's index equals the next grasp's exactly. Ties go to the lowest finger, then the
+/// lowest point, as everywhere.
+fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+    problem: &Problem<'_, F>,
+    heuristic: &H,
+    par: Par,
+    grasp: &[usize],
+    sum: &Wrench,
+    k: f64,
+) -> Option<Scored> {
+    let table = problem.table;
+    let scan = |f: usize, points: &[u32]| -> Option<Scored> {
+        let sg = table.sum(grasp[f]);
+        let mut base = *sum;
+        sub_into(&mut base, sg);
+        let mut best: Option<Scored> = None;
+        for &p in points {
+            let pu = p as usize;
+            let sp = table.sum(pu);
+            let mut acc = 0.0;
+            for i in 0..6 {
+                let v = base[i] + sp[i];
+                acc += v * v;
+            }
+            let index = heuristic.index(acc.sqrt() / k, None);
+            if best.is_some_and(|b| index.total_cmp(&b.index) != std::cmp::Ordering::Less) {
+                continue;
+            }
+            if grasp.contains(&pu) || !problem.filter.allows(f, pu) {
+                continue;
+            }
+            best = Some(Scored {
+                index,
+                finger: f as u32,
+                point: p,
+                form_closure: None,
+            });
+        }
+        best
+    };
+    let n = grasp.len();
+    let total: usize = (0..n).map(|f| problem.allowed.mask(f).len()).sum();
+    if par == Par::Rayon && total >= PAR_MIN_WORK {
+        let tasks: Vec<(usize, &[u32])> = (0..n)
+            .flat_map(|f| {
+                problem
+                    .allowed
+                    .mask(f)
+                    .points()
+                    .chunks(CELL_CHUNK)
+                    .map(move |c| (f, c))
+            })
+            .collect();
+        tasks
+            .par_iter()
+            .map(|&(f, c)| scan(f, c))
+            .reduce(|| None, pick)
+    } else {
+        (0..n).fold(None, |best, f| {
+            pick(best, scan(f, problem.allowed.mask(f).points()))
+        })
     }
 }
 
