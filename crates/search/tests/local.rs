@@ -139,7 +139,8 @@ fn local_optimal_mode_never_leaves_form_closure() {
 
 #[test]
 fn same_seed_same_trace_for_any_thread_count() {
-    let set = common::ellipsoid(30, 15, [1.0, 0.7, 0.5], 0.02, 4);
+    // 3200 points x 4 fingers: cell steps are above PAR_MIN_WORK, so rayon really splits them.
+    let set = common::ellipsoid(80, 40, [1.0, 0.7, 0.5], 0.02, 4);
     let table = WrenchTable::new(&set, frictional(), TorqueScale::Auto).unwrap();
     let allowed = AllowedSets::all(set.len(), 4);
     let problem = Problem {
