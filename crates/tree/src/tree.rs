@@ -22,6 +22,11 @@ use crate::refine::{balance, compositions, dot6, refine_cell, Part};
 /// `docs/tree.md`); the largest value used is reported in [`TreeStats::max_tolerance`].
 pub const SEPARATION_TOLERANCE: f64 = 1e-9;
 
+/// The union test of [`TreeOptions::prune_union`] first tries an evenly spaced sample of
+/// at most this many wrenches (a positively spanning subset settles it at a fraction of the
+/// cost of an LP over tens of thousands of frictional wrenches).
+pub const UNION_SAMPLE: usize = 600;
+
 /// Options of the tree search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TreeOptions {
@@ -513,6 +518,20 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                             .extend_from_slice(table.point(p as usize));
                     }
                 }
+            }
+        }
+        // A subset that positively spans proves the union does; only when an evenly spaced
+        // sample of the wrenches does not is the whole union tested.
+        if self.union_wrenches.len() > UNION_SAMPLE {
+            let step = self.union_wrenches.len().div_ceil(UNION_SAMPLE);
+            let sample: Vec<Wrench> = self.union_wrenches.iter().step_by(step).copied().collect();
+            if self
+                .union_tester
+                .summary(&sample)
+                .map_err(SearchError::from)?
+                .form_closure
+            {
+                return Ok(true);
             }
         }
         let s = self
