@@ -265,6 +265,18 @@ fn dot_n<const N: usize>(a: &[f64], b: &[f64]) -> f64 {
     dot(a, b)
 }
 
+/// The dimension `n` as a compile-time constant in the code specialised for `n == N`
+/// (`N > 0`), so slices chunked by it have a known length.
+#[inline(always)]
+fn dim<const N: usize>(n: usize) -> usize {
+    if N > 0 {
+        debug_assert_eq!(n, N);
+        N
+    } else {
+        n
+    }
+}
+
 /// `s += M v` for the `LANES x N` block `cols` stored column by column (`cols[k]` is
 /// column `k`), or any column count when `N == 0`.
 #[inline(always)]
@@ -308,7 +320,8 @@ fn axpy_n<const N: usize>(f: f64, x: &[f64], y: &mut [f64]) {
 impl Core {
     /// Sets up the row states and `M = I` (all pseudo rows) for problem `p` at the current
     /// `x` (which must have `n` entries).
-    fn start(&mut self, p: &Problem<'_>) {
+    #[inline(always)]
+    fn start<const N: usize>(&mut self, p: &Problem<'_>) {
         let n = p.n;
         let m = p.m();
         self.n = n;
@@ -322,22 +335,28 @@ impl Core {
             ..Block::default()
         };
         reset_vec(&mut self.blocks, nb, pad);
-        for (i, (row, &b)) in p.a.chunks_exact(n).zip(p.b).enumerate() {
-            let norm = row_norm(row);
-            let inv_norm = 1.0 / norm;
-            self.rows.push(RowState {
-                norm,
-                inv_norm,
-                active: false,
-            });
-            let (blk, lane) = (i / LANES, i % LANES);
-            let bl = &mut self.blocks[blk];
-            bl.b[lane] = b;
-            bl.slack[lane] = b;
-            bl.gate[lane] = norm;
-            bl.inv_norm[lane] = inv_norm;
-            for (k, &v) in row.iter().enumerate() {
-                self.at[blk * n + k][lane] = v;
+        let blocks = self
+            .at
+            .chunks_exact_mut(dim::<N>(n))
+            .zip(self.blocks.iter_mut());
+        let data = p.a.chunks(LANES * dim::<N>(n)).zip(p.b.chunks(LANES));
+        for ((rows, bs), (cols, bl)) in data.zip(blocks) {
+            for (lane, (row, &b)) in rows.chunks_exact(dim::<N>(n)).zip(bs).enumerate() {
+                let s = dot_n::<N>(row, row).sqrt();
+                let norm = if s > 0.0 { s } else { 1.0 };
+                let inv_norm = 1.0 / norm;
+                self.rows.push(RowState {
+                    norm,
+                    inv_norm,
+                    active: false,
+                });
+                bl.b[lane] = b;
+                bl.slack[lane] = b;
+                bl.gate[lane] = norm;
+                bl.inv_norm[lane] = inv_norm;
+                for (col, &v) in cols.iter_mut().zip(row) {
+                    col[lane] = v;
+                }
             }
         }
         self.identity_basis();
@@ -383,7 +402,11 @@ impl Core {
         let mut best: Option<(usize, f64)> = None;
         let mut best_score = 0.0;
         let mut best_index = usize::MAX;
-        let cols = self.minv.chunks_exact(n).zip(&self.basis).zip(&mut self.y);
+        let cols = self
+            .minv
+            .chunks_exact(dim::<N>(n))
+            .zip(&self.basis)
+            .zip(&mut self.y);
         for (pos, ((col, &e), yp)) in cols.enumerate() {
             let y = dot_n::<N>(col, p.c);
             *yp = y;
@@ -424,7 +447,7 @@ impl Core {
         // x0 = M^-1 r.
         let mut x0 = std::mem::take(&mut self.w);
         x0.iter_mut().for_each(|v| *v = 0.0);
-        for (col, &rp) in self.minv.chunks_exact(n).zip(&self.v) {
+        for (col, &rp) in self.minv.chunks_exact(dim::<N>(n)).zip(&self.v) {
             axpy_n::<N>(-rp, col, &mut x0);
         }
         // res = r - M x0 (in v), then x = x0 + M^-1 res.
@@ -435,12 +458,12 @@ impl Core {
                 x0[e - m]
             };
         }
-        for (col, &rp) in self.minv.chunks_exact(n).zip(&self.v) {
+        for (col, &rp) in self.minv.chunks_exact(dim::<N>(n)).zip(&self.v) {
             axpy_n::<N>(-rp, col, &mut x0);
         }
         self.x.copy_from_slice(&x0);
         // y0 = M^-T c; rc = c - M^T y0 (in x0's buffer); y = y0 + M^-T rc.
-        for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(n)) {
+        for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(dim::<N>(n))) {
             *yp = dot_n::<N>(col, p.c);
         }
         x0.copy_from_slice(p.c);
@@ -451,7 +474,7 @@ impl Core {
                 x0[e - m] -= yp;
             }
         }
-        for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(n)) {
+        for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(dim::<N>(n))) {
             *yp += dot_n::<N>(col, &x0);
         }
         self.w = x0;
@@ -588,7 +611,11 @@ impl Core {
         let fresh = self.fresh;
         let t_prev = self.pending;
         let mut rmin = [f64::INFINITY; LANES];
-        for (cols, bl) in self.at.chunks_exact(n).zip(self.blocks.iter_mut()) {
+        for (cols, bl) in self
+            .at
+            .chunks_exact(dim::<N>(n))
+            .zip(self.blocks.iter_mut())
+        {
             let mut s = [0.0; LANES];
             mat_vec_n::<N>(cols, u, &mut s);
             let slack: [f64; LANES] = if fresh {
@@ -644,7 +671,7 @@ impl Core {
         let n = self.n;
         let aq = p.row(q);
         let u = &self.u[..n];
-        for (j, col) in self.minv.chunks_exact_mut(n).enumerate() {
+        for (j, col) in self.minv.chunks_exact_mut(dim::<N>(n)).enumerate() {
             if j == pos {
                 for (c, &uk) in col.iter_mut().zip(u) {
                     *c = uk / alpha;
@@ -660,11 +687,19 @@ impl Core {
 
     /// Runs the simplex from `M = I` at the current (feasible) `x`.
     fn run(&mut self, p: &Problem<'_>) -> Result<Outcome, LpError> {
-        self.start(p);
         match p.n {
-            6 => self.iterate::<6>(p),
-            7 => self.iterate::<7>(p),
-            _ => self.iterate::<0>(p),
+            6 => {
+                self.start::<6>(p);
+                self.iterate::<6>(p)
+            }
+            7 => {
+                self.start::<7>(p);
+                self.iterate::<7>(p)
+            }
+            _ => {
+                self.start::<0>(p);
+                self.iterate::<0>(p)
+            }
         }
     }
 
