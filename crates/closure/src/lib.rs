@@ -64,6 +64,13 @@
 //!   set).
 //! - `O` on the boundary (`z` within `tolerances.boundary` of 1): not form-closure.
 //! - Duplicated wrenches change nothing but `P` (they weight the centroid).
+//! - Form-closure is only ever reported with a certificate. When the LP's `z` is below
+//!   `1 - boundary` but no certificate verifies (an interior-point backend's optimum is
+//!   accurate to about `1e-8`, so for `O` within that of the boundary its `z` may land on
+//!   either side), the verdict is "not form-closure" with the facet's direction as the
+//!   separating certificate, provided that one verifies; otherwise the test fails with
+//!   [`ClosureError::Uncertified`]. [`ClosureTester::summary`] builds no certificate, so in
+//!   that band it follows the LP's `z`.
 //!
 //! # Fast path
 //!
@@ -169,8 +176,9 @@ pub struct Tolerances {
     /// and `|sum_i alpha_i - 1| <= certificate`. Default [`DEFAULT_CERTIFICATE_TOLERANCE`].
     pub certificate: f64,
     /// Active set: without LP duals, the rows with `(w_i - P).x >= 1 - active` carry the
-    /// dual `y` (widened up to a thousandfold when that fails). Also the slack allowed in
-    /// the facet's feasibility `(w_i - P).e <= 1 + active` by [`verify`].
+    /// dual `y` (widened up to a thousandfold when that fails). Also the relative slack
+    /// [`verify`] allows in the facet's feasibility,
+    /// `(w_i - P).e <= 1 + active max(1, ||w_i - P|| ||e||)`.
     /// Default [`DEFAULT_ACTIVE_TOLERANCE`].
     pub active: f64,
 }

@@ -252,6 +252,7 @@ pub(crate) struct Nnls {
     /// The solution, one entry per column.
     pub y: Vec<f64>,
     passive: Vec<bool>,
+    excluded: Vec<bool>,
     grad: Vec<f64>,
 }
 
@@ -270,6 +271,8 @@ impl Nnls {
         self.y.resize(n, 0.0);
         self.passive.clear();
         self.passive.resize(n, false);
+        self.excluded.clear();
+        self.excluded.resize(n, false);
         self.grad.clear();
         self.grad.resize(n, 0.0);
         let mut idx = [0usize; NNLS_MAX_PASSIVE];
@@ -281,7 +284,7 @@ impl Nnls {
             let mut best = None;
             let mut best_g = grad_tol;
             for j in 0..n {
-                if !self.passive[j] {
+                if !self.passive[j] && !self.excluded[j] {
                     let g = dot(&cols[j], &r);
                     self.grad[j] = g;
                     if g > best_g {
@@ -300,10 +303,12 @@ impl Nnls {
             // Inner loop: least squares on the passive set, stepping back to stay >= 0.
             loop {
                 let Some(s) = least_squares(cols, &idx[..np], t) else {
-                    // A dependent column entered: drop it and stop growing.
+                    // The column that just entered depends on the passive ones: drop it for
+                    // good (y is unchanged) and go on with the others.
                     np -= 1;
                     self.passive[idx[np]] = false;
-                    return norm(&self.residual(cols, t));
+                    self.excluded[idx[np]] = true;
+                    break;
                 };
                 if s[..np].iter().all(|&v| v > 0.0) {
                     for (q, &i) in idx[..np].iter().enumerate() {
@@ -311,21 +316,24 @@ impl Nnls {
                     }
                     break;
                 }
-                let mut alpha = 1.0f64;
+                // Step back from y towards s until the first passive coordinate hits zero
+                // (the blocking one is set to exactly zero, so each step makes progress).
+                let mut alpha = f64::INFINITY;
+                let mut block = 0;
                 for (q, &i) in idx[..np].iter().enumerate() {
                     if s[q] <= 0.0 {
                         let yi = self.y[i];
-                        let denom = yi - s[q];
-                        if denom > 0.0 {
-                            alpha = alpha.min(yi / denom);
-                        } else {
-                            alpha = 0.0;
+                        let ratio = if yi > 0.0 { yi / (yi - s[q]) } else { 0.0 };
+                        if ratio < alpha {
+                            alpha = ratio;
+                            block = q;
                         }
                     }
                 }
                 for (q, &i) in idx[..np].iter().enumerate() {
                     self.y[i] += alpha * (s[q] - self.y[i]);
                 }
+                self.y[idx[block]] = 0.0;
                 // Remove the passive indices that reached zero.
                 let mut keep = 0;
                 for q in 0..np {
@@ -337,10 +345,6 @@ impl Nnls {
                         idx[keep] = i;
                         keep += 1;
                     }
-                }
-                if keep == np {
-                    // No progress possible (alpha hit a zero denominator): stop.
-                    break;
                 }
                 np = keep;
                 if np == 0 {
@@ -364,60 +368,62 @@ impl Nnls {
     }
 }
 
-/// The relative pivot below which the normal equations of [`least_squares`] count as
-/// singular.
-const LS_REL_PIVOT: f64 = 1e-13;
+/// The relative size below which a diagonal entry of `R` in [`least_squares`] counts as
+/// zero (a dependent column), against the largest column norm.
+const LS_REL_PIVOT: f64 = 1e-12;
 
-/// `argmin_s || sum_q s_q cols[idx[q]] - t ||` by the normal equations (at most 6
-/// unknowns), `None` when they are numerically singular.
+/// `argmin_s || sum_q s_q cols[idx[q]] - t ||` (at most 6 unknowns) by Householder QR, which
+/// keeps the accuracy of nearly dependent columns (the normal equations would square their
+/// condition number); `None` when the columns are numerically dependent.
 fn least_squares(cols: &[Wrench], idx: &[usize], t: &Wrench) -> Option<[f64; 6]> {
     let n = idx.len();
-    let mut g: Mat6 = [[0.0; 6]; 6];
-    let mut rhs = [0.0; 6];
-    for p in 0..n {
-        let a = &cols[idx[p]];
-        rhs[p] = dot(a, t);
-        for q in 0..=p {
-            g[p][q] = dot(a, &cols[idx[q]]);
-        }
+    // a[j] = column j (6 entries), overwritten by the reflectors and R.
+    let mut a: [Wrench; 6] = [[0.0; 6]; 6];
+    for (q, &i) in idx.iter().enumerate() {
+        a[q] = cols[i];
     }
-    // Cholesky L L^T of the n x n block, in place (lower triangle).
-    let max_diag = (0..n).fold(0.0f64, |m, i| m.max(g[i][i]));
+    let mut b = *t;
+    let max_norm = (0..n).fold(0.0f64, |m, q| m.max(norm(&a[q])));
+    let mut r_diag = [0.0; 6];
     for j in 0..n {
-        let mut d = g[j][j];
-        for m in 0..j {
-            d -= g[j][m] * g[j][m];
-        }
-        if !(d > LS_REL_PIVOT * max_diag) {
+        // Reflector for a[j][j..6].
+        let alpha_norm = (j..6).map(|r| a[j][r] * a[j][r]).sum::<f64>().sqrt();
+        if !(alpha_norm > LS_REL_PIVOT * max_norm) {
             return None;
         }
-        let d = d.sqrt();
-        g[j][j] = d;
-        for i in j + 1..n {
-            let mut s = g[i][j];
-            for m in 0..j {
-                s -= g[i][m] * g[j][m];
+        let alpha = if a[j][j] > 0.0 {
+            -alpha_norm
+        } else {
+            alpha_norm
+        };
+        let mut v = [0.0; 6];
+        v[j..6].copy_from_slice(&a[j][j..6]);
+        v[j] -= alpha;
+        let vv: f64 = (j..6).map(|r| v[r] * v[r]).sum();
+        r_diag[j] = alpha;
+        if vv > 0.0 {
+            for c in j + 1..n {
+                let f = 2.0 * (j..6).map(|r| v[r] * a[c][r]).sum::<f64>() / vv;
+                for r in j..6 {
+                    a[c][r] -= f * v[r];
+                }
             }
-            g[i][j] = s / d;
+            let f = 2.0 * (j..6).map(|r| v[r] * b[r]).sum::<f64>() / vv;
+            for r in j..6 {
+                b[r] -= f * v[r];
+            }
         }
     }
-    let mut z = [0.0; 6];
-    for i in 0..n {
-        let mut s = rhs[i];
-        for m in 0..i {
-            s -= g[i][m] * z[m];
+    // Back substitution R s = (Q^T t)[..n]; R[r][c] = a[c][r] above the diagonal.
+    let mut s = [0.0; 6];
+    for r in (0..n).rev() {
+        let mut acc = b[r];
+        for c in r + 1..n {
+            acc -= a[c][r] * s[c];
         }
-        z[i] = s / g[i][i];
+        s[r] = acc / r_diag[r];
     }
-    let mut x = [0.0; 6];
-    for i in (0..n).rev() {
-        let mut s = z[i];
-        for m in i + 1..n {
-            s -= g[m][i] * x[m];
-        }
-        x[i] = s / g[i][i];
-    }
-    Some(x)
+    Some(s)
 }
 
 #[cfg(test)]
@@ -526,5 +532,72 @@ mod tests {
         let r = nnls.solve(&cols[..2], &[-1.0, 1.0, 0.0, 0.0, 0.0, 0.0], 1e-14);
         assert!((r - 1.0).abs() < 1e-12);
         assert_eq!(nnls.y, vec![0.0, 1.0]);
+    }
+
+    /// A Lawson-Hanson step-back that used to stall on a coordinate rounded to 1e-18
+    /// instead of zero (the active rows of a ray-shooting LP optimum).
+    #[test]
+    fn nnls_steps_back_to_exact_zero() {
+        let cols: [Wrench; 6] = [
+            [
+                0.008484076804425183,
+                -0.055464231470659285,
+                0.5507084112869737,
+                0.11165114204314402,
+                0.5689214299920071,
+                -0.3434343974103899,
+            ],
+            [
+                -0.5473198271779014,
+                -0.22007785783341818,
+                -0.26751860803064764,
+                -0.34242399896868103,
+                -0.2664910883850634,
+                0.1966041852851888,
+            ],
+            [
+                -0.04411927219445133,
+                -0.03600950987672214,
+                0.3333676605744642,
+                0.007031185534917328,
+                0.4087669417733625,
+                0.062353055103216884,
+            ],
+            [
+                -0.30084458613054843,
+                0.31172172153130134,
+                -0.02146356288276116,
+                -0.2183304974398319,
+                0.14589806924629445,
+                -0.3884950009382599,
+            ],
+            [
+                1.20059700272955,
+                0.7470423380003366,
+                -0.9075827388697404,
+                0.7784679870495252,
+                -1.3972617990483243,
+                0.025879646351654476,
+            ],
+            [
+                0.19937049451596509,
+                -0.4341960342033195,
+                0.08072577647475254,
+                -0.08895026058537764,
+                0.14810023301846348,
+                -0.013659727083437281,
+            ],
+        ];
+        let t = [
+            -0.025710238827582364,
+            0.05021599675454488,
+            0.040617372690767824,
+            -0.025557494153504445,
+            0.07528685168869004,
+            -0.05408683546953545,
+        ];
+        let mut nnls = Nnls::default();
+        let r = nnls.solve(&cols, &t, 1e-13);
+        assert!(r < 1e-12, "residual {r}, y {:?}", nnls.y);
     }
 }

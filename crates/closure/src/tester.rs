@@ -14,8 +14,8 @@ use crate::{Certificate, ClosureError, ClosureOptions, Summary, Tolerances, Verd
 /// affine hull, and `z` is huge or undefined).
 const FAST_AFFINE_TOL: f64 = 1e-9;
 
-/// Fast path: the facet system `(w_i - P).e = 1` counts as singular when a pivot falls
-/// below this fraction of its largest entry.
+/// The 6 x 6 systems (the fast path's facet `(w_i - P).e = 1`, the duals on 6 active rows)
+/// count as singular when a pivot falls below this fraction of their largest entry.
 const FAST_PIVOT_TOL: f64 = 1e-12;
 
 /// Fast path: fall back to the LP when the facet's `z' = -P.e` and the barycentric
@@ -304,7 +304,9 @@ impl<S: LpSolver> ClosureTester<S> {
     }
 
     /// Tests the wrenches without building a certificate or facet: the verdict, `||PO||`,
-    /// `||PQ||` and the rank, allocation-free once warm.
+    /// `||PQ||` and the rank, allocation-free once warm. It agrees with
+    /// [`test`](Self::test) except where `test` finds no certificate for a form-closure
+    /// claim (crate docs, *Degenerate cases*).
     pub fn summary(&mut self, wrenches: &[Wrench]) -> Result<Summary, ClosureError> {
         let tol = self.options.tolerances;
         let prep = prepare(wrenches, &tol)?;
@@ -418,21 +420,29 @@ impl<S: LpSolver> ClosureTester<S> {
             _ => None,
         };
         let facet = x.map(|x| x.map(|v| v * s));
+        let mut uncertified = None;
         if sum.form_closure {
-            let (alpha, residual) = self.fc_certificate(wrenches, prep, x.as_ref())?;
-            let separating = x.as_ref().and_then(unit).unwrap_or(AXIS_0);
-            return Ok(Verdict {
-                form_closure: true,
-                po: sum.po,
-                pq: sum.pq,
-                rank: sum.rank,
-                facet,
-                separating_hyperplane: separating,
-                certificate: Certificate::FormClosure {
-                    alpha,
-                    residual: residual / s,
-                },
-            });
+            match self.fc_certificate(wrenches, prep, x.as_ref()) {
+                Ok((alpha, residual)) => {
+                    let separating = x.as_ref().and_then(unit).unwrap_or(AXIS_0);
+                    return Ok(Verdict {
+                        form_closure: true,
+                        po: sum.po,
+                        pq: sum.pq,
+                        rank: sum.rank,
+                        facet,
+                        separating_hyperplane: separating,
+                        certificate: Certificate::FormClosure {
+                            alpha,
+                            residual: residual / s,
+                        },
+                    });
+                }
+                // The LP's z is below 1 - boundary, but not by more than the backend's
+                // accuracy: O is (numerically) on the boundary. Try the facet's direction
+                // as a separating certificate below.
+                Err(e) => uncertified = Some(e),
+            }
         }
         let direction = if prep.rank() < 6 {
             orthogonal_direction(wrenches, prep)
@@ -445,12 +455,14 @@ impl<S: LpSolver> ClosureTester<S> {
         let max_dot = max_dot_scaled(wrenches, s, &direction);
         let limit = tol.separation * prep.frob;
         if !(max_dot <= limit) {
-            return Err(VerifyError::Separation {
-                index: None,
-                dot: max_dot / s,
-                limit: limit / s,
-            }
-            .into());
+            return Err(uncertified.unwrap_or_else(|| {
+                VerifyError::Separation {
+                    index: None,
+                    dot: max_dot / s,
+                    limit: limit / s,
+                }
+                .into()
+            }));
         }
         Ok(Verdict {
             form_closure: false,
@@ -522,6 +534,23 @@ impl<S: LpSolver> ClosureTester<S> {
                 if dot(&r, x) >= threshold {
                     self.active.push(r);
                     self.active_idx.push(i);
+                }
+            }
+            // A non-degenerate vertex has exactly 6 active rows: y solves the 6 x 6 system
+            // sum_i y_i a_i = t directly (accurate where the least squares below, which
+            // stops on a small gradient, may stall for an ill-conditioned basis).
+            if let Ok(act) = <&[Wrench; 6]>::try_from(self.active.as_slice()) {
+                let m: Mat6 = std::array::from_fn(|r| std::array::from_fn(|i| act[i][r]));
+                if let Some(y6) = linalg::solve6(m, t, FAST_PIVOT_TOL) {
+                    self.y.clear();
+                    self.y.resize(k, 0.0);
+                    for (&i, &yi) in self.active_idx.iter().zip(&y6) {
+                        self.y[i] = yi.max(0.0);
+                    }
+                    // On failure the least squares below gets its chance.
+                    if let Ok(a) = alpha_from_y(wrenches, prep, &self.y, limit) {
+                        return Ok(a);
+                    }
                 }
             }
             self.nnls.solve(&self.active, &t, NNLS_GRAD_TOL);

@@ -88,7 +88,7 @@ pub enum VerifyError {
         /// The recomputed value.
         computed: f64,
     },
-    /// The facet is infeasible for some wrench: `(w_i - P).e > 1 + active`.
+    /// The facet is infeasible for some wrench (see [`verify`]).
     #[error("facet violated by wrench {index}: (w - P).e = {value}")]
     FacetInfeasible {
         /// The wrench.
@@ -115,8 +115,9 @@ pub enum VerifyError {
 ///   `||W alpha|| <= certificate ||W||_F` and the reported residual;
 /// - not form-closure: `||e|| = 1`, `e.w_i <= separation ||W||_F` for every `i`, the reported
 ///   `max_dot`, and `separating_hyperplane = e`;
-/// - the facet `e` (when present): `(w_i - P).e <= 1 + active` for every `i`, and with
-///   `z = -P.e`, `pq = po / z` and `z < 1 - boundary` exactly when form-closure (for rank 6).
+/// - the facet `e` (when present): `(w_i - P).e <= 1 + active max(1, ||w_i - P|| ||e||)`
+///   for every `i` (feasible up to the rounding of the dot product), and with `z = -P.e`,
+///   `pq = po / z`, and `z < 1 - boundary` when form-closure.
 pub fn verify(
     wrenches: &[Wrench],
     verdict: &Verdict,
@@ -228,11 +229,12 @@ pub fn verify(
     if let Some(e) = &verdict.facet {
         // In scaled units the facet is e / s.
         let e = e.map(|x| x / s);
+        let e_norm = norm(&e);
         for (index, w) in wrenches.iter().enumerate() {
             let w = scaled(w);
             let r: Wrench = std::array::from_fn(|j| w[j] - prep.p[j]);
             let value = dot(&r, &e);
-            if !(value <= 1.0 + tolerances.active) {
+            if !(value <= 1.0 + tolerances.active * (norm(&r) * e_norm).max(1.0)) {
                 return Err(VerifyError::FacetInfeasible { index, value });
             }
         }
@@ -241,7 +243,9 @@ pub fn verify(
             Some(pq) if z > 0.0 => (pq - po / z).abs() <= RECOMPUTE_TOLERANCE * pq,
             _ => false,
         };
-        let side_ok = prep.rank() < 6 || verdict.form_closure == (z < 1.0 - tolerances.boundary);
+        // Form-closure needs z < 1 - boundary; the converse need not hold (a backend's z
+        // just below the threshold without a certificate gives "not form-closure").
+        let side_ok = !verdict.form_closure || z < 1.0 - tolerances.boundary;
         if !pq_ok || !side_ok {
             return Err(VerifyError::Pq {
                 reported: verdict.pq,
