@@ -553,3 +553,24 @@ fn fuzz_regressions_and_seeds_replay() {
     }
     assert!(replayed > 0, "the seed corpus is committed");
 }
+
+/// Crashing inputs found by fuzzing whose fix belongs to another crate, kept under
+/// `fuzz/regressions-open/TARGET/` until it lands (then they move to `fuzz/regressions/`,
+/// which `fuzz_regressions_and_seeds_replay` runs). Currently: the OFF reader adds 1 to a
+/// face's vertex count `k` read from the file, which overflows for
+/// `k = 18446744073709551615` (`crates/geometry/src/io/off.rs`, "attempt to add with
+/// overflow"; without overflow checks the slice `tokens[1..=k]` panics instead).
+#[test]
+#[ignore = "the OFF reader panics on a face arity of usize::MAX (docs/reliability.md)"]
+fn fuzz_open_regressions_are_errors() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions-open");
+    for file in std::fs::read_dir(root.join("read_off")).unwrap() {
+        let path = file.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let got = std::panic::catch_unwind(|| {
+            fcgrasp::geometry::io::read_mesh_bytes(&bytes, Some(Format::Off), &path).is_err()
+        });
+        assert!(matches!(got, Ok(true)), "{}: {got:?}", path.display());
+        harness::read(&bytes, Some(Format::Off));
+    }
+}
