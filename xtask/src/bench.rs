@@ -461,6 +461,7 @@ fn write_examples_doc(root: &Path, command: &str, sec: &Section) -> anyhow::Resu
         machine(),
         today()
     );
+    s.push_str(include_str!("bench/examples_intro.md"));
     s.push_str(&sec.markdown());
     let path = root.join("docs/examples.md");
     std::fs::write(&path, s).with_context(|| format!("writing {}", path.display()))
