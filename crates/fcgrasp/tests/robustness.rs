@@ -286,12 +286,10 @@ fn time_limits_are_honoured_within_ten_percent() {
     );
 }
 
-/// Many starts (local method, and per tree node): each start still runs after the deadline
-/// has passed, so 100,000 starts overshoot a 0.5 s limit (about 1.3 s in debug) and the
-/// plan reports the best local minimum instead of the time budget. A known defect of
-/// `fcgrasp_search::multi_start` (docs/reliability.md); run with `--ignored`.
+/// Many starts (local method, and per tree node): no start begins after the deadline, and
+/// the plan reports the time budget (this overshot to 1.3 s and reported a local minimum
+/// before `multi_start` checked the deadline between starts).
 #[test]
-#[ignore = "multi_start does not stop launching starts at the deadline (docs/reliability.md)"]
 fn time_limits_are_honoured_with_many_starts() {
     let sphere = fibonacci_sphere(4000);
     check_time_limit(
@@ -554,23 +552,21 @@ fn fuzz_regressions_and_seeds_replay() {
     assert!(replayed > 0, "the seed corpus is committed");
 }
 
-/// Crashing inputs found by fuzzing whose fix belongs to another crate, kept under
-/// `fuzz/regressions-open/TARGET/` until it lands (then they move to `fuzz/regressions/`,
-/// which `fuzz_regressions_and_seeds_replay` runs). Currently: the OFF reader adds 1 to a
-/// face's vertex count `k` read from the file, which overflows for
-/// `k = 18446744073709551615` (`crates/geometry/src/io/off.rs`, "attempt to add with
-/// overflow"; without overflow checks the slice `tokens[1..=k]` panics instead).
+/// The OFF inputs fuzzing found crashing (a face vertex count of usize::MAX overflowed
+/// `k + 1` in `crates/geometry/src/io/off.rs`) now give a typed error, not a panic.
 #[test]
-#[ignore = "the OFF reader panics on a face arity of usize::MAX (docs/reliability.md)"]
-fn fuzz_open_regressions_are_errors() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions-open");
-    for file in std::fs::read_dir(root.join("read_off")).unwrap() {
+fn fuzzed_off_overflow_is_an_error() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/regressions/read_off");
+    let mut n = 0;
+    for file in std::fs::read_dir(root).unwrap() {
         let path = file.unwrap().path();
         let bytes = std::fs::read(&path).unwrap();
-        let got = std::panic::catch_unwind(|| {
-            fcgrasp::geometry::io::read_mesh_bytes(&bytes, Some(Format::Off), &path).is_err()
-        });
-        assert!(matches!(got, Ok(true)), "{}: {got:?}", path.display());
-        harness::read(&bytes, Some(Format::Off));
+        assert!(
+            fcgrasp::geometry::io::read_mesh_bytes(&bytes, Some(Format::Off), &path).is_err(),
+            "{}",
+            path.display()
+        );
+        n += 1;
     }
+    assert!(n >= 1);
 }

@@ -1,5 +1,7 @@
 //! K seeded starts of the local search.
 
+use std::time::Instant;
+
 use fcgrasp_lp::LpSolver;
 use rayon::prelude::*;
 
@@ -52,16 +54,25 @@ where
         par: Par::Seq,
         ..*options
     };
-    let run = |i: usize| -> Result<SearchResult, SearchError> {
+    // Start 0 always runs (it stops at the deadline itself); later starts are skipped once
+    // the deadline has passed, and the result then says the time ran out.
+    let run = |i: usize| -> Option<Result<SearchResult, SearchError>> {
+        if i > 0 && options.deadline.is_some_and(|d| Instant::now() >= d) {
+            return None;
+        }
         let mut search = LocalSearch::new(solver.clone(), options.closure);
-        search.run(problem, heuristic, &inner, start_seed(seed, i))
+        Some(search.run(problem, heuristic, &inner, start_seed(seed, i)))
     };
-    let results: Vec<Result<SearchResult, SearchError>> = match options.par {
+    let results: Vec<Option<Result<SearchResult, SearchError>>> = match options.par {
         Par::Seq => {
             let mut out = Vec::new();
             for i in 0..starts {
                 let r = run(i);
-                let stop = matches!(&r, Ok(r) if r.status == Status::FormClosure) || r.is_err();
+                let stop = match &r {
+                    None => true,
+                    Some(Ok(r)) => r.status == Status::FormClosure,
+                    Some(Err(_)) => true,
+                };
                 out.push(r);
                 if stop {
                     break;
@@ -75,11 +86,17 @@ where
     // form-closure (what a sequential run executes), so they do not depend on `par`.
     let mut iterations = 0;
     let mut fc_tests = 0;
+    let mut timed_out = false;
     let mut chosen: Option<(usize, SearchResult)> = None;
     for (i, r) in results.into_iter().enumerate() {
+        let Some(r) = r else {
+            timed_out = true;
+            continue;
+        };
         let r = r?;
         iterations += r.iterations;
         fc_tests += r.fc_tests;
+        timed_out |= r.status == Status::TimeLimit;
         let fc = r.status == Status::FormClosure;
         let better = match &chosen {
             None => true,
@@ -92,7 +109,10 @@ where
             break;
         }
     }
-    let (start, best) = chosen.ok_or(SearchError::NoFingers)?;
+    let (start, mut best) = chosen.ok_or(SearchError::NoFingers)?;
+    if timed_out && best.status != Status::FormClosure {
+        best.status = Status::TimeLimit;
+    }
     Ok(MultiStartResult {
         best,
         start,

@@ -109,7 +109,8 @@ pub(crate) fn read(src: &Source) -> Result<Mesh, GeometryError> {
             .first()
             .and_then(|t| t.parse::<usize>().ok())
             .ok_or_else(bad)?;
-        if tokens.len() < k + 1 {
+        // `tokens.len() <= k` rather than `< k + 1`: a count of usize::MAX must not overflow.
+        if tokens.len() <= k {
             return Err(bad());
         }
         let face: Option<Vec<u32>> = tokens[1..=k].iter().map(|t| t.parse().ok()).collect();
