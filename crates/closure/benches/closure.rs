@@ -7,8 +7,10 @@
 //! each a pool of seeded random grasps on an ellipsoid (so the branch predictor does not
 //! learn one case; about half of them form-closure), cycled through by the timed closure.
 //! Wrench tables and testers are built outside it. Both the full certified
-//! [`ClosureTester::test`] and the cheap [`ClosureTester::summary`] are timed; the built-in
-//! backend is also timed with the 7-contact fast path switched off.
+//! [`ClosureTester::test`] and the cheap [`ClosureTester::summary`] are timed. The 7-wrench
+//! fast path needs no LP, so on (a) every backend is timed with it off (`test/minilp` is
+//! minilp's ray shooting) and the built-in backend also with it on (`test/builtin+fast`,
+//! the default configuration).
 //!
 //! `cargo bench -p fcgrasp-closure --features minilp,good_lp` runs every backend; the
 //! ratios to minilp are computed from the reported medians.
@@ -91,30 +93,33 @@ fn bench_backend<S: LpSolver + Clone>(c: &mut Criterion, name: &str, solver: S) 
         };
         eprintln!("{label}: {fc} of {} grasps form-closure", grasps.len());
         let mut group = c.benchmark_group(format!("closure/{label}"));
-        let mut variants = vec![("test", true), ("summary", true)];
+        // The fast path needs no LP, so on (a) every backend is timed without it (the LP
+        // ray shooting), and the built-in backend also with it (what callers get).
+        let mut variants = vec![(String::from(name), false)];
         if name == "builtin" && label.starts_with('a') {
-            variants.push(("test_no_fast_path", false));
-            variants.push(("summary_no_fast_path", false));
+            variants.insert(0, (String::from("builtin+fast"), true));
         }
-        for (what, fast_path) in variants {
-            let options = ClosureOptions {
-                fast_path,
-                ..ClosureOptions::default()
-            };
-            let mut tester = ClosureTester::with_options(solver.clone(), options);
-            let full = what.starts_with("test");
-            group.bench_function(BenchmarkId::new(what, name), |b| {
-                let mut i = 0;
-                b.iter(|| {
-                    i = (i + 1) % grasps.len();
-                    let ws = black_box(&grasps[i]);
-                    if full {
-                        black_box(tester.test(ws).unwrap().form_closure)
-                    } else {
-                        black_box(tester.summary(ws).unwrap().form_closure)
-                    }
-                })
-            });
+        for (id, fast_path) in variants {
+            for full in [true, false] {
+                let options = ClosureOptions {
+                    fast_path,
+                    ..ClosureOptions::default()
+                };
+                let mut tester = ClosureTester::with_options(solver.clone(), options);
+                let what = if full { "test" } else { "summary" };
+                group.bench_function(BenchmarkId::new(what, &id), |b| {
+                    let mut i = 0;
+                    b.iter(|| {
+                        i = (i + 1) % grasps.len();
+                        let ws = black_box(&grasps[i]);
+                        if full {
+                            black_box(tester.test(ws).unwrap().form_closure)
+                        } else {
+                            black_box(tester.summary(ws).unwrap().form_closure)
+                        }
+                    })
+                });
+            }
         }
         group.finish();
     }
@@ -132,5 +137,11 @@ fn all_backends(c: &mut Criterion) {
     bench_backend(c, "highs", fcgrasp_lp::GoodLpHighs);
 }
 
-criterion_group!(benches, all_backends);
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .warm_up_time(std::time::Duration::from_secs(1))
+        .measurement_time(std::time::Duration::from_secs(3));
+    targets = all_backends
+}
 criterion_main!(benches);

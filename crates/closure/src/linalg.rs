@@ -27,23 +27,12 @@ pub(crate) fn norm(a: &Wrench) -> f64 {
     dot(a, a).sqrt()
 }
 
-/// Adds `v v^T` to the lower triangle of `g` (the upper triangle is left alone).
+/// Adds `v v^T` to `g` (all 36 entries: the full rows vectorise better than a triangle).
 #[inline]
-pub(crate) fn add_outer_lower(g: &mut Mat6, v: &Wrench) {
-    for i in 0..6 {
-        let vi = v[i];
-        for j in 0..=i {
-            g[i][j] += vi * v[j];
-        }
-    }
-}
-
-/// Copies the lower triangle of `g` into its upper triangle.
-#[inline]
-pub(crate) fn symmetrize_from_lower(g: &mut Mat6) {
-    for i in 0..6 {
-        for j in 0..i {
-            g[j][i] = g[i][j];
+pub(crate) fn add_outer(g: &mut Mat6, v: &Wrench) {
+    for (row, &vi) in g.iter_mut().zip(v) {
+        for (x, &vj) in row.iter_mut().zip(v) {
+            *x += vi * vj;
         }
     }
 }
@@ -53,58 +42,105 @@ pub(crate) fn symmetrize_from_lower(g: &mut Mat6) {
 pub(crate) struct Ldl {
     /// The number of pivots that exceeded the threshold.
     pub rank: usize,
-    /// The factor: `l_ij` below the diagonal of the first `rank` columns, the pivots `d_j`
-    /// on the diagonal, and the remaining Schur complement in the trailing block.
-    a: Mat6,
-    /// `perm[j]` is the original index of the `j`-th pivot.
-    perm: [usize; 6],
+    /// The Schur complement left after the last pivot, in the original index positions
+    /// (meaningful on the rows and columns not yet pivoted).
+    schur: Mat6,
+    /// `l[j][i]`: the multiplier of original index `i` in pivot step `j` (column `j` of `L`,
+    /// indexed by original position).
+    l: Mat6,
+    /// `order[j]` is the original index of the `j`-th pivot.
+    order: [usize; 6],
+    /// Which original indices have been pivoted.
+    done: [bool; 6],
+    /// The pivots `d_j`.
+    d: [f64; 6],
 }
 
 /// Diagonally pivoted `G = Pi L D L^T Pi^T` of a symmetric positive semidefinite `G`,
 /// stopping at the first step whose largest remaining diagonal entry (the next pivot) is
 /// at most `threshold`. With complete (diagonal) pivoting the pivots are non-increasing, and
 /// each is at least the smallest eigenvalue of `G`, so `rank < r` implies
-/// `lambda_min(G) <= threshold`.
+/// `lambda_min(G) <= threshold`. Works in the original index positions (no row swaps).
 pub(crate) fn pivoted_ldl(g: &Mat6, threshold: f64) -> Ldl {
     let mut a = *g;
-    let mut perm = [0, 1, 2, 3, 4, 5];
+    let mut l: Mat6 = [[0.0; 6]; 6];
+    let mut order = [0usize; 6];
+    let mut done = [false; 6];
+    let mut d = [0.0; 6];
     let mut rank = 0;
     while rank < 6 {
-        let j = rank;
-        let mut p = j;
-        for i in j + 1..6 {
-            if a[i][i] > a[p][p] {
+        let mut p = 6;
+        let mut best = f64::NEG_INFINITY;
+        for i in 0..6 {
+            if !done[i] && a[i][i] > best {
+                best = a[i][i];
                 p = i;
             }
         }
         // `!(x > t)` also stops on NaN.
-        if !(a[p][p] > threshold) {
+        if p == 6 || !(best > threshold) {
             break;
         }
-        if p != j {
-            a.swap(p, j);
-            for row in a.iter_mut() {
-                row.swap(p, j);
-            }
-            perm.swap(p, j);
+        order[rank] = p;
+        d[rank] = best;
+        let inv = 1.0 / best;
+        let row_p = a[p];
+        // Column of L (0 on pivoted indices, 1 at p), then the rank-one update of the whole
+        // matrix: pivoted rows are left alone (their multiplier is 0), row p becomes 0.
+        let mut lj = [0.0; 6];
+        for i in 0..6 {
+            lj[i] = if done[i] { 0.0 } else { row_p[i] * inv };
         }
-        let d = a[j][j];
-        let mut l = [0.0; 6];
-        for i in j + 1..6 {
-            l[i] = a[i][j] / d;
-        }
-        // Schur complement (both triangles), then store the column of L.
-        for i in j + 1..6 {
-            for m in j + 1..6 {
-                a[i][m] -= l[i] * a[j][m];
+        lj[p] = 1.0;
+        for (row, &li) in a.iter_mut().zip(&lj) {
+            for (x, &r) in row.iter_mut().zip(&row_p) {
+                *x -= li * r;
             }
         }
-        for i in j + 1..6 {
-            a[i][j] = l[i];
-        }
+        done[p] = true;
+        l[rank] = lj;
         rank += 1;
     }
-    Ldl { rank, a, perm }
+    Ldl {
+        rank,
+        schur: a,
+        l,
+        order,
+        done,
+        d,
+    }
+}
+
+/// The rank of [`pivoted_ldl`] alone (the hot path: the same pivots, no factor kept).
+pub(crate) fn ldl_rank(g: &Mat6, threshold: f64) -> usize {
+    let mut a = *g;
+    let mut done = [false; 6];
+    for rank in 0..6 {
+        let mut p = 6;
+        let mut best = f64::NEG_INFINITY;
+        for i in 0..6 {
+            if !done[i] && a[i][i] > best {
+                best = a[i][i];
+                p = i;
+            }
+        }
+        if p == 6 || !(best > threshold) {
+            return rank;
+        }
+        done[p] = true;
+        let inv = 1.0 / best;
+        let row_p = a[p];
+        // Only the rows still to pivot are read again.
+        for i in 0..6 {
+            if !done[i] {
+                let li = row_p[i] * inv;
+                for (x, &r) in a[i].iter_mut().zip(&row_p) {
+                    *x -= li * r;
+                }
+            }
+        }
+    }
+    6
 }
 
 impl Ldl {
@@ -113,134 +149,201 @@ impl Ldl {
     /// orthogonal to the numerical range of `G`); for `rank == 6` it is the direction of
     /// the last pivot, `v^T G v <= d_6`.
     ///
-    /// In permuted coordinates, with `q` the trailing index of smallest Schur diagonal,
-    /// `v = (-L11^{-T} l_q, e_q)`, for which `v^T G v = S_qq` and `||v|| >= 1`.
+    /// With `q` the unpivoted index of smallest Schur diagonal (the last pivot when the rank
+    /// is 6), `v_q = 1` and the pivoted coordinates solve `L11^T u = -l_q`, for which
+    /// `v^T G v = S_qq` and `||v|| >= 1`.
     pub(crate) fn null_direction(&self) -> (Wrench, f64) {
         // With full rank, treat the last pivot as the "remaining" one.
-        let r = self.rank.min(5);
-        let mut q = r;
-        for i in r + 1..6 {
-            if self.a[i][i] < self.a[q][q] {
-                q = i;
+        let (r, q, schur) = if self.rank == 6 {
+            (5, self.order[5], self.d[5])
+        } else {
+            let mut q = 6;
+            let mut best = f64::INFINITY;
+            for i in 0..6 {
+                if !self.done[i] && self.schur[i][i] < best {
+                    best = self.schur[i][i];
+                    q = i;
+                }
             }
-        }
-        // Solve L11^T u = -l_q, L11 unit lower triangular (r x r), l_q = row q of L21.
-        let mut u = [0.0; 6];
-        for j in (0..r).rev() {
-            let mut s = -self.a[q][j];
-            for m in j + 1..r {
-                s -= self.a[m][j] * u[m];
-            }
-            u[j] = s;
-        }
-        u[q] = 1.0;
+            (self.rank, q.min(5), best)
+        };
         let mut v = [0.0; 6];
-        let mut len2 = 0.0;
-        for (j, &uj) in u.iter().enumerate() {
-            v[self.perm[j]] = uj;
-            len2 += uj * uj;
+        v[q] = 1.0;
+        // u_j = -l_j[q] - sum_{m>j} l_j[order[m]] u_m, for j = r-1 .. 0.
+        for j in (0..r).rev() {
+            let mut s = -self.l[j][q];
+            for m in j + 1..r {
+                s -= self.l[j][self.order[m]] * v[self.order[m]];
+            }
+            v[self.order[j]] = s;
         }
+        let len2: f64 = v.iter().map(|x| x * x).sum();
         let len = len2.sqrt();
-        let schur = self.a[q][q].max(0.0);
-        (v.map(|x| x / len), schur / len2)
+        (v.map(|x| x / len), schur.max(0.0) / len2)
     }
 }
 
-/// A vector `c != 0` with `M c = 0` for a 6 x 7 matrix given by its 7 columns, by Gaussian
-/// elimination with complete pivoting; `None` when a pivot is exactly zero (rank < 6).
-pub(crate) fn null_vector_6x7(cols: &[Wrench; 7]) -> Option<[f64; 7]> {
-    // m[r][c]: row r (coordinate), column c (wrench), columns permuted by `perm`.
-    let mut m = [[0.0f64; 7]; 6];
-    for (c, w) in cols.iter().enumerate() {
-        for r in 0..6 {
-            m[r][c] = w[r];
+/// The LU factorisation (partial pivoting) of the 7 x 7 matrix `M = [W; 1^T]` of seven
+/// wrenches (column `i` is `(w_i, 1)`). `M^{-1} e_7` are the barycentric coordinates of `O`
+/// in the simplex of the wrenches, and row `j` of `M^{-1}` is the affine function
+/// `lambda_j(w) = r_j . w + rho_j`, whose zero set is the facet opposite vertex `j`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Lu7 {
+    /// `U` on and above the diagonal (rows padded to 8 so that row updates vectorise).
+    u: [[f64; 8]; 7],
+    /// `L` below the diagonal (unit diagonal implied).
+    l: [[f64; 7]; 7],
+    /// Row `i` of `L U` is row `perm[i]` of `M`.
+    perm: [usize; 7],
+}
+
+impl Lu7 {
+    /// Factors `M` for the columns `cols`; `None` when a pivot is at most `rel_pivot` times
+    /// the largest entry of `M` (nearly affinely dependent wrenches, or rank < 6).
+    pub(crate) fn factor(cols: &[Wrench; 7], rel_pivot: f64) -> Option<Lu7> {
+        let mut u = [[0.0f64; 8]; 7];
+        let mut scale = 1.0f64;
+        for (i, c) in cols.iter().enumerate() {
+            for r in 0..6 {
+                u[r][i] = c[r];
+                let v = c[r].abs();
+                if v > scale {
+                    scale = v;
+                }
+            }
+            u[6][i] = 1.0;
         }
-    }
-    let mut perm = [0usize, 1, 2, 3, 4, 5, 6];
-    for k in 0..6 {
-        let (mut pr, mut pc, mut best) = (k, k, 0.0f64);
-        for (r, row) in m.iter().enumerate().skip(k) {
-            for (c, &x) in row.iter().enumerate().skip(k) {
-                if x.abs() > best {
-                    best = x.abs();
-                    pr = r;
-                    pc = c;
+        let tiny = rel_pivot * scale;
+        let mut l = [[0.0f64; 7]; 7];
+        let mut perm = [0, 1, 2, 3, 4, 5, 6];
+        for k in 0..7 {
+            let mut p = k;
+            let mut best = u[k][k].abs();
+            for r in k + 1..7 {
+                let v = u[r][k].abs();
+                if v > best {
+                    best = v;
+                    p = r;
+                }
+            }
+            if !(best > tiny) {
+                return None;
+            }
+            if p != k {
+                u.swap(p, k);
+                l.swap(p, k);
+                perm.swap(p, k);
+            }
+            let pivot_row = u[k];
+            let inv = 1.0 / pivot_row[k];
+            for r in k + 1..7 {
+                let f = u[r][k] * inv;
+                l[r][k] = f;
+                // Whole padded rows: the entries left of k are never read again.
+                for (x, &pk) in u[r].iter_mut().zip(&pivot_row) {
+                    *x -= f * pk;
                 }
             }
         }
-        if !(best > 0.0) {
-            return None;
-        }
-        m.swap(pr, k);
-        if pc != k {
-            for row in m.iter_mut() {
-                row.swap(pc, k);
+        Some(Lu7 { u, l, perm })
+    }
+
+    /// `x` with `M x = b`.
+    pub(crate) fn solve(&self, b: &[f64; 7]) -> [f64; 7] {
+        let mut y = [0.0; 7];
+        for i in 0..7 {
+            let mut s = b[self.perm[i]];
+            for k in 0..i {
+                s -= self.l[i][k] * y[k];
             }
-            perm.swap(pc, k);
+            y[i] = s;
         }
-        let pivot = m[k][k];
-        for r in k + 1..6 {
-            let l = m[r][k] / pivot;
-            if l != 0.0 {
-                for c in k + 1..7 {
-                    m[r][c] -= l * m[k][c];
-                }
+        let mut x = [0.0; 7];
+        for i in (0..7).rev() {
+            let mut s = y[i];
+            for k in i + 1..7 {
+                s -= self.u[i][k] * x[k];
             }
-            m[r][k] = 0.0;
+            x[i] = s / self.u[i][i];
         }
+        x
     }
-    // U x = -u, x_6 = 1.
-    let mut x = [0.0f64; 7];
-    x[6] = 1.0;
-    for r in (0..6).rev() {
-        let mut s = -m[r][6];
-        for c in r + 1..6 {
-            s -= m[r][c] * x[c];
+
+    /// `y` with `M^T y = c` (so `y^T` is a row of `M^{-1}` when `c` is a unit vector).
+    pub(crate) fn solve_transposed(&self, c: &[f64; 7]) -> [f64; 7] {
+        // M^T = U^T L^T P: U^T w = c, then L^T v = w, then y = P^T v.
+        let mut w = [0.0; 7];
+        for i in 0..7 {
+            let mut s = c[i];
+            for k in 0..i {
+                s -= self.u[k][i] * w[k];
+            }
+            w[i] = s / self.u[i][i];
         }
-        x[r] = s / m[r][r];
+        let mut v = [0.0; 7];
+        for i in (0..7).rev() {
+            let mut s = w[i];
+            for k in i + 1..7 {
+                s -= self.l[k][i] * v[k];
+            }
+            v[i] = s;
+        }
+        let mut y = [0.0; 7];
+        for i in 0..7 {
+            y[self.perm[i]] = v[i];
+        }
+        y
     }
-    let mut out = [0.0f64; 7];
-    for (j, &xj) in x.iter().enumerate() {
-        out[perm[j]] = xj;
-    }
-    Some(out)
 }
 
 /// Solves `A x = b` for a 6 x 6 `A` by partial pivoting; `None` when a pivot is below
 /// `rel_pivot` times the largest entry of `A` (numerically singular).
 pub(crate) fn solve6(mut a: Mat6, mut b: Wrench, rel_pivot: f64) -> Option<Wrench> {
-    let scale = a
-        .iter()
-        .flat_map(|r| r.iter())
-        .fold(0.0f64, |m, x| m.max(x.abs()));
+    // Plain comparisons (not f64::max, whose NaN handling costs here): the entries are
+    // finite, and a NaN pivot fails the check below.
+    let mut scale = 0.0f64;
+    for row in &a {
+        for &x in row {
+            let v = x.abs();
+            if v > scale {
+                scale = v;
+            }
+        }
+    }
     let tiny = rel_pivot * scale;
     for k in 0..6 {
         let mut p = k;
+        let mut best = a[k][k].abs();
         for r in k + 1..6 {
-            if a[r][k].abs() > a[p][k].abs() {
+            let v = a[r][k].abs();
+            if v > best {
+                best = v;
                 p = r;
             }
         }
-        if !(a[p][k].abs() > tiny) {
+        if !(best > tiny) {
             return None;
         }
-        a.swap(p, k);
-        b.swap(p, k);
-        let pivot = a[k][k];
+        if p != k {
+            a.swap(p, k);
+            b.swap(p, k);
+        }
+        let pivot_row = a[k];
+        let inv = 1.0 / pivot_row[k];
+        // Whole-row updates (fixed length, so they unroll and vectorise); the entries left
+        // of column k are already zero up to rounding and are never read again.
         for r in k + 1..6 {
-            let l = a[r][k] / pivot;
-            for c in k + 1..6 {
-                a[r][c] -= l * a[k][c];
+            let l = a[r][k] * inv;
+            for (x, &pk) in a[r].iter_mut().zip(&pivot_row) {
+                *x -= l * pk;
             }
             b[r] -= l * b[k];
         }
     }
     let mut x = [0.0; 6];
     for r in (0..6).rev() {
-        let mut s = b[r];
-        for c in r + 1..6 {
-            s -= a[r][c] * x[c];
-        }
+        // x[c] is still 0 for c <= r, so the full dot product is the partial one.
+        let s = b[r] - dot(&a[r], &x);
         x[r] = s / a[r][r];
     }
     Some(x)
@@ -433,9 +536,8 @@ mod tests {
     fn gram(ws: &[Wrench]) -> Mat6 {
         let mut g = [[0.0; 6]; 6];
         for w in ws {
-            add_outer_lower(&mut g, w);
+            add_outer(&mut g, w);
         }
-        symmetrize_from_lower(&mut g);
         g
     }
 
@@ -452,6 +554,7 @@ mod tests {
                 assert!(dot(&v, w).abs() < 1e-9, "{v:?} . {w:?}");
             }
         }
+        assert_eq!(ldl_rank(&g, 1e-12 * tr), expected);
     }
 
     #[test]
@@ -475,26 +578,42 @@ mod tests {
     }
 
     #[test]
-    fn null_vector_of_six_by_seven() {
-        let cols: [Wrench; 7] = [
-            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
-            [0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
-            [0.0, 0.0, 0.0, 1.0, 0.0, 0.0],
-            [0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
-            [0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
-            [-1.0, -2.0, -3.0, -4.0, -5.0, -6.0],
-        ];
-        let c = null_vector_6x7(&cols).unwrap();
-        let s = c[6];
-        let expect = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 1.0];
-        for i in 0..7 {
-            assert!((c[i] / s - expect[i]).abs() < 1e-14);
+    fn barycentric_coordinates_and_facets_of_a_simplex() {
+        let mut cols: [Wrench; 7] = [[0.0; 6]; 7];
+        for (i, c) in cols.iter_mut().take(6).enumerate() {
+            c[i] = 1.0;
         }
-        let mut deficient = cols;
-        deficient[6] = [0.0; 6];
-        deficient[5] = [0.0; 6];
-        assert!(null_vector_6x7(&deficient).is_none());
+        cols[6] = [-1.0, -2.0, -3.0, -4.0, -5.0, -6.0];
+        // O = (1 e_0 + 2 e_1 + .. + 6 e_5 + w_6) / 22.
+        let lu = Lu7::factor(&cols, 1e-12).unwrap();
+        let lambda = lu.solve(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        let expect = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 1.0].map(|c| c / 22.0);
+        for i in 0..7 {
+            assert!((lambda[i] - expect[i]).abs() < 1e-15, "{lambda:?}");
+        }
+        // Row j of M^-1 vanishes on every vertex but j, and is 1 there.
+        for j in 0..7 {
+            let mut unit = [0.0; 7];
+            unit[j] = 1.0;
+            let row = lu.solve_transposed(&unit);
+            for (i, c) in cols.iter().enumerate() {
+                let r6: Wrench = std::array::from_fn(|m| row[m]);
+                let value = dot(&r6, c) + row[6];
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((value - want).abs() < 1e-14, "{j} {i}: {value}");
+            }
+        }
+        // Affinely dependent: all seven on the hyperplane w_0 = 1.
+        let flat: [Wrench; 7] = std::array::from_fn(|i| {
+            let mut w = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+            if (1..6).contains(&i) {
+                w[i] = 1.0;
+            } else if i == 6 {
+                w[1..].iter_mut().for_each(|x| *x = -1.0);
+            }
+            w
+        });
+        assert!(Lu7::factor(&flat, 1e-12).is_none());
     }
 
     #[test]

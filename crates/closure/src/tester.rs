@@ -5,22 +5,26 @@ use std::fmt;
 use fcgrasp_lp::{DenseLp, LpSolver, LpStatus, Solution};
 use fcgrasp_wrench::WrenchTable;
 
-use crate::linalg::{self, dot, norm, Ldl, Mat6, Nnls};
+use crate::linalg::{self, dot, norm, Lu7, Mat6, Nnls};
 use crate::verify::VerifyError;
 use crate::{Certificate, ClosureError, ClosureOptions, Summary, Tolerances, Verdict, Wrench};
 
-/// Fast path: fall back to the LP when `|sum_i c_i| <= FAST_AFFINE_TOL * sum_i |c_i|` for
-/// the null vector `c` (the 7 wrenches are nearly affinely dependent, `O` nearly off their
-/// affine hull, and `z` is huge or undefined).
-const FAST_AFFINE_TOL: f64 = 1e-9;
+/// Fast path: fall back to the LP when a pivot of the LU factorisation of `[W; 1^T]` is
+/// at most this fraction of its largest entry (the 7 wrenches are nearly affinely
+/// dependent: `O` is nearly off their affine hull, and `z` is huge or undefined).
+const FAST_LU_PIVOT: f64 = 1e-9;
 
-/// The 6 x 6 systems (the fast path's facet `(w_i - P).e = 1`, the duals on 6 active rows)
-/// count as singular when a pivot falls below this fraction of their largest entry.
-const FAST_PIVOT_TOL: f64 = 1e-12;
+/// The 6 x 6 systems of the duals on 6 active rows count as singular when a pivot falls
+/// below this fraction of their largest entry.
+const DUAL_PIVOT_TOL: f64 = 1e-12;
 
 /// Fast path: fall back to the LP when the facet's `z' = -P.e` and the barycentric
 /// `z = 1 - 7 lambda_min` differ by more than this, relative to `max(z, 1)`.
 const FAST_CONSISTENCY_TOL: f64 = 1e-7;
+
+/// Fast path: fall back to the LP when the facet `e` misses one of its equations
+/// `(w_i - P).e = 1` by more than this, relative to `max(1, ||w_i - P|| ||e||)`.
+const FAST_FACET_TOL: f64 = 1e-9;
 
 /// An LP optimum `z = t.x` below `-Z_NEGATIVE_TOL` is worse than the feasible `x = 0`: the
 /// backend's answer is rejected. (`z` is a ratio of lengths, so this is relative.)
@@ -80,16 +84,23 @@ pub(crate) struct Prepared {
     pub p: Wrench,
     /// `||s W||_F`.
     pub frob: f64,
-    /// The pivoted factorisation of `(s W)(s W)^T`.
-    pub ldl: Ldl,
+    /// The Gram matrix `(s W)(s W)^T`.
+    pub gram: Mat6,
+    /// The pivot threshold `rank^2 trace(G)` of the rank.
+    pub threshold: f64,
+    /// The numerical rank.
+    pub rank: usize,
 }
 
 impl Prepared {
     /// The numerical rank.
     pub fn rank(&self) -> usize {
-        self.ldl.rank
+        self.rank
     }
 }
+
+/// The sign bit of an f64.
+const SIGN_BIT: u64 = 1 << 63;
 
 /// `2^e` for `e` in `-1022..=1023`.
 fn pow2(e: i32) -> f64 {
@@ -112,19 +123,22 @@ pub(crate) fn prepare(wrenches: &[Wrench], tol: &Tolerances) -> Result<Prepared,
     if wrenches.is_empty() {
         return Err(ClosureError::Empty);
     }
-    let mut max_abs = 0.0f64;
-    for (index, w) in wrenches.iter().enumerate() {
-        let mut m = 0.0f64;
+    // The largest |x| as IEEE bits without the sign (integer order = magnitude order; NaN
+    // and infinity have all exponent bits set, so they compare above every finite value).
+    let mut max_bits = 0u64;
+    for w in wrenches {
         for &x in w {
-            m = m.max(x.abs());
+            max_bits = max_bits.max(x.to_bits() & !SIGN_BIT);
         }
-        // NaN compares false, infinity is not finite.
-        if !m.is_finite() || w.iter().any(|x| x.is_nan()) {
-            return Err(ClosureError::NonFinite { index });
-        }
-        max_abs = max_abs.max(m);
     }
-    let s = scale_for(max_abs);
+    if max_bits >= f64::INFINITY.to_bits() {
+        let index = wrenches
+            .iter()
+            .position(|w| w.iter().any(|x| !x.is_finite()))
+            .unwrap_or(0);
+        return Err(ClosureError::NonFinite { index });
+    }
+    let s = scale_for(f64::from_bits(max_bits));
     let k = wrenches.len();
     let mut p = [0.0; 6];
     let mut g: Mat6 = [[0.0; 6]; 6];
@@ -133,26 +147,28 @@ pub(crate) fn prepare(wrenches: &[Wrench], tol: &Tolerances) -> Result<Prepared,
         for j in 0..6 {
             p[j] += ws[j];
         }
-        linalg::add_outer_lower(&mut g, &ws);
+        linalg::add_outer(&mut g, &ws);
     }
-    linalg::symmetrize_from_lower(&mut g);
     let inv_k = 1.0 / k as f64;
     let p = p.map(|x| x * inv_k);
     let trace: f64 = (0..6).map(|i| g[i][i]).sum();
-    let ldl = linalg::pivoted_ldl(&g, tol.rank * tol.rank * trace);
+    let threshold = tol.rank * tol.rank * trace;
+    let rank = linalg::ldl_rank(&g, threshold);
     Ok(Prepared {
         k,
         s,
         p,
         frob: trace.sqrt(),
-        ldl,
+        gram: g,
+        threshold,
+        rank,
     })
 }
 
 /// The unit direction orthogonal to the span of a rank-deficient set, with the sign that
 /// makes `max_i e.w_i` smaller.
 pub(crate) fn orthogonal_direction(wrenches: &[Wrench], prep: &Prepared) -> Wrench {
-    let (v, _) = prep.ldl.null_direction();
+    let (v, _) = linalg::pivoted_ldl(&prep.gram, prep.threshold).null_direction();
     let (mut hi, mut lo) = (f64::NEG_INFINITY, f64::INFINITY);
     for w in wrenches {
         let d = dot(&v, &w.map(|x| x * prep.s));
@@ -230,15 +246,11 @@ fn summary_of(prep: &Prepared, ray: Ray, tol: &Tolerances) -> Summary {
     }
 }
 
-/// The fast path's barycentric coordinates: `(lambda, j = argmin lambda, z)`.
-fn fast_lambda(cols: &[Wrench; 7]) -> Option<([f64; 7], usize, f64)> {
-    let c = linalg::null_vector_6x7(cols)?;
-    let sum: f64 = c.iter().sum();
-    let l1: f64 = c.iter().map(|x| x.abs()).sum();
-    if !(sum.abs() > FAST_AFFINE_TOL * l1) {
-        return None;
-    }
-    let lambda = c.map(|x| x / sum);
+/// The fast path's factorisation and barycentric coordinates of `O`:
+/// `(lu, lambda, j = argmin lambda, z = 1 - 7 lambda_j)`.
+fn fast_lambda(cols: &[Wrench; 7]) -> Option<(Lu7, [f64; 7], usize, f64)> {
+    let lu = Lu7::factor(cols, FAST_LU_PIVOT)?;
+    let lambda = lu.solve(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
     let mut j = 0;
     for i in 1..7 {
         if lambda[i] < lambda[j] {
@@ -246,7 +258,7 @@ fn fast_lambda(cols: &[Wrench; 7]) -> Option<([f64; 7], usize, f64)> {
         }
     }
     let z = (1.0 - 7.0 * lambda[j]).max(0.0);
-    Some((lambda, j, z))
+    Some((lu, lambda, j, z))
 }
 
 fn scaled_cols(wrenches: &[Wrench], s: f64) -> Option<[Wrench; 7]> {
@@ -314,7 +326,8 @@ impl<S: LpSolver> ClosureTester<S> {
             return Ok(summary_of(&prep, Ray::AtOrigin, &tol));
         }
         if self.options.fast_path && prep.k == 7 && prep.rank() == 6 {
-            if let Some((_, _, z)) = scaled_cols(wrenches, prep.s).and_then(|c| fast_lambda(&c)) {
+            if let Some((_, _, _, z)) = scaled_cols(wrenches, prep.s).and_then(|c| fast_lambda(&c))
+            {
                 return Ok(summary_of(&prep, Ray::Optimal { z }, &tol));
             }
         }
@@ -485,9 +498,8 @@ impl<S: LpSolver> ClosureTester<S> {
         let mut g: Mat6 = [[0.0; 6]; 6];
         for r in self.rows.chunks_exact(6) {
             let r: Wrench = std::array::from_fn(|j| r[j]);
-            linalg::add_outer_lower(&mut g, &r);
+            linalg::add_outer(&mut g, &r);
         }
-        linalg::symmetrize_from_lower(&mut g);
         let trace: f64 = (0..6).map(|i| g[i][i]).sum();
         let tol = self.options.tolerances.rank;
         let (v, _) = linalg::pivoted_ldl(&g, tol * tol * trace).null_direction();
@@ -541,7 +553,7 @@ impl<S: LpSolver> ClosureTester<S> {
             // stops on a small gradient, may stall for an ill-conditioned basis).
             if let Ok(act) = <&[Wrench; 6]>::try_from(self.active.as_slice()) {
                 let m: Mat6 = std::array::from_fn(|r| std::array::from_fn(|i| act[i][r]));
-                if let Some(y6) = linalg::solve6(m, t, FAST_PIVOT_TOL) {
+                if let Some(y6) = linalg::solve6(m, t, DUAL_PIVOT_TOL) {
                     self.y.clear();
                     self.y.resize(k, 0.0);
                     for (&i, &yi) in self.active_idx.iter().zip(&y6) {
@@ -630,16 +642,22 @@ fn verdict_at_origin(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> 
 /// The 7-wrench fast path; `None` sends the caller to the LP.
 fn fast_verdict(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> Option<Verdict> {
     let cols = scaled_cols(wrenches, prep.s)?;
-    let (lambda, j, z) = fast_lambda(&cols)?;
-    let mut a: Mat6 = [[0.0; 6]; 6];
-    let mut row = 0;
+    let (lu, lambda, j, z) = fast_lambda(&cols)?;
+    // lambda_j(w) = r_j . w + rho_j is 1/7 at P and 0 on the facet: e = -7 r_j.
+    let mut unit_j = [0.0; 7];
+    unit_j[j] = 1.0;
+    let row = lu.solve_transposed(&unit_j);
+    let e: Wrench = std::array::from_fn(|m| -7.0 * row[m]);
+    let e_norm = norm(&e);
     for (i, c) in cols.iter().enumerate() {
         if i != j {
-            a[row] = std::array::from_fn(|m| c[m] - prep.p[m]);
-            row += 1;
+            let r: Wrench = std::array::from_fn(|m| c[m] - prep.p[m]);
+            let miss = (dot(&r, &e) - 1.0).abs();
+            if !(miss <= FAST_FACET_TOL * (norm(&r) * e_norm).max(1.0)) {
+                return None;
+            }
         }
     }
-    let e = linalg::solve6(a, [1.0; 6], FAST_PIVOT_TOL)?;
     let z_facet = -dot(&prep.p, &e);
     if !((z_facet - z).abs() <= FAST_CONSISTENCY_TOL * z.max(1.0)) {
         return None;
