@@ -2,8 +2,8 @@
 //! with the independent oracles of `oracles/` on random and adversarial wrench sets, and
 //! every verdict verifies.
 //!
-//! **Cases run by `cargo test -p fcgrasp-closure`: 2600** (1000 seven-wrench, 700 any-size,
-//! 500 frictional, 400 adversarial), each at a random scale of 1, 1e-6 or 1e6, and each
+//! **Cases run by `cargo test -p fcgrasp-closure`: 5300** (2000 seven-wrench, 1500 any-size,
+//! 1000 frictional, 800 adversarial), each at a random scale of 1, 1e-6 or 1e6, and each
 //! run through every backend compiled in (`--features minilp,good_lp,highs` adds them) with
 //! the fast path on and off. Inputs are seeded (fixed proptest seed, then `ChaCha8Rng`).
 //!
