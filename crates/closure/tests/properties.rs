@@ -19,8 +19,10 @@
 //! Each property prints how many cases it decided and skipped, and fails if it skipped more
 //! than a quarter of them (so it cannot pass vacuously) or saw too few form-closure cases.
 //! `FCGRASP_TRACE_CASES=1` prints every case's generator, seed and scale before it runs
-//! (to find a case that hangs a backend); `FCGRASP_SKIP_BACKENDS=microlp,clarabel` leaves
-//! the named backends out.
+//! (to find a case that hangs a backend); `FCGRASP_SKIP_BACKENDS=minilp,clarabel` leaves
+//! the named backends out. microlp is left out unless `FCGRASP_PROPTEST_MICROLP=1`: it
+//! loops forever on some degenerate LPs here (a known limitation of that backend, which has
+//! no iteration cap), and the workspace's test build enables it through the CLI.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod oracles;
@@ -321,6 +323,12 @@ fn testers() -> Vec<(String, ClosureTester<AnySolver>)> {
     for &backend in Backend::available() {
         let skip = std::env::var("FCGRASP_SKIP_BACKENDS").unwrap_or_default();
         if skip.split(',').any(|s| s.trim() == backend.name()) {
+            continue;
+        }
+        // microlp (through good_lp) loops forever on some degenerate LPs of these families
+        // (7 wrenches with a duplicate, at scale 1e-6), and `cargo test --workspace` enables
+        // good_lp through the CLI's default features; so it runs here only on request.
+        if backend == Backend::Microlp && std::env::var_os("FCGRASP_PROPTEST_MICROLP").is_none() {
             continue;
         }
         for fast_path in [true, false] {
