@@ -111,6 +111,15 @@ pub struct ModelArgs {
 }
 
 impl ModelArgs {
+    /// A planner for `set` with this contact model, torque scale and LP backend (the part
+    /// of the set-up every planning subcommand shares).
+    pub fn planner(&self, set: fcgrasp::geometry::PointSet) -> anyhow::Result<fcgrasp::Planner> {
+        Ok(fcgrasp::Planner::new(set)
+            .contact_model(self.contact_model()?)
+            .torque_scale(self.torque_scale)
+            .solver(self.solver()?))
+    }
+
     /// The validated contact model.
     pub fn contact_model(&self) -> anyhow::Result<ContactModel> {
         Ok(match self.friction {

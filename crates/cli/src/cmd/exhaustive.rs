@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
-use fcgrasp::{ExhaustiveReport, ExhaustiveSettings, Planner};
+use fcgrasp::{ExhaustiveReport, ExhaustiveSettings};
 
 use crate::args::{HandArgs, ModelArgs, ObjectArgs, RunArgs};
 use crate::exit;
@@ -51,10 +51,9 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     let (_, loaded) = a.object.load()?;
-    let mut planner = Planner::new(loaded.set)
-        .contact_model(a.model.contact_model()?)
-        .torque_scale(a.model.torque_scale)
-        .solver(a.model.solver()?)
+    let mut planner = a
+        .model
+        .planner(loaded.set)?
         .fingers(a.fingers)
         .threads(a.run.threads());
     if let Some(hand) = a.hand.load()? {

@@ -108,10 +108,9 @@ pub struct Args {
 /// The planner these flags describe, for the loaded object.
 pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Planner> {
     let s = &a.search;
-    let mut p = Planner::new(set)
-        .contact_model(a.model.contact_model()?)
-        .torque_scale(a.model.torque_scale)
-        .solver(a.model.solver()?)
+    let mut p = a
+        .model
+        .planner(set)?
         .fingers(s.fingers)
         .method(s.method)
         .heuristic(s.heuristic)
