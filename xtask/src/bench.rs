@@ -12,6 +12,7 @@
 //! percentile range over batches.
 
 mod cases;
+mod closure;
 mod peers;
 
 use std::fmt::Write as _;
@@ -343,7 +344,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
         return Ok(());
     }
     let mut sections = Vec::new();
-    let closure = cases::closure(&mode)?;
+    let closure = closure::closure(&mode)?;
     closure.section.print();
     sections.push(closure.section.clone());
     let local = cases::local_search(&mode)?;

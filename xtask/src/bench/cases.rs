@@ -1,14 +1,13 @@
 //! The Rust measurements: closure tests per backend, local-search steps, the thesis's
 //! examples, planning against random sampling, and the tree against exhaustive search.
 
-use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
-use fcgrasp_closure::{ClosureOptions, ClosureTester, Wrench};
+use fcgrasp_closure::ClosureTester;
 use fcgrasp_geometry::generators::by_name;
 use fcgrasp_geometry::PointSet;
-use fcgrasp_lp::{AnySolver, Backend, Builtin};
+use fcgrasp_lp::Builtin;
 use fcgrasp_search::{
     AllowedSets, HeuristicKind, LocalSearch, Neighborhood, NoFilter, Par, Problem, SearchOptions,
 };
@@ -18,23 +17,13 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::{fmt_ratio, fmt_time, median_u, per_call, Dist, Mode, Section, Table};
+use super::{fmt_ratio, fmt_time, median_u, Dist, Mode, Section, Table};
 
 /// The generator seed of the committed fixtures (`cargo xtask fixtures`).
-const FIXTURE_SEED: u64 = crate::fixtures::SEED;
-
-/// Grasps per closure-test pool.
-const POOL: usize = 256;
-
-/// Friction of the frictional closure-test pools (the issue names none; the closure
-/// crate's criterion bench uses the same).
-const POOL_MU: f64 = 0.5;
+pub(super) const FIXTURE_SEED: u64 = crate::fixtures::SEED;
 
 /// Cone edges everywhere (the thesis's m = 20).
-const CONE_EDGES: usize = 20;
-
-/// Issue 3's target for the built-in backend's speed-up over minilp.
-const SPEEDUP_TARGET: f64 = 20.0;
+pub(super) const CONE_EDGES: usize = 20;
 
 /// Issue 5's target for each example's median time, in seconds.
 const EXAMPLE_TARGET: f64 = 2e-3;
@@ -45,7 +34,7 @@ const PATCH_TARGET: f64 = 50e-3;
 /// Issue 4's target for the parallel speed-up of case (b) on 2 cores.
 const PAR_TARGET: f64 = 1.5;
 
-fn met(ok: bool) -> &'static str {
+pub(super) fn met(ok: bool) -> &'static str {
     if ok {
         "met"
     } else {
@@ -56,44 +45,22 @@ fn met(ok: bool) -> &'static str {
 /// Random sampling gives up after this many grasps.
 const SAMPLING_CAP: u64 = 2_000_000;
 
-/// One closure-test pool: a label, its contact count and model, and the wrench sets.
-#[derive(Debug, Clone)]
-pub struct Pool {
-    /// Short label, e.g. `a: 7 x 1`.
-    pub label: String,
-    /// The wrench sets.
-    pub grasps: Vec<Vec<Wrench>>,
-    /// The built-in backend's certified verdicts.
-    pub ours: Vec<bool>,
-    /// The built-in backend's median time per test, in seconds.
-    pub builtin_median: f64,
-}
-
-/// The closure section and the pools it measured (the Python peers reuse them).
-#[derive(Debug, Clone)]
-pub struct ClosureOut {
-    /// The report.
-    pub section: Section,
-    /// The pools.
-    pub pools: Vec<Pool>,
-}
-
-fn object(name: &str) -> anyhow::Result<PointSet> {
+pub(super) fn object(name: &str) -> anyhow::Result<PointSet> {
     Ok(by_name(name, FIXTURE_SEED)
         .with_context(|| format!("generating {name}"))?
         .set)
 }
 
-fn table(set: &PointSet, model: ContactModel) -> anyhow::Result<WrenchTable> {
+pub(super) fn table(set: &PointSet, model: ContactModel) -> anyhow::Result<WrenchTable> {
     WrenchTable::new(set, model, TorqueScale::Auto).context("building the wrench table")
 }
 
-fn frictional(mu: f64) -> anyhow::Result<ContactModel> {
+pub(super) fn frictional(mu: f64) -> anyhow::Result<ContactModel> {
     ContactModel::frictional(mu, CONE_EDGES).context("contact model")
 }
 
 /// `fingers` distinct uniformly random points.
-fn random_grasp(n: usize, fingers: usize, rng: &mut ChaCha8Rng, out: &mut Vec<usize>) {
+pub(super) fn random_grasp(n: usize, fingers: usize, rng: &mut ChaCha8Rng, out: &mut Vec<usize>) {
     out.clear();
     while out.len() < fingers {
         let i = rng.random_range(0..n);
@@ -101,151 +68,6 @@ fn random_grasp(n: usize, fingers: usize, rng: &mut ChaCha8Rng, out: &mut Vec<us
             out.push(i);
         }
     }
-}
-
-fn pool(label: &str, table: &WrenchTable, fingers: usize, rng: &mut ChaCha8Rng) -> Pool {
-    let mut g = Vec::new();
-    let grasps = (0..POOL)
-        .map(|_| {
-            random_grasp(table.len(), fingers, rng, &mut g);
-            let mut ws = Vec::new();
-            table.gather(&g, &mut ws);
-            ws
-        })
-        .collect();
-    Pool {
-        label: label.into(),
-        grasps,
-        ours: Vec::new(),
-        builtin_median: f64::NAN,
-    }
-}
-
-/// 1. The certified closure test ([`ClosureTester::test`]) per enabled backend.
-pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
-    eprintln!("bench: closure tests");
-    let set = object("airfoil")?;
-    let mut rng = ChaCha8Rng::seed_from_u64(0x00c1_05e5);
-    let t1 = table(&set, ContactModel::Frictionless)?;
-    let tf = table(&set, frictional(POOL_MU)?)?;
-    let mut pools = vec![
-        pool("a: 7 x 1 (frictionless)", &t1, 7, &mut rng),
-        pool("b: 4 x 20", &tf, 4, &mut rng),
-        pool("c: 5 x 20", &tf, 5, &mut rng),
-    ];
-    let mut tbl = Table::new(&[
-        "case",
-        "backend",
-        "time per test",
-        "ratio to minilp",
-        "form-closure",
-        "errors",
-        "verdicts differing from builtin",
-    ]);
-    let mut targets = Vec::new();
-    for p in &mut pools {
-        let mut tester = ClosureTester::new(Builtin);
-        p.ours = p
-            .grasps
-            .iter()
-            .map(|g| tester.test(g).map(|v| v.form_closure).unwrap_or(false))
-            .collect();
-        let mut rows: Vec<(String, Dist, usize, usize, usize)> = Vec::new();
-        let mut minilp = None;
-        let variants: &[bool] = if p.label.starts_with('a') {
-            &[true, false]
-        } else {
-            &[true]
-        };
-        for &fast_path in variants {
-            for &b in Backend::available() {
-                let solver = AnySolver::new(b)?;
-                let options = ClosureOptions {
-                    fast_path,
-                    ..ClosureOptions::default()
-                };
-                let mut tester = ClosureTester::with_options(solver, options);
-                let mut fc = 0;
-                let mut errors = 0;
-                let mut differ = 0;
-                for (g, &ours) in p.grasps.iter().zip(&p.ours) {
-                    match tester.test(g) {
-                        Ok(v) => {
-                            fc += usize::from(v.form_closure);
-                            differ += usize::from(v.form_closure != ours);
-                        }
-                        Err(_) => errors += 1,
-                    }
-                }
-                let mut i = 0;
-                let grasps = &p.grasps;
-                let d = per_call(mode, || {
-                    i = (i + 1) % grasps.len();
-                    if let Some(g) = grasps.get(i) {
-                        let _ = black_box(tester.test(black_box(g)).map(|v| v.form_closure));
-                    }
-                });
-                if fast_path && b == Backend::Builtin {
-                    p.builtin_median = d.median;
-                }
-                if fast_path && b == Backend::Minilp {
-                    minilp = Some(d.median);
-                }
-                let name = if fast_path {
-                    b.name().to_string()
-                } else {
-                    format!("{} (no fast path)", b.name())
-                };
-                rows.push((name, d, fc, errors, differ));
-            }
-        }
-        let target = if p.label.starts_with('a') {
-            Some(1e-6)
-        } else if p.label.starts_with('b') {
-            Some(10e-6)
-        } else {
-            None
-        };
-        if let (Some(target), Some(m)) = (target, minilp) {
-            let speedup = m / p.builtin_median;
-            targets.push(format!(
-                "{}: builtin {} against a target of at most {} ({}), {} times faster than \
-                 minilp against a target of at least 20 ({})",
-                p.label,
-                fmt_time(p.builtin_median),
-                fmt_time(target),
-                met(p.builtin_median <= target),
-                fmt_ratio(m, p.builtin_median),
-                met(speedup >= SPEEDUP_TARGET),
-            ));
-        }
-        for (name, d, fc, errors, differ) in rows {
-            tbl.row(vec![
-                p.label.clone(),
-                name,
-                d.show(),
-                minilp.map_or("-".into(), |m| fmt_ratio(d.median, m)),
-                format!("{fc}/{}", p.grasps.len()),
-                errors.to_string(),
-                differ.to_string(),
-            ]);
-        }
-    }
-    let mut s = Section::new("1. Closure test per LP backend");
-    s.para(&format!(
-        "The certified test (`ClosureTester::test`, default options, so the 7-contact \
-         fast path, which needs no LP, decides (a) for every backend; (a) is also timed \
-         with it off) on pools of {POOL} seeded random grasps of distinct points \
-         of `airfoil` (seed {FIXTURE_SEED}); frictional pools use mu = {POOL_MU}, m = \
-         {CONE_EDGES}. Each batch cycles through the pool. `ratio to minilp` is this \
-         backend's median over minilp's (below 1 is faster). Errors are tests the backend \
-         could not certify (`ClosureError`)."
-    ));
-    s.table(&tbl);
-    if !targets.is_empty() {
-        s.para(&format!("Targets of issue 3: {}.", targets.join("; ")));
-    }
-    Ok(ClosureOut { section: s, pools })
 }
 
 /// Per-step time of the local search: total search time over total moves, per batch of

@@ -8,7 +8,7 @@ use std::process::Command;
 use anyhow::{bail, Context};
 use serde_json::{json, Value};
 
-use super::cases::Pool;
+use super::closure::Pool;
 use super::{fmt_ratio, Dist, Mode, Section, Table};
 
 /// Grasps per pool handed to the peers in quick mode (qhull in 6-D is slow on 100 points).

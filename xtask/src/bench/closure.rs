@@ -1,0 +1,190 @@
+//! Section 1 of the bench, and `cargo xtask bench closure`: the certified closure test per
+//! LP backend on seeded pools of random grasps.
+
+use std::hint::black_box;
+
+use fcgrasp_closure::{ClosureOptions, ClosureTester, Wrench};
+use fcgrasp_lp::{AnySolver, Backend, Builtin};
+use fcgrasp_wrench::{ContactModel, WrenchTable};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::cases::{frictional, met, object, random_grasp, table, CONE_EDGES, FIXTURE_SEED};
+use super::{fmt_ratio, fmt_time, per_call, Dist, Mode, Section, Table};
+
+/// Grasps per closure-test pool.
+const POOL: usize = 256;
+
+/// Friction of the frictional closure-test pools (the issue names none; the closure
+/// crate's criterion bench uses the same).
+const POOL_MU: f64 = 0.5;
+
+/// Issue 3's target for the built-in backend's speed-up over minilp.
+const SPEEDUP_TARGET: f64 = 20.0;
+
+/// One closure-test pool: a label, its contact count and model, and the wrench sets.
+#[derive(Debug, Clone)]
+pub struct Pool {
+    /// Short label, e.g. `a: 7 x 1`.
+    pub label: String,
+    /// The wrench sets.
+    pub grasps: Vec<Vec<Wrench>>,
+    /// The built-in backend's certified verdicts.
+    pub ours: Vec<bool>,
+    /// The built-in backend's median time per test, in seconds.
+    pub builtin_median: f64,
+}
+
+/// The closure section and the pools it measured (the Python peers reuse them).
+#[derive(Debug, Clone)]
+pub struct ClosureOut {
+    /// The report.
+    pub section: Section,
+    /// The pools.
+    pub pools: Vec<Pool>,
+}
+
+fn pool(label: &str, table: &WrenchTable, fingers: usize, rng: &mut ChaCha8Rng) -> Pool {
+    let mut g = Vec::new();
+    let grasps = (0..POOL)
+        .map(|_| {
+            random_grasp(table.len(), fingers, rng, &mut g);
+            let mut ws = Vec::new();
+            table.gather(&g, &mut ws);
+            ws
+        })
+        .collect();
+    Pool {
+        label: label.into(),
+        grasps,
+        ours: Vec::new(),
+        builtin_median: f64::NAN,
+    }
+}
+
+/// 1. The certified closure test ([`ClosureTester::test`]) per enabled backend.
+pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
+    eprintln!("bench: closure tests");
+    let set = object("airfoil")?;
+    let mut rng = ChaCha8Rng::seed_from_u64(0x00c1_05e5);
+    let t1 = table(&set, ContactModel::Frictionless)?;
+    let tf = table(&set, frictional(POOL_MU)?)?;
+    let mut pools = vec![
+        pool("a: 7 x 1 (frictionless)", &t1, 7, &mut rng),
+        pool("b: 4 x 20", &tf, 4, &mut rng),
+        pool("c: 5 x 20", &tf, 5, &mut rng),
+    ];
+    let mut tbl = Table::new(&[
+        "case",
+        "backend",
+        "time per test",
+        "ratio to minilp",
+        "form-closure",
+        "errors",
+        "verdicts differing from builtin",
+    ]);
+    let mut targets = Vec::new();
+    for p in &mut pools {
+        let mut tester = ClosureTester::new(Builtin);
+        p.ours = p
+            .grasps
+            .iter()
+            .map(|g| tester.test(g).map(|v| v.form_closure).unwrap_or(false))
+            .collect();
+        let mut rows: Vec<(String, Dist, usize, usize, usize)> = Vec::new();
+        let mut minilp = None;
+        let variants: &[bool] = if p.label.starts_with('a') {
+            &[true, false]
+        } else {
+            &[true]
+        };
+        for &fast_path in variants {
+            for &b in Backend::available() {
+                let solver = AnySolver::new(b)?;
+                let options = ClosureOptions {
+                    fast_path,
+                    ..ClosureOptions::default()
+                };
+                let mut tester = ClosureTester::with_options(solver, options);
+                let mut fc = 0;
+                let mut errors = 0;
+                let mut differ = 0;
+                for (g, &ours) in p.grasps.iter().zip(&p.ours) {
+                    match tester.test(g) {
+                        Ok(v) => {
+                            fc += usize::from(v.form_closure);
+                            differ += usize::from(v.form_closure != ours);
+                        }
+                        Err(_) => errors += 1,
+                    }
+                }
+                let mut i = 0;
+                let grasps = &p.grasps;
+                let d = per_call(mode, || {
+                    i = (i + 1) % grasps.len();
+                    if let Some(g) = grasps.get(i) {
+                        let _ = black_box(tester.test(black_box(g)).map(|v| v.form_closure));
+                    }
+                });
+                if fast_path && b == Backend::Builtin {
+                    p.builtin_median = d.median;
+                }
+                if fast_path && b == Backend::Minilp {
+                    minilp = Some(d.median);
+                }
+                let name = if fast_path {
+                    b.name().to_string()
+                } else {
+                    format!("{} (no fast path)", b.name())
+                };
+                rows.push((name, d, fc, errors, differ));
+            }
+        }
+        let target = if p.label.starts_with('a') {
+            Some(1e-6)
+        } else if p.label.starts_with('b') {
+            Some(10e-6)
+        } else {
+            None
+        };
+        if let (Some(target), Some(m)) = (target, minilp) {
+            let speedup = m / p.builtin_median;
+            targets.push(format!(
+                "{}: builtin {} against a target of at most {} ({}), {} times faster than \
+                 minilp against a target of at least 20 ({})",
+                p.label,
+                fmt_time(p.builtin_median),
+                fmt_time(target),
+                met(p.builtin_median <= target),
+                fmt_ratio(m, p.builtin_median),
+                met(speedup >= SPEEDUP_TARGET),
+            ));
+        }
+        for (name, d, fc, errors, differ) in rows {
+            tbl.row(vec![
+                p.label.clone(),
+                name,
+                d.show(),
+                minilp.map_or("-".into(), |m| fmt_ratio(d.median, m)),
+                format!("{fc}/{}", p.grasps.len()),
+                errors.to_string(),
+                differ.to_string(),
+            ]);
+        }
+    }
+    let mut s = Section::new("1. Closure test per LP backend");
+    s.para(&format!(
+        "The certified test (`ClosureTester::test`, default options, so the 7-contact \
+         fast path, which needs no LP, decides (a) for every backend; (a) is also timed \
+         with it off) on pools of {POOL} seeded random grasps of distinct points \
+         of `airfoil` (seed {FIXTURE_SEED}); frictional pools use mu = {POOL_MU}, m = \
+         {CONE_EDGES}. Each batch cycles through the pool. `ratio to minilp` is this \
+         backend's median over minilp's (below 1 is faster). Errors are tests the backend \
+         could not certify (`ClosureError`)."
+    ));
+    s.table(&tbl);
+    if !targets.is_empty() {
+        s.para(&format!("Targets of issue 3: {}.", targets.join("; ")));
+    }
+    Ok(ClosureOut { section: s, pools })
+}
