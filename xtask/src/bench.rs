@@ -1,6 +1,6 @@
-//! `cargo xtask bench [--quick] [--examples] [--no-peers]`: one seeded run of every
-//! performance measurement, printed as tables and written to `docs/performance.md` and
-//! `docs/examples.md`.
+//! `cargo xtask bench [TOPIC] [--quick] [--no-peers]`: one seeded run of every
+//! performance measurement (or of one topic: `closure`, `examples`), printed as tables and
+//! written to `docs/performance.md` and `docs/examples.md`.
 //!
 //! The measurements run in-process, so they must be optimised: when the xtask itself was
 //! built without optimisations (`cargo xtask` builds it in debug), `bench` re-executes
@@ -34,8 +34,6 @@ pub struct Mode {
     pub quick: bool,
     /// Run the Python peers.
     pub peers: bool,
-    /// Only the thesis examples (`--examples`).
-    pub examples_only: bool,
 }
 
 impl Mode {
@@ -310,39 +308,79 @@ pub fn run(args: &[String]) -> anyhow::Result<()> {
     run_inner(args)
 }
 
-/// `bench-inner ARGS`: the measurements themselves.
+/// What a `bench` run measures: everything, or one topic.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Topic {
+    /// Every section; writes every generated doc.
+    All,
+    /// `bench closure`: the closure-test table (section 1) only, printed.
+    Closure,
+    /// `bench examples` (or `--examples`): the thesis examples; writes `docs/examples.md`.
+    Examples,
+}
+
+impl Topic {
+    fn parse(word: &str) -> Option<Topic> {
+        match word {
+            "all" => Some(Topic::All),
+            "closure" => Some(Topic::Closure),
+            "examples" | "--examples" => Some(Topic::Examples),
+            _ => None,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Topic::All => "",
+            Topic::Closure => " closure",
+            Topic::Examples => " examples",
+        }
+    }
+}
+
+/// `bench-inner [TOPIC] ARGS`: the measurements themselves.
 pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
     let mut mode = Mode {
         quick: false,
         peers: true,
-        examples_only: false,
     };
+    let mut topic = Topic::All;
     for a in args {
+        if let Some(t) = Topic::parse(a) {
+            topic = t;
+            continue;
+        }
         match a.as_str() {
             "--quick" => mode.quick = true,
-            "--examples" => mode.examples_only = true,
             "--no-peers" => mode.peers = false,
-            other => {
-                bail!("unknown bench option {other:?} (expected --quick, --examples, --no-peers)")
-            }
+            other => bail!(
+                "unknown bench option {other:?} (expected a topic: all, closure, examples; \
+                 or --quick, --no-peers)"
+            ),
         }
     }
     let started = Instant::now();
     let root = workspace_root();
-    let command = match (mode.quick, mode.examples_only) {
-        (_, true) => format!(
-            "{COMMAND_FULL} --examples{}",
-            if mode.quick { " --quick" } else { "" }
-        ),
-        (true, _) => COMMAND_QUICK.to_string(),
-        (false, _) => COMMAND_FULL.to_string(),
-    };
+    let command = format!(
+        "{COMMAND_FULL}{}{}",
+        topic.name(),
+        if mode.quick { " --quick" } else { "" }
+    );
+    match topic {
+        Topic::Closure => {
+            closure::closure(&mode)?.section.print();
+            return Ok(());
+        }
+        Topic::Examples => {
+            let examples = cases::examples(&mode)?;
+            examples.print();
+            return write_examples_doc(&root, &command, &examples);
+        }
+        Topic::All => {}
+    }
     let examples = cases::examples(&mode)?;
     examples.print();
     write_examples_doc(&root, &command, &examples)?;
-    if mode.examples_only {
-        return Ok(());
-    }
     let mut sections = Vec::new();
     let closure = closure::closure(&mode)?;
     closure.section.print();

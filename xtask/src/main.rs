@@ -15,11 +15,13 @@ usage: cargo xtask TASK [ARGS]
 tasks:
   fixtures [--check]   write fixtures/objects/*.ply from the built-in generators
                        (--check: only report the ones that are out of date)
-  bench [--quick] [--examples] [--no-peers]
+  bench [TOPIC] [--quick] [--no-peers]
                        measure closure tests, local search, the thesis examples,
                        planning against sampling, tree against exhaustive and the
                        Python peers; write docs/performance.md and docs/examples.md
-                       (re-runs itself in release; --quick: about 3 minutes)
+                       (re-runs itself in release; --quick: about 3 minutes).
+                       TOPIC: all (the default); closure (print the closure-test
+                       table of every LP backend); examples (docs/examples.md)
 ";
 
 fn main() -> ExitCode {
