@@ -14,6 +14,8 @@
 mod cases;
 mod closure;
 mod peers;
+mod scaling;
+mod ycb;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -317,6 +319,11 @@ pub enum Topic {
     Closure,
     /// `bench examples` (or `--examples`): the thesis examples; writes `docs/examples.md`.
     Examples,
+    /// `bench ycb`: the YCB objects; writes `docs/real-objects.md` (quick: prints only).
+    Ycb,
+    /// `bench scaling`: cost against N; writes `docs/complexity.md` and
+    /// `docs/img/scaling-*.svg` (quick: prints only).
+    Scaling,
 }
 
 impl Topic {
@@ -325,6 +332,8 @@ impl Topic {
             "all" => Some(Topic::All),
             "closure" => Some(Topic::Closure),
             "examples" | "--examples" => Some(Topic::Examples),
+            "ycb" => Some(Topic::Ycb),
+            "scaling" => Some(Topic::Scaling),
             _ => None,
         }
     }
@@ -334,6 +343,8 @@ impl Topic {
             Topic::All => "",
             Topic::Closure => " closure",
             Topic::Examples => " examples",
+            Topic::Ycb => " ycb",
+            Topic::Scaling => " scaling",
         }
     }
 }
@@ -377,6 +388,8 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             return write_examples_doc(&root, &command, &examples);
         }
         Topic::All => {}
+        Topic::Ycb => return ycb::run(&root, &mode, &command),
+        Topic::Scaling => return scaling::run(&root, &mode, &command),
     }
     let examples = cases::examples(&mode)?;
     examples.print();
@@ -407,6 +420,15 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
     peers.print();
     sections.push(peers);
     write_performance_doc(&root, &command, &mode, &sections, started.elapsed())?;
+    // Real objects and scaling: full mode writes docs/real-objects.md, docs/complexity.md
+    // and the plots; quick mode runs tiny versions that print only, and skips them when
+    // the rest used up its 3 minutes.
+    if mode.quick && started.elapsed() > Duration::from_secs(160) {
+        eprintln!("bench: quick mode had no time left for the ycb and scaling topics");
+    } else {
+        ycb::run(&root, &mode, &command)?;
+        scaling::run(&root, &mode, &command)?;
+    }
     eprintln!(
         "bench: done in {:.0} s; wrote docs/performance.md and docs/examples.md",
         started.elapsed().as_secs_f64()

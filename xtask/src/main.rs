@@ -22,6 +22,11 @@ tasks:
                        (re-runs itself in release; --quick: about 3 minutes).
                        TOPIC: all (the default); closure (print the closure-test
                        table of every LP backend); examples (docs/examples.md)
+                       ycb (planning on the 78 YCB meshes against random
+                       sampling: docs/real-objects.md); scaling (time, nodes
+                       and iterations against N = 1e3..1e6: docs/complexity.md
+                       and docs/img/scaling-*.svg). With --quick, ycb and
+                       scaling run small versions and write no docs.
 ";
 
 fn main() -> ExitCode {

@@ -2,7 +2,7 @@
 //! LP, and a `scipy.spatial.ConvexHull` (qhull) origin-inside test, on the closure pools,
 //! in a virtual environment the bench makes under `target/bench-venv`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{bail, Context};
@@ -36,9 +36,12 @@ pub fn run(root: &Path, mode: &Mode, pools: &[Pool]) -> Section {
     }
 }
 
-fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> {
-    eprintln!("bench: python peers");
-    let venv = root.join("target/bench-venv");
+/// The bench's virtual environment, relative to the workspace root.
+pub(super) const VENV: &str = "target/bench-venv";
+
+/// The Python of the bench venv ([`VENV`]), made with `python3 -m venv` when missing.
+pub(super) fn venv_python(root: &Path) -> anyhow::Result<PathBuf> {
+    let venv = root.join(VENV);
     let python = venv.join("bin/python");
     if !python.exists() {
         let ok = Command::new("python3")
@@ -48,23 +51,37 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
             .context("running python3 -m venv")?
             .success();
         if !ok {
-            bail!("`python3 -m venv target/bench-venv` failed");
+            bail!("`python3 -m venv {VENV}` failed");
         }
     }
+    Ok(python)
+}
+
+/// `pip install --quiet ARGS` into the bench venv (made when missing).
+pub(super) fn pip_install(root: &Path, args: &[&str]) -> anyhow::Result<()> {
+    venv_python(root)?;
+    let ok = Command::new(root.join(VENV).join("bin/pip"))
+        .args(["install", "--quiet"])
+        .args(args)
+        .status()
+        .context("running pip")?
+        .success();
+    if !ok {
+        bail!("`pip install {}` into {VENV} failed", args.join(" "));
+    }
+    Ok(())
+}
+
+fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> {
+    eprintln!("bench: python peers");
+    let python = venv_python(root)?;
     let have = Command::new(&python)
         .args(["-c", "import numpy, scipy"])
         .status()
         .map(|s| s.success())
         .unwrap_or(false);
     if !have {
-        let ok = Command::new(venv.join("bin/pip"))
-            .args(["install", "--quiet", "numpy", "scipy"])
-            .status()
-            .context("running pip")?
-            .success();
-        if !ok {
-            bail!("`pip install numpy scipy` into target/bench-venv failed");
-        }
+        pip_install(root, &["numpy", "scipy"])?;
     }
     let take = if mode.quick {
         QUICK_PEER_GRASPS
