@@ -37,6 +37,56 @@ pub(crate) fn add_outer(g: &mut Mat6, v: &Wrench) {
     }
 }
 
+/// A Gram matrix `sum_i v_i v_i^T` accumulated on its upper triangle only (21 of the 36
+/// entries, as three row blocks that vectorise: rows 0-1 over columns 0-5, rows 2-3 over
+/// columns 2-5, rows 4-5 over columns 4-5).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Gram {
+    r01: [[f64; 6]; 2],
+    r23: [[f64; 4]; 2],
+    r45: [[f64; 2]; 2],
+}
+
+impl Gram {
+    /// Adds `v v^T`.
+    #[inline]
+    pub(crate) fn add(&mut self, v: &Wrench) {
+        for (row, &vi) in self.r01.iter_mut().zip(&v[..2]) {
+            for (x, &vj) in row.iter_mut().zip(v) {
+                *x += vi * vj;
+            }
+        }
+        for (row, &vi) in self.r23.iter_mut().zip(&v[2..4]) {
+            for (x, &vj) in row.iter_mut().zip(&v[2..]) {
+                *x += vi * vj;
+            }
+        }
+        for (row, &vi) in self.r45.iter_mut().zip(&v[4..]) {
+            for (x, &vj) in row.iter_mut().zip(&v[4..]) {
+                *x += vi * vj;
+            }
+        }
+    }
+
+    /// The full symmetric matrix.
+    #[inline]
+    pub(crate) fn full(&self) -> Mat6 {
+        let mut g: Mat6 = [[0.0; 6]; 6];
+        for i in 0..6 {
+            for j in i..6 {
+                let x = match i {
+                    0 | 1 => self.r01[i][j],
+                    2 | 3 => self.r23[i - 2][j - 2],
+                    _ => self.r45[i - 4][j - 4],
+                };
+                g[i][j] = x;
+                g[j][i] = x;
+            }
+        }
+        g
+    }
+}
+
 /// The outcome of [`pivoted_ldl`] on a symmetric positive semidefinite `G`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Ldl {
@@ -111,34 +161,36 @@ pub(crate) fn pivoted_ldl(g: &Mat6, threshold: f64) -> Ldl {
     }
 }
 
-/// The rank of [`pivoted_ldl`] alone (the hot path: the same pivots, no factor kept).
-pub(crate) fn ldl_rank(g: &Mat6, threshold: f64) -> usize {
-    let mut a = *g;
-    let mut done = [false; 6];
+/// The rank of [`pivoted_ldl`] alone (the hot path: the same pivots and the same
+/// arithmetic on the rows still to pivot, no factor kept), overwriting `a`.
+///
+/// Branch-free: every row gets the rank-one update (a pivoted row is never read again, so
+/// it may hold anything), and a pivoted index's diagonal is set to `-inf` so that the pivot
+/// search needs no mask. (The entries stay finite otherwise: the caller scales the wrenches
+/// to magnitudes in `[1, 2)`, so `1 / pivot` is at most `1 / threshold`.)
+pub(crate) fn ldl_rank_in_place(a: &mut Mat6, threshold: f64) -> usize {
     for rank in 0..6 {
-        let mut p = 6;
-        let mut best = f64::NEG_INFINITY;
-        for i in 0..6 {
-            if !done[i] && a[i][i] > best {
+        let mut p = 0;
+        let mut best = a[0][0];
+        for i in 1..6 {
+            if a[i][i] > best {
                 best = a[i][i];
                 p = i;
             }
         }
-        if p == 6 || !(best > threshold) {
+        // `!(x > t)` also stops on NaN.
+        if !(best > threshold) {
             return rank;
         }
-        done[p] = true;
         let inv = 1.0 / best;
         let row_p = a[p];
-        // Only the rows still to pivot are read again.
-        for i in 0..6 {
-            if !done[i] {
-                let li = row_p[i] * inv;
-                for (x, &r) in a[i].iter_mut().zip(&row_p) {
-                    *x -= li * r;
-                }
+        for (row, &rp) in a.iter_mut().zip(&row_p) {
+            let l = rp * inv;
+            for (x, &r) in row.iter_mut().zip(&row_p) {
+                *x -= l * r;
             }
         }
+        a[p][p] = f64::NEG_INFINITY;
     }
     6
 }
@@ -183,38 +235,41 @@ impl Ldl {
     }
 }
 
-/// The LU factorisation (partial pivoting) of the 7 x 7 matrix `M = [W; 1^T]` of seven
-/// wrenches (column `i` is `(w_i, 1)`). `M^{-1} e_7` are the barycentric coordinates of `O`
-/// in the simplex of the wrenches, and row `j` of `M^{-1}` is the affine function
-/// `lambda_j(w) = r_j . w + rho_j`, whose zero set is the facet opposite vertex `j`.
+/// The LU factorisation (partial pivoting) of the 7 x 7 matrix `A = M^T`, where
+/// `M = [W; 1^T]` holds seven wrenches as columns (so row `i` of `A` is `(w_i, 1)`).
+/// `M^{-1} e_7` are the barycentric coordinates of `O` in the simplex of the wrenches, and
+/// row `j` of `M^{-1}` is the affine function `lambda_j(w) = r_j . w + rho_j`, whose zero set
+/// is the facet opposite vertex `j`.
+///
+/// `A` rather than `M` is factored because its rows are the wrenches as they lie in memory:
+/// the copy in is contiguous, and every row operation reads whole rows that were written
+/// whole (no wide load from narrow stores, which stalls store forwarding).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Lu7 {
     /// `U` on and above the diagonal (rows padded to 8 so that row updates vectorise).
     u: [[f64; 8]; 7],
     /// `L` below the diagonal (unit diagonal implied).
-    l: [[f64; 7]; 7],
-    /// Row `i` of `L U` is row `perm[i]` of `M`.
+    l: [[f64; 8]; 7],
+    /// Row `i` of `L U` is row `perm[i]` of `A`.
     perm: [usize; 7],
 }
 
 impl Lu7 {
-    /// Factors `M` for the columns `cols`; `None` when a pivot is at most `rel_pivot` times
-    /// the largest entry of `M` (nearly affinely dependent wrenches, or rank < 6).
-    pub(crate) fn factor(cols: &[Wrench; 7], rel_pivot: f64) -> Option<Lu7> {
+    /// Factors `A = M^T` for the wrenches `cols`; `None` when a pivot is at most
+    /// `rel_pivot` times the largest entry of `A` (nearly affinely dependent wrenches, or
+    /// rank < 6).
+    ///
+    /// `max_abs` is the largest `|w_ij|` (the caller has it); the largest entry of `A` is
+    /// `max(max_abs, 1)`.
+    #[inline]
+    pub(crate) fn factor(cols: &[Wrench; 7], max_abs: f64, rel_pivot: f64) -> Option<Lu7> {
         let mut u = [[0.0f64; 8]; 7];
-        let mut scale = 1.0f64;
-        for (i, c) in cols.iter().enumerate() {
-            for r in 0..6 {
-                u[r][i] = c[r];
-                let v = c[r].abs();
-                if v > scale {
-                    scale = v;
-                }
-            }
-            u[6][i] = 1.0;
+        for (row, c) in u.iter_mut().zip(cols) {
+            row[..6].copy_from_slice(c);
+            row[6] = 1.0;
         }
-        let tiny = rel_pivot * scale;
-        let mut l = [[0.0f64; 7]; 7];
+        let tiny = rel_pivot * max_abs.max(1.0);
+        let mut l = [[0.0f64; 8]; 7];
         let mut perm = [0, 1, 2, 3, 4, 5, 6];
         for k in 0..7 {
             let mut p = k;
@@ -248,38 +303,14 @@ impl Lu7 {
         Some(Lu7 { u, l, perm })
     }
 
-    /// `x` with `M x = b`.
-    pub(crate) fn solve(&self, b: &[f64; 7]) -> [f64; 7] {
-        let mut y = [0.0; 7];
-        for i in 0..7 {
-            let mut s = b[self.perm[i]];
-            for k in 0..i {
-                s -= self.l[i][k] * y[k];
-            }
-            y[i] = s;
-        }
-        let mut x = [0.0; 7];
-        for i in (0..7).rev() {
-            let mut s = y[i];
-            for k in i + 1..7 {
-                s -= self.u[i][k] * x[k];
-            }
-            x[i] = s / self.u[i][i];
-        }
-        x
-    }
-
-    /// `y` with `M^T y = c` (so `y^T` is a row of `M^{-1}` when `c` is a unit vector).
-    pub(crate) fn solve_transposed(&self, c: &[f64; 7]) -> [f64; 7] {
-        // M^T = U^T L^T P: U^T w = c, then L^T v = w, then y = P^T v.
+    /// `lambda` with `M lambda = e_7` (`A^T lambda = e_7`): the barycentric coordinates of
+    /// `O`.
+    #[inline]
+    pub(crate) fn solve_e7(&self) -> [f64; 7] {
+        // A^T = U^T L^T P: U^T w = e_7, then L^T v = w, then lambda = P^T v.
         let mut w = [0.0; 7];
-        for i in 0..7 {
-            let mut s = c[i];
-            for k in 0..i {
-                s -= self.u[k][i] * w[k];
-            }
-            w[i] = s / self.u[i][i];
-        }
+        // U^T is lower triangular and e_7 has its one at the end: w_0..w_5 = 0.
+        w[6] = 1.0 / self.u[6][6];
         let mut v = [0.0; 7];
         for i in (0..7).rev() {
             let mut s = w[i];
@@ -293,6 +324,28 @@ impl Lu7 {
             y[self.perm[i]] = v[i];
         }
         y
+    }
+
+    /// Row `j` of `M^{-1}`: `y` with `M^T y = A y = e_j`.
+    #[inline]
+    pub(crate) fn row_of_inverse(&self, j: usize) -> [f64; 7] {
+        let mut b = [0.0; 7];
+        for i in 0..7 {
+            let mut s = if self.perm[i] == j { 1.0 } else { 0.0 };
+            for k in 0..i {
+                s -= self.l[i][k] * b[k];
+            }
+            b[i] = s;
+        }
+        let mut x = [0.0; 7];
+        for i in (0..7).rev() {
+            let mut s = b[i];
+            for k in i + 1..7 {
+                s -= self.u[i][k] * x[k];
+            }
+            x[i] = s / self.u[i][i];
+        }
+        x
     }
 }
 
@@ -554,7 +607,7 @@ mod tests {
                 assert!(dot(&v, w).abs() < 1e-9, "{v:?} . {w:?}");
             }
         }
-        assert_eq!(ldl_rank(&g, 1e-12 * tr), expected);
+        assert_eq!(ldl_rank_in_place(&mut g.clone(), 1e-12 * tr), expected);
     }
 
     #[test]
@@ -585,17 +638,15 @@ mod tests {
         }
         cols[6] = [-1.0, -2.0, -3.0, -4.0, -5.0, -6.0];
         // O = (1 e_0 + 2 e_1 + .. + 6 e_5 + w_6) / 22.
-        let lu = Lu7::factor(&cols, 1e-12).unwrap();
-        let lambda = lu.solve(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        let lu = Lu7::factor(&cols, 6.0, 1e-12).unwrap();
+        let lambda = lu.solve_e7();
         let expect = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 1.0].map(|c| c / 22.0);
         for i in 0..7 {
             assert!((lambda[i] - expect[i]).abs() < 1e-15, "{lambda:?}");
         }
         // Row j of M^-1 vanishes on every vertex but j, and is 1 there.
         for j in 0..7 {
-            let mut unit = [0.0; 7];
-            unit[j] = 1.0;
-            let row = lu.solve_transposed(&unit);
+            let row = lu.row_of_inverse(j);
             for (i, c) in cols.iter().enumerate() {
                 let r6: Wrench = std::array::from_fn(|m| row[m]);
                 let value = dot(&r6, c) + row[6];
@@ -613,7 +664,7 @@ mod tests {
             }
             w
         });
-        assert!(Lu7::factor(&flat, 1e-12).is_none());
+        assert!(Lu7::factor(&flat, 1.0, 1e-12).is_none());
     }
 
     #[test]

@@ -23,7 +23,9 @@ const DUAL_PIVOT_TOL: f64 = 1e-12;
 const FAST_CONSISTENCY_TOL: f64 = 1e-7;
 
 /// Fast path: fall back to the LP when the facet `e` misses one of its equations
-/// `(w_i - P).e = 1` by more than this, relative to `max(1, ||w_i - P|| ||e||)`.
+/// `(w_i - P).e = 1` by more than this, relative to `max(1, R ||e||)` with
+/// `R = 2 sqrt(6) max_ij |w_ij|`, a bound on every `||w_i - P||` (one bound for all rows
+/// spares six square roots).
 const FAST_FACET_TOL: f64 = 1e-9;
 
 /// An LP optimum `z = t.x` below `-Z_NEGATIVE_TOL` is worse than the feasible `x = 0`: the
@@ -84,8 +86,8 @@ pub(crate) struct Prepared {
     pub p: Wrench,
     /// `||s W||_F`.
     pub frob: f64,
-    /// The Gram matrix `(s W)(s W)^T`.
-    pub gram: Mat6,
+    /// `max_ij |s w_ij|`, in `[1, 2)` unless every entry is 0 (then 0).
+    pub max_abs: f64,
     /// The pivot threshold `rank^2 trace(G)` of the rank.
     pub threshold: f64,
     /// The numerical rank.
@@ -138,37 +140,48 @@ pub(crate) fn prepare(wrenches: &[Wrench], tol: &Tolerances) -> Result<Prepared,
             .unwrap_or(0);
         return Err(ClosureError::NonFinite { index });
     }
-    let s = scale_for(f64::from_bits(max_bits));
+    let max_abs = f64::from_bits(max_bits);
+    let s = scale_for(max_abs);
     let k = wrenches.len();
     let mut p = [0.0; 6];
-    let mut g: Mat6 = [[0.0; 6]; 6];
-    for w in wrenches {
-        let ws = w.map(|x| x * s);
-        for j in 0..6 {
-            p[j] += ws[j];
-        }
-        linalg::add_outer(&mut g, &ws);
-    }
+    let mut g = scaled_gram(wrenches, s, &mut p);
     let inv_k = 1.0 / k as f64;
     let p = p.map(|x| x * inv_k);
     let trace: f64 = (0..6).map(|i| g[i][i]).sum();
     let threshold = tol.rank * tol.rank * trace;
-    let rank = linalg::ldl_rank(&g, threshold);
+    // The Gram matrix is not kept (the rare rank-deficient paths rebuild it): a 288-byte
+    // copy costs a tenth of a 7-wrench test.
+    let rank = linalg::ldl_rank_in_place(&mut g, threshold);
     Ok(Prepared {
         k,
         s,
         p,
         frob: trace.sqrt(),
-        gram: g,
+        max_abs: max_abs * s,
         threshold,
         rank,
     })
 }
 
+/// The Gram matrix `(s W)(s W)^T`, adding `sum_i s w_i` to `sum`.
+#[inline]
+fn scaled_gram(wrenches: &[Wrench], s: f64, sum: &mut Wrench) -> Mat6 {
+    let mut g = linalg::Gram::default();
+    for w in wrenches {
+        let ws = w.map(|x| x * s);
+        for j in 0..6 {
+            sum[j] += ws[j];
+        }
+        g.add(&ws);
+    }
+    g.full()
+}
+
 /// The unit direction orthogonal to the span of a rank-deficient set, with the sign that
 /// makes `max_i e.w_i` smaller.
 pub(crate) fn orthogonal_direction(wrenches: &[Wrench], prep: &Prepared) -> Wrench {
-    let (v, _) = linalg::pivoted_ldl(&prep.gram, prep.threshold).null_direction();
+    let gram = scaled_gram(wrenches, prep.s, &mut [0.0; 6]);
+    let (v, _) = linalg::pivoted_ldl(&gram, prep.threshold).null_direction();
     let (mut hi, mut lo) = (f64::NEG_INFINITY, f64::INFINITY);
     for w in wrenches {
         let d = dot(&v, &w.map(|x| x * prep.s));
@@ -248,9 +261,10 @@ fn summary_of(prep: &Prepared, ray: Ray, tol: &Tolerances) -> Summary {
 
 /// The fast path's factorisation and barycentric coordinates of `O`:
 /// `(lu, lambda, j = argmin lambda, z = 1 - 7 lambda_j)`.
-fn fast_lambda(cols: &[Wrench; 7]) -> Option<(Lu7, [f64; 7], usize, f64)> {
-    let lu = Lu7::factor(cols, FAST_LU_PIVOT)?;
-    let lambda = lu.solve(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+#[inline]
+fn fast_lambda(cols: &[Wrench; 7], max_abs: f64) -> Option<(Lu7, [f64; 7], usize, f64)> {
+    let lu = Lu7::factor(cols, max_abs, FAST_LU_PIVOT)?;
+    let lambda = lu.solve_e7();
     let mut j = 0;
     for i in 1..7 {
         if lambda[i] < lambda[j] {
@@ -261,6 +275,7 @@ fn fast_lambda(cols: &[Wrench; 7]) -> Option<(Lu7, [f64; 7], usize, f64)> {
     Some((lu, lambda, j, z))
 }
 
+#[inline]
 fn scaled_cols(wrenches: &[Wrench], s: f64) -> Option<[Wrench; 7]> {
     let w: &[Wrench; 7] = wrenches.try_into().ok()?;
     Some(w.map(|v| v.map(|x| x * s)))
@@ -326,7 +341,8 @@ impl<S: LpSolver> ClosureTester<S> {
             return Ok(summary_of(&prep, Ray::AtOrigin, &tol));
         }
         if self.options.fast_path && prep.k == 7 && prep.rank() == 6 {
-            if let Some((_, _, _, z)) = scaled_cols(wrenches, prep.s).and_then(|c| fast_lambda(&c))
+            if let Some((_, _, _, z)) =
+                scaled_cols(wrenches, prep.s).and_then(|c| fast_lambda(&c, prep.max_abs))
             {
                 return Ok(summary_of(&prep, Ray::Optimal { z }, &tol));
             }
@@ -640,20 +656,20 @@ fn verdict_at_origin(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> 
 }
 
 /// The 7-wrench fast path; `None` sends the caller to the LP.
+#[inline]
 fn fast_verdict(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> Option<Verdict> {
     let cols = scaled_cols(wrenches, prep.s)?;
-    let (lu, lambda, j, z) = fast_lambda(&cols)?;
+    let (lu, lambda, j, z) = fast_lambda(&cols, prep.max_abs)?;
     // lambda_j(w) = r_j . w + rho_j is 1/7 at P and 0 on the facet: e = -7 r_j.
-    let mut unit_j = [0.0; 7];
-    unit_j[j] = 1.0;
-    let row = lu.solve_transposed(&unit_j);
+    let row = lu.row_of_inverse(j);
     let e: Wrench = std::array::from_fn(|m| -7.0 * row[m]);
     let e_norm = norm(&e);
+    let facet_limit = FAST_FACET_TOL * (2.0 * 6f64.sqrt() * prep.max_abs * e_norm).max(1.0);
     for (i, c) in cols.iter().enumerate() {
         if i != j {
             let r: Wrench = std::array::from_fn(|m| c[m] - prep.p[m]);
             let miss = (dot(&r, &e) - 1.0).abs();
-            if !(miss <= FAST_FACET_TOL * (norm(&r) * e_norm).max(1.0)) {
+            if !(miss <= facet_limit) {
                 return None;
             }
         }
@@ -678,7 +694,10 @@ fn fast_verdict(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> Optio
         return None;
     }
     let s = prep.s;
-    let dir = unit(&e)?;
+    let dir: Wrench = e.map(|v| v / e_norm);
+    if !(e_norm > 0.0 && e_norm.is_finite()) {
+        return None;
+    }
     let certificate = if sum.form_closure {
         let residual = residual_scaled(wrenches, s, &lambda);
         if !(residual <= tol.certificate * prep.frob) || lambda.iter().any(|&l| !(l > 0.0)) {
@@ -689,7 +708,11 @@ fn fast_verdict(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> Optio
             residual: residual / s,
         }
     } else {
-        let max_dot = max_dot_scaled(wrenches, s, &dir);
+        // The columns are the scaled wrenches.
+        let max_dot = cols
+            .iter()
+            .map(|c| dot(&dir, c))
+            .fold(f64::NEG_INFINITY, f64::max);
         if !(max_dot <= tol.separation * prep.frob) {
             return None;
         }
