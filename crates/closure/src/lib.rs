@@ -137,6 +137,25 @@ pub use fcgrasp_wrench::Wrench;
 pub use tester::ClosureTester;
 pub use verify::{verify, VerifyError};
 
+/// The numerical rank of the wrenches' span, exactly as the test computes it: the number
+/// of pivots of the diagonally pivoted `L D L^T` of the Gram matrix `W W^T` that exceed
+/// `tolerances.rank^2 trace(W W^T)` (after scaling the wrenches by a power of two, which is
+/// exact). Form-closure needs rank 6.
+///
+/// ```
+/// let e = |i: usize| {
+///     let mut w = [0.0; 6];
+///     w[i] = 1.0;
+///     w
+/// };
+/// let ws = [e(0), e(1), e(2), e(3), e(4), [1.0, 1.0, 1.0, 1.0, 1.0, 0.0]];
+/// assert_eq!(fcgrasp_closure::rank(&ws, &Default::default())?, 5);
+/// # Ok::<(), fcgrasp_closure::ClosureError>(())
+/// ```
+pub fn rank(wrenches: &[Wrench], tolerances: &Tolerances) -> Result<usize, ClosureError> {
+    Ok(tester::prepare(wrenches, tolerances)?.rank())
+}
+
 /// Default [`Tolerances::rank`]: a pivot counts when `|r_jj| > 1e-6 ||W||_F`. The Gram
 /// matrix resolves `|r_jj| / ||W||_F` down to about `sqrt(k eps) ~ 1e-7` for `k ~ 100`, so
 /// exactly rank-deficient sets (normals through one axis, torques that cancel to rounding)

@@ -3,7 +3,7 @@
 
 use std::hint::black_box;
 
-use fcgrasp_closure::{ClosureOptions, ClosureTester, Wrench};
+use fcgrasp_closure::{ClosureOptions, ClosureTester, Tolerances, Wrench};
 use fcgrasp_lp::{AnySolver, Backend, Builtin};
 use fcgrasp_wrench::{ContactModel, WrenchTable};
 use rand::SeedableRng;
@@ -91,56 +91,64 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
             .iter()
             .map(|g| tester.test(g).map(|v| v.form_closure).unwrap_or(false))
             .collect();
-        let mut rows: Vec<(String, Dist, usize, usize, usize)> = Vec::new();
-        let mut minilp = None;
-        let variants: &[bool] = if p.label.starts_with('a') {
-            &[true, false]
-        } else {
-            &[true]
-        };
-        for &fast_path in variants {
+        let seven = p.label.starts_with('a');
+        // (name, backend, fast path): with 7 frictionless wrenches the default options
+        // decide without an LP whatever the backend, so there the built-in default row is
+        // the fast path and every backend's own LP is timed with the fast path off.
+        let mut variants: Vec<(String, Backend, bool)> = Vec::new();
+        if seven {
+            variants.push((
+                "builtin (default: 7-wrench fast path, no LP)".into(),
+                Backend::Builtin,
+                true,
+            ));
             for &b in Backend::available() {
-                let solver = AnySolver::new(b)?;
-                let options = ClosureOptions {
-                    fast_path,
-                    ..ClosureOptions::default()
-                };
-                let mut tester = ClosureTester::with_options(solver, options);
-                let mut fc = 0;
-                let mut errors = 0;
-                let mut differ = 0;
-                for (g, &ours) in p.grasps.iter().zip(&p.ours) {
-                    match tester.test(g) {
-                        Ok(v) => {
-                            fc += usize::from(v.form_closure);
-                            differ += usize::from(v.form_closure != ours);
-                        }
-                        Err(_) => errors += 1,
-                    }
-                }
-                let mut i = 0;
-                let grasps = &p.grasps;
-                let d = per_call(mode, || {
-                    i = (i + 1) % grasps.len();
-                    if let Some(g) = grasps.get(i) {
-                        let _ = black_box(tester.test(black_box(g)).map(|v| v.form_closure));
-                    }
-                });
-                if fast_path && b == Backend::Builtin {
-                    p.builtin_median = d.median;
-                }
-                if fast_path && b == Backend::Minilp {
-                    minilp = Some(d.median);
-                }
-                let name = if fast_path {
-                    b.name().to_string()
-                } else {
-                    format!("{} (no fast path)", b.name())
-                };
-                rows.push((name, d, fc, errors, differ));
+                variants.push((format!("{} LP (fast path off)", b.name()), b, false));
+            }
+        } else {
+            for &b in Backend::available() {
+                variants.push((format!("{} LP", b.name()), b, true));
             }
         }
-        let target = if p.label.starts_with('a') {
+        let mut rows: Vec<(String, Dist, usize, usize, usize)> = Vec::new();
+        let mut minilp = None;
+        for (name, b, fast_path) in variants {
+            let solver = AnySolver::new(b)?;
+            let options = ClosureOptions {
+                fast_path,
+                ..ClosureOptions::default()
+            };
+            let mut tester = ClosureTester::with_options(solver, options);
+            let mut fc = 0;
+            let mut errors = 0;
+            let mut differ = 0;
+            for (g, &ours) in p.grasps.iter().zip(&p.ours) {
+                match tester.test(g) {
+                    Ok(v) => {
+                        fc += usize::from(v.form_closure);
+                        differ += usize::from(v.form_closure != ours);
+                    }
+                    Err(_) => errors += 1,
+                }
+            }
+            let mut i = 0;
+            let grasps = &p.grasps;
+            let d = per_call(mode, || {
+                i = (i + 1) % grasps.len();
+                if let Some(g) = grasps.get(i) {
+                    let _ = black_box(tester.test(black_box(g)).map(|v| v.form_closure));
+                }
+            });
+            if fast_path && b == Backend::Builtin {
+                p.builtin_median = d.median;
+            }
+            // minilp's own LP: fast path off on (a), the default elsewhere.
+            if b == Backend::Minilp && fast_path != seven {
+                minilp = Some(d.median);
+            }
+            rows.push((name, d, fc, errors, differ));
+        }
+        let target = if seven {
             Some(1e-6)
         } else if p.label.starts_with('b') {
             Some(10e-6)
@@ -151,7 +159,7 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
             let speedup = m / p.builtin_median;
             targets.push(format!(
                 "{}: builtin {} against a target of at most {} ({}), {} times faster than \
-                 minilp against a target of at least 20 ({})",
+                 minilp's LP against a target of at least 20 ({})",
                 p.label,
                 fmt_time(p.builtin_median),
                 fmt_time(target),
@@ -174,17 +182,106 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
     }
     let mut s = Section::new("1. Closure test per LP backend");
     s.para(&format!(
-        "The certified test (`ClosureTester::test`, default options, so the 7-contact \
-         fast path, which needs no LP, decides (a) for every backend; (a) is also timed \
-         with it off) on pools of {POOL} seeded random grasps of distinct points \
-         of `airfoil` (seed {FIXTURE_SEED}); frictional pools use mu = {POOL_MU}, m = \
-         {CONE_EDGES}. Each batch cycles through the pool. `ratio to minilp` is this \
-         backend's median over minilp's (below 1 is faster). Errors are tests the backend \
-         could not certify (`ClosureError`)."
+        "The certified test (`ClosureTester::test`: verdict, `||PO||`, `||PQ||`, facet, \
+         separating hyperplane and a checked certificate) on pools of {POOL} seeded random \
+         grasps of distinct points of `airfoil` (seed {FIXTURE_SEED}); frictional pools use \
+         mu = {POOL_MU}, m = {CONE_EDGES}. Each batch cycles through the pool. With the \
+         default options the 7-wrench fast path (one LU factorisation, no LP) decides (a) \
+         whatever the backend, so (a) shows it once, and every backend's ray-shooting LP \
+         with the fast path off. `ratio to minilp` is this row's median over minilp's LP \
+         (below 1 is faster). Errors are tests the backend could not certify \
+         (`ClosureError`)."
     ));
     s.table(&tbl);
     if !targets.is_empty() {
         s.para(&format!("Targets of issue 3: {}.", targets.join("; ")));
     }
+    s.table(&rank_kernels(mode, &pools));
+    s.para(
+        "The rank decides form-closure before any LP (rank 6 is necessary), so it runs on \
+         every test. `fcgrasp_closure::rank` is the hand-written diagonally pivoted \
+         `L D L^T` of the 6 x 6 Gram matrix on stack arrays; the faer rows compute the same \
+         decision with faer 0.24 (sequential): the eigenvalues of the Gram matrix against \
+         `rank_tol^2 trace`, and the singular values of the 6 x k matrix `W` against \
+         `rank_tol ||W||_F`, building the faer matrix inside the timed call as a caller \
+         would. `disagreements` counts grasps whose rank differs from ours.",
+    );
     Ok(ClosureOut { section: s, pools })
+}
+
+/// The rank decision by the hand-written kernel and by faer, per pool.
+fn rank_kernels(mode: &Mode, pools: &[Pool]) -> Table {
+    faer::set_global_parallelism(faer::Par::Seq);
+    let tol = Tolerances::default();
+    let mut tbl = Table::new(&[
+        "case",
+        "rank kernel",
+        "time per rank",
+        "ratio to ours",
+        "disagreements",
+    ]);
+    type Kernel = fn(&[Wrench], &Tolerances) -> Option<usize>;
+    let kernels: [(&str, Kernel); 3] = [
+        (
+            "fcgrasp_closure::rank (hand-written pivoted LDL of W W^T)",
+            |w, t| fcgrasp_closure::rank(w, t).ok(),
+        ),
+        ("faer self_adjoint_eigenvalues of W W^T", faer_eig_rank),
+        ("faer singular_values of W", faer_svd_rank),
+    ];
+    for p in pools {
+        let ours: Vec<Option<usize>> = p
+            .grasps
+            .iter()
+            .map(|g| fcgrasp_closure::rank(g, &tol).ok())
+            .collect();
+        let mut base = f64::NAN;
+        for (name, kernel) in kernels {
+            let differ = p
+                .grasps
+                .iter()
+                .zip(&ours)
+                .filter(|(g, o)| kernel(g, &tol) != **o)
+                .count();
+            let mut i = 0;
+            let grasps = &p.grasps;
+            let d = per_call(mode, || {
+                i = (i + 1) % grasps.len();
+                if let Some(g) = grasps.get(i) {
+                    let _ = black_box(kernel(black_box(g), &tol));
+                }
+            });
+            if base.is_nan() {
+                base = d.median;
+            }
+            tbl.row(vec![
+                p.label.clone(),
+                name.to_string(),
+                d.show(),
+                fmt_ratio(d.median, base),
+                differ.to_string(),
+            ]);
+        }
+    }
+    tbl
+}
+
+/// Rank by faer's eigenvalues of the Gram matrix: `#{lambda > tol^2 trace}`.
+fn faer_eig_rank(w: &[Wrench], tol: &Tolerances) -> Option<usize> {
+    let g = faer::Mat::<f64>::from_fn(6, 6, |i, j| w.iter().map(|v| v[i] * v[j]).sum());
+    let trace: f64 = (0..6).map(|i| g[(i, i)]).sum();
+    let eig = g.self_adjoint_eigenvalues(faer::Side::Lower).ok()?;
+    Some(
+        eig.iter()
+            .filter(|&&l| l > tol.rank * tol.rank * trace)
+            .count(),
+    )
+}
+
+/// Rank by faer's singular values of `W` (6 x k): `#{sigma > tol ||W||_F}`.
+fn faer_svd_rank(w: &[Wrench], tol: &Tolerances) -> Option<usize> {
+    let m = faer::Mat::<f64>::from_fn(6, w.len(), |i, j| w[j][i]);
+    let frob = w.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+    let sv = m.singular_values().ok()?;
+    Some(sv.iter().filter(|&&x| x > tol.rank * frob).count())
 }
