@@ -58,6 +58,25 @@ impl fmt::Debug for DenseLp<'_> {
     }
 }
 
+/// Whether every entry is finite: `x * 0` is `+-0` for finite `x` and NaN for an infinity
+/// or NaN, and a sum of `+-0` is `+-0`. Four independent partial sums, so the loop
+/// vectorises without a branch per entry (this check runs on every LP a closure test
+/// builds).
+fn all_finite(s: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let chunks = s.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a += x * 0.0;
+        }
+    }
+    for (a, &x) in acc.iter_mut().zip(rest) {
+        *a += x * 0.0;
+    }
+    acc.iter().sum::<f64>() == 0.0
+}
+
 impl<'a> DenseLp<'a> {
     /// Checks the dimensions (`objective.len() == n`, `constraints.len() == m n`,
     /// `rhs.len() == m`) and that every number is finite.
@@ -79,8 +98,7 @@ impl<'a> DenseLp<'a> {
                 rhs.len() * n
             )));
         }
-        let finite = |s: &[f64]| s.iter().all(|v| v.is_finite());
-        if !finite(objective) || !finite(constraints) || !finite(rhs) {
+        if !all_finite(objective) || !all_finite(constraints) || !all_finite(rhs) {
             return Err(LpError::invalid("the LP has a non-finite coefficient"));
         }
         Ok(DenseLp {
@@ -233,4 +251,26 @@ pub(crate) fn has_infeasible_zero_row(lp: &DenseLp<'_>) -> bool {
         .chunks_exact(lp.num_vars())
         .zip(lp.rhs())
         .any(|(row, &b)| b < 0.0 && row.iter().all(|&a| a == 0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    #[test]
+    fn all_finite_finds_every_non_finite_entry() {
+        let check = |v: &[f64], expected: bool| assert_eq!(all_finite(v), expected, "{v:?}");
+        check(&[], true);
+        check(&[1.0, -2.0, 0.0, -0.0, 1e308, -1e308, f64::MIN_POSITIVE], true);
+        // Every position: inside the chunks of four and in the remainder.
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            for len in 1..10 {
+                for at in 0..len {
+                    let mut v = vec![1.0; len];
+                    v[at] = bad;
+                    check(&v, false);
+                }
+            }
+        }
+    }
 }
