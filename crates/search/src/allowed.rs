@@ -29,6 +29,19 @@ impl PointMask {
         Self::from_sorted_unchecked(universe, list)
     }
 
+    /// The given points, already strictly ascending (as the points of a mask filtered in
+    /// order are): no sort. Falls back to [`from_points`](Self::from_points) when they are
+    /// not strictly ascending or not all below `universe`.
+    pub fn from_ascending(universe: usize, points: Vec<u32>) -> Self {
+        let ascending = points.windows(2).all(|w| w[0] < w[1]);
+        let inside = points.last().is_none_or(|&p| (p as usize) < universe);
+        if ascending && inside {
+            Self::from_sorted_unchecked(universe, points)
+        } else {
+            Self::from_points(universe, points.into_iter().map(|p| p as usize))
+        }
+    }
+
     fn from_sorted_unchecked(universe: usize, points: Vec<u32>) -> Self {
         let mut bits = vec![0u64; universe.div_ceil(64)];
         for &p in &points {
@@ -136,6 +149,10 @@ mod tests {
         }
         let f = m.filter(|p| p > 3);
         assert_eq!(f.points(), &[64, 129]);
+        assert_eq!(PointMask::from_ascending(130, vec![3, 64, 129]), m);
+        // Not ascending, or outside the universe: sorted and filtered like from_points.
+        assert_eq!(PointMask::from_ascending(130, vec![129, 3, 64, 3]), m);
+        assert_eq!(PointMask::from_ascending(130, vec![3, 64, 129, 500]), m);
         assert!(PointMask::all(0).is_empty());
     }
 }

@@ -1,6 +1,7 @@
 //! The performance indices the local search minimises (thesis section 3.2).
 
 use fcgrasp_closure::Summary;
+use fcgrasp_wrench::Wrench;
 
 /// A performance index: smaller means closer to form-closure.
 ///
@@ -19,6 +20,31 @@ pub trait Heuristic: Sync + Send {
     /// The index of a candidate with centroid distance `po` and, when asked for, its
     /// closure summary.
     fn index(&self, po: f64, summary: Option<&Summary>) -> f64;
+
+    /// True when the heuristic needs no closure test and `index(po, None)` is a
+    /// non-decreasing function of `po`. The `cell` scan then ranks candidates by the
+    /// squared centroid norm `||S||^2` (no square root or division per candidate) and
+    /// computes the index of the winner only. The default, `false`, is always correct.
+    fn increasing_in_po(&self) -> bool {
+        false
+    }
+
+    /// A lower bound on the index of a candidate, from its wrenches alone (no closure
+    /// test): `po = ||P||`, `centroid = P`, `wrenches` the candidate's primitive wrenches.
+    /// A search with closure tests uses it to skip the tests of candidates that cannot
+    /// win (branch and bound). It must never exceed [`index`](Self::index) of the same
+    /// candidate. The default, `-inf`, skips nothing; `-inf` for every input means "no
+    /// bound".
+    fn lower_bound(&self, po: f64, centroid: &Wrench, wrenches: &[Wrench]) -> f64 {
+        let _ = (po, centroid, wrenches);
+        f64::NEG_INFINITY
+    }
+
+    /// True when [`lower_bound`](Self::lower_bound) is implemented (the search then
+    /// computes it per candidate). Default `false`.
+    fn has_lower_bound(&self) -> bool {
+        false
+    }
 }
 
 /// `||PO||`, the thesis's default (Step 4): the search pulls the centroid of the primitive
@@ -35,6 +61,9 @@ impl Heuristic for Po {
     }
     fn index(&self, po: f64, _summary: Option<&Summary>) -> f64 {
         po
+    }
+    fn increasing_in_po(&self) -> bool {
+        true
     }
 }
 
@@ -61,7 +90,35 @@ impl Heuristic for PoMinusPq {
             None => po,
         }
     }
+
+    /// `Q = P + ||PQ|| u` (`u = -P / ||P||`, the ray towards the origin) lies in the hull
+    /// of the wrenches, so `u.Q <= max_i u.w_i` and `||PQ|| <= max_i u.w_i - u.P =
+    /// max_i u.w_i + ||P||`: the index `||PO|| - ||PQ||` is at least `-max_i u.w_i`
+    /// (also when `||PQ||` counts as 0, since `max_i u.w_i >= u.P = -||P||`). Less
+    /// [`BOUND_SLACK`] for rounding in the LP. `-inf` when `P = O`.
+    fn lower_bound(&self, po: f64, centroid: &Wrench, wrenches: &[Wrench]) -> f64 {
+        if po.is_nan() || po <= 0.0 || po.is_infinite() {
+            return f64::NEG_INFINITY;
+        }
+        let mut reach = f64::NEG_INFINITY;
+        for w in wrenches {
+            let mut d = 0.0;
+            for i in 0..6 {
+                d -= w[i] * centroid[i];
+            }
+            reach = reach.max(d / po);
+        }
+        -reach - BOUND_SLACK * (1.0 + reach.abs() + po)
+    }
+    fn has_lower_bound(&self) -> bool {
+        true
+    }
 }
+
+/// The absolute slack (in wrench units, per unit of the quantities involved) taken off
+/// [`PoMinusPq`]'s lower bound so that rounding in the closure test's `||PQ||` can never
+/// make the bound exceed the index it bounds.
+pub const BOUND_SLACK: f64 = 1e-9;
 
 /// The heuristics by name, for the CLI and for a search that picks one at run time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -82,6 +139,24 @@ impl Heuristic for HeuristicKind {
     }
     fn needs_closure_test(&self) -> bool {
         matches!(self, HeuristicKind::PoMinusPq)
+    }
+    fn increasing_in_po(&self) -> bool {
+        match self {
+            HeuristicKind::Po => Po.increasing_in_po(),
+            HeuristicKind::PoMinusPq => PoMinusPq.increasing_in_po(),
+        }
+    }
+    fn lower_bound(&self, po: f64, centroid: &Wrench, wrenches: &[Wrench]) -> f64 {
+        match self {
+            HeuristicKind::Po => Po.lower_bound(po, centroid, wrenches),
+            HeuristicKind::PoMinusPq => PoMinusPq.lower_bound(po, centroid, wrenches),
+        }
+    }
+    fn has_lower_bound(&self) -> bool {
+        match self {
+            HeuristicKind::Po => Po.has_lower_bound(),
+            HeuristicKind::PoMinusPq => PoMinusPq.has_lower_bound(),
+        }
     }
     fn index(&self, po: f64, summary: Option<&Summary>) -> f64 {
         match self {

@@ -23,8 +23,35 @@ pub enum Neighborhood {
     Graph,
     /// Any allowed point of the finger's cell: a jump, not a step. With the `||PO||`
     /// heuristic each candidate costs a few additions, so thousands per step are cheap.
-    #[default]
     Cell,
+    /// The default: [`Cell`](Self::Cell) for heuristics without a closure test per
+    /// candidate (`||PO||`), [`Graph`](Self::Graph) for those with one (`||PO|| -
+    /// ||PQ||`, where a `cell` step runs an LP for every point of every finger's cell).
+    /// Chosen by measurement (docs/search.md); [`resolve`](Self::resolve) says which.
+    #[default]
+    Auto,
+}
+
+impl Neighborhood {
+    /// The neighbourhood a search with `heuristic` uses: `self`, or for
+    /// [`Auto`](Self::Auto) `Cell` or `Graph` as documented there (never `Auto`).
+    pub fn resolve<H: Heuristic + ?Sized>(self, heuristic: &H) -> Neighborhood {
+        match self {
+            Neighborhood::Auto if heuristic.needs_closure_test() => Neighborhood::Graph,
+            Neighborhood::Auto => Neighborhood::Cell,
+            other => other,
+        }
+    }
+
+    /// The lower-case name (`graph`, `cell`, `auto`), as [`FromStr`](std::str::FromStr)
+    /// reads it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Neighborhood::Graph => "graph",
+            Neighborhood::Cell => "cell",
+            Neighborhood::Auto => "auto",
+        }
+    }
 }
 
 impl std::str::FromStr for Neighborhood {
@@ -33,8 +60,9 @@ impl std::str::FromStr for Neighborhood {
         match s {
             "graph" => Ok(Neighborhood::Graph),
             "cell" => Ok(Neighborhood::Cell),
+            "auto" => Ok(Neighborhood::Auto),
             other => Err(format!(
-                "unknown neighbourhood {other:?}: expected graph or cell"
+                "unknown neighbourhood {other:?}: expected graph, cell or auto"
             )),
         }
     }
@@ -65,7 +93,8 @@ pub const LP_WORK: usize = 1000;
 pub struct SearchOptions {
     /// The most moves before giving up with [`Status::IterationLimit`].
     pub max_iterations: usize,
-    /// Which moves are candidates.
+    /// Which moves are candidates ([`Neighborhood::Auto`] by default: `cell` for `||PO||`,
+    /// `graph` for `||PO|| - ||PQ||`).
     pub neighborhood: Neighborhood,
     /// Keep going past form-closure while the index strictly decreases, never leaving
     /// form-closure once reached (end of section 3.2).
@@ -315,6 +344,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         check_problem(problem)?;
         check_grasp(problem, &grasp)?;
         self.ensure_scratch(options.closure);
+        let neighborhood = options.neighborhood.resolve(heuristic);
         let table = problem.table;
         let k = (grasp.len() * table.per_point()) as f64;
         let mut sum = [0.0; 6];
@@ -391,14 +421,14 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 return Ok(done!(status));
             }
             let cell_fast = !reached_fc
-                && options.neighborhood == Neighborhood::Cell
+                && neighborhood == Neighborhood::Cell
                 && !heuristic.needs_closure_test()
                 && problem.filter.is_per_finger_only();
             let best = if cell_fast {
                 best_cell_move(problem, heuristic, options.par, &grasp, &sum, k)
                     .filter(|b| b.index < index)
             } else if reached_fc {
-                self.collect_candidates(problem, &grasp, options.neighborhood);
+                self.collect_candidates(problem, &grasp, neighborhood);
                 self.best_form_closure_candidate(
                     problem,
                     heuristic,
@@ -410,7 +440,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                     &mut fc_tests,
                 )?
             } else {
-                self.collect_candidates(problem, &grasp, options.neighborhood);
+                self.collect_candidates(problem, &grasp, neighborhood);
                 let best = self.best_candidate(
                     problem,
                     heuristic,
@@ -418,6 +448,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                     &grasp,
                     &sum,
                     k,
+                    index,
                     &mut fc_tests,
                     &|_| true,
                 )?;
@@ -473,7 +504,8 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                         consider(p as usize, &mut self.candidates);
                     }
                 }
-                Neighborhood::Cell => {
+                // `Auto` is resolved before the search starts; as a fallback it is `cell`.
+                Neighborhood::Cell | Neighborhood::Auto => {
                     for &p in mask.points() {
                         consider(p as usize, &mut self.candidates);
                     }
@@ -491,7 +523,16 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         options.par == Par::Rayon && self.candidates.len().saturating_mul(unit) >= PAR_MIN_WORK
     }
 
-    /// The best candidate by (index, finger, point) among those `accept` takes.
+    /// The best candidate by (index, finger, point) among those `accept` takes, or None;
+    /// also None when no candidate can have an index below `cutoff` (the callers take only
+    /// candidates that strictly improve on the current index).
+    ///
+    /// With a heuristic that bounds its index from below without a closure test
+    /// ([`Heuristic::lower_bound`]), the closure tests run in order of the bound, in
+    /// batches of [`BOUND_BATCH`], doubling, and stop when no remaining candidate's bound
+    /// can beat the best index found: branch and bound, with the same answer as testing
+    /// every candidate. The batches do not depend on the thread count, so neither do the
+    /// answer and the test count.
     #[allow(clippy::too_many_arguments)]
     fn best_candidate<H: Heuristic, F: FeasibilityFilter + ?Sized>(
         &mut self,
@@ -501,6 +542,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         grasp: &[usize],
         sum: &Wrench,
         k: f64,
+        cutoff: f64,
         fc_tests: &mut usize,
         accept: &(dyn Fn(&Scored) -> bool + Sync),
     ) -> Result<Option<Scored>, SearchError> {
@@ -535,20 +577,75 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             };
             Ok(accept(&c).then_some(c))
         };
-        let best = if self.go_parallel(options, heuristic) {
-            self.candidates
-                .par_iter()
-                .map(eval)
-                .try_reduce(|| None, |a, b| Ok(pick(a, b)))?
-        } else {
-            let mut best = None;
-            for c in &self.candidates {
-                best = pick(best, eval(c)?);
+        let parallel = self.go_parallel(options, heuristic);
+        let run = |cands: &[(u32, u32)]| -> Result<Option<Scored>, SearchError> {
+            if parallel {
+                cands
+                    .par_iter()
+                    .map(eval)
+                    .try_reduce(|| None, |a, b| Ok(pick(a, b)))
+            } else {
+                let mut best = None;
+                for c in cands {
+                    best = pick(best, eval(c)?);
+                }
+                Ok(best)
             }
-            best
         };
-        if needs_lp {
-            *fc_tests += self.candidates.len();
+        let bounded = needs_lp && heuristic.has_lower_bound();
+        if !bounded {
+            let best = run(&self.candidates)?;
+            if needs_lp {
+                *fc_tests += self.candidates.len();
+            }
+            return Ok(best);
+        }
+        // Branch and bound: each candidate's bound from its wrenches, without a test.
+        let mut ranked: Vec<(f64, u32, u32)> = Vec::with_capacity(self.candidates.len());
+        {
+            let mut trial = grasp.to_vec();
+            let mut wrenches = Vec::new();
+            for &(f, p) in &self.candidates {
+                let (fu, pu) = (f as usize, p as usize);
+                let mut s = *sum;
+                sub_into(&mut s, table.sum(grasp[fu]));
+                add_into(&mut s, table.sum(pu));
+                let centroid = s.map(|v| v / k);
+                trial[fu] = pu;
+                table.gather(&trial, &mut wrenches);
+                trial[fu] = grasp[fu];
+                let po = centroid_norm(&s, k);
+                let lb = heuristic.lower_bound(po, &centroid, &wrenches);
+                if lb < cutoff {
+                    ranked.push((lb, f, p));
+                }
+            }
+        }
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+        let mut best: Option<Scored> = None;
+        let mut start = 0;
+        let mut batch = BOUND_BATCH;
+        let mut cands = Vec::with_capacity(ranked.len());
+        while start < ranked.len() {
+            // Candidates whose bound cannot beat the best in the total order are done.
+            let (lb, f, p) = ranked[start];
+            if let Some(b) = &best {
+                let beaten = match lb.total_cmp(&b.index) {
+                    std::cmp::Ordering::Greater => true,
+                    std::cmp::Ordering::Equal => (f, p) > (b.finger, b.point),
+                    std::cmp::Ordering::Less => false,
+                };
+                if beaten {
+                    break;
+                }
+            }
+            let end = (start + batch).min(ranked.len());
+            cands.clear();
+            cands.extend(ranked[start..end].iter().map(|&(_, f, p)| (f, p)));
+            best = pick(best, run(&cands)?);
+            *fc_tests += end - start;
+            start = end;
+            batch = batch.saturating_mul(2);
         }
         Ok(best)
     }
@@ -572,7 +669,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             // The summaries already say which candidates are form-closure: keep those.
             let accept = |c: &Scored| c.index < index && c.form_closure == Some(true);
             return self.best_candidate(
-                problem, heuristic, options, grasp, sum, k, fc_tests, &accept,
+                problem, heuristic, options, grasp, sum, k, index, fc_tests, &accept,
             );
         }
         // ||PO||: rank the improving candidates, then test them in order.
@@ -625,14 +722,25 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
     }
 }
 
+/// The first batch of closure tests in a branch-and-bound step (see
+/// [`Heuristic::lower_bound`]); later batches double.
+pub const BOUND_BATCH: usize = 8;
+
 /// Points per rayon task in [`best_cell_move`].
 const CELL_CHUNK: usize = 2048;
 
 /// The best `cell` move under a heuristic without closure tests, evaluated in place (no
-/// candidate list): for finger `f`, `base = S - s(g_f)` once, then `||base + s(p)||` per point
-/// `p` of its cell, in the same floating-point order as [`po_after_move`] so the accepted
-/// move's index equals the next grasp's exactly. Ties go to the lowest finger, then the
-/// lowest point, as everywhere.
+/// candidate list): for finger `f`, `base = S - s(g_f)` once, then `||base + s(p)||^2` per
+/// point `p` of its cell, in the same floating-point order as [`po_after_move`] so the
+/// accepted move's index equals the next grasp's exactly.
+///
+/// When the heuristic is non-decreasing in `||PO||` ([`Heuristic::increasing_in_po`], true
+/// for `||PO||`) candidates are ranked by the squared norm itself and only the winner's
+/// index is computed (no square root, division or index call per point: about 2x faster
+/// scans); otherwise by the index. Either way the order is total: the key, then the
+/// lowest finger, then the lowest point, so the result does not depend on the chunking or
+/// the thread count. (With the squared key, two candidates whose squared norms differ but
+/// whose indices round to the same value go to the smaller norm, not the lower finger.)
 fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
     problem: &Problem<'_, F>,
     heuristic: &H,
@@ -642,11 +750,14 @@ fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
     k: f64,
 ) -> Option<Scored> {
     let table = problem.table;
+    let squared = heuristic.increasing_in_po();
+    // Returns the best candidate of `points` for finger `f` with its key in `index`.
     let scan = |f: usize, points: &[u32]| -> Option<Scored> {
         let sg = table.sum(grasp[f]);
         let mut base = *sum;
         sub_into(&mut base, sg);
-        let mut best: Option<Scored> = None;
+        let mut best_key = f64::INFINITY;
+        let mut best_point: Option<u32> = None;
         for &p in points {
             let pu = p as usize;
             let sp = table.sum(pu);
@@ -655,25 +766,31 @@ fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
                 let v = base[i] + sp[i];
                 acc += v * v;
             }
-            let index = heuristic.index(acc.sqrt() / k, None);
-            if best.is_some_and(|b| index.total_cmp(&b.index) != std::cmp::Ordering::Less) {
+            let key = if squared {
+                acc
+            } else {
+                heuristic.index(acc.sqrt() / k, None)
+            };
+            // Ties keep the earlier (lower) point; NaN keys never win.
+            if !(key < best_key || (best_point.is_none() && key == f64::INFINITY)) {
                 continue;
             }
             if grasp.contains(&pu) || !problem.filter.allows(f, pu) {
                 continue;
             }
-            best = Some(Scored {
-                index,
-                finger: f as u32,
-                point: p,
-                form_closure: None,
-            });
+            best_key = key;
+            best_point = Some(p);
         }
-        best
+        best_point.map(|point| Scored {
+            index: best_key,
+            finger: f as u32,
+            point,
+            form_closure: None,
+        })
     };
     let n = grasp.len();
     let total: usize = (0..n).map(|f| problem.allowed.mask(f).len()).sum();
-    if par == Par::Rayon && total >= PAR_MIN_WORK {
+    let best = if par == Par::Rayon && total >= PAR_MIN_WORK {
         let tasks: Vec<(usize, &[u32])> = (0..n)
             .flat_map(|f| {
                 problem
@@ -692,7 +809,17 @@ fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
         (0..n).fold(None, |best, f| {
             pick(best, scan(f, problem.allowed.mask(f).points()))
         })
-    }
+    };
+    best.map(|b| {
+        if squared {
+            Scored {
+                index: heuristic.index(b.index.sqrt() / k, None),
+                ..b
+            }
+        } else {
+            b
+        }
+    })
 }
 
 /// `||PO||` of `grasp` (whose wrenches sum to `sum`, `k` of them) after finger `f` moves to

@@ -149,7 +149,11 @@ fn same_seed_same_trace_for_any_thread_count() {
         allowed: &allowed,
         filter: &NoFilter,
     };
-    for heuristic in [HeuristicKind::Po, HeuristicKind::PoMinusPq] {
+    for (heuristic, neighborhood) in [
+        (HeuristicKind::Po, Neighborhood::Cell),
+        (HeuristicKind::PoMinusPq, Neighborhood::Graph),
+        (HeuristicKind::PoMinusPq, Neighborhood::Cell),
+    ] {
         let run = |threads: usize, par: Par| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -158,6 +162,7 @@ fn same_seed_same_trace_for_any_thread_count() {
             pool.install(|| {
                 let options = SearchOptions {
                     par,
+                    neighborhood,
                     ..SearchOptions::default()
                 };
                 let mut s = LocalSearch::new(Builtin, ClosureOptions::default());
@@ -175,6 +180,7 @@ fn same_seed_same_trace_for_any_thread_count() {
             pool.install(|| {
                 let options = SearchOptions {
                     par,
+                    neighborhood,
                     ..SearchOptions::default()
                 };
                 multi_start(&Builtin, &problem, &heuristic, &options, 5, 6).unwrap()
@@ -183,6 +189,80 @@ fn same_seed_same_trace_for_any_thread_count() {
         let a = ms(1, Par::Seq);
         assert_eq!(a, ms(4, Par::Rayon));
     }
+}
+
+/// A heuristic that hides the optional shortcuts of the one it wraps (the squared `cell`
+/// scan, branch and bound), so a search with it evaluates every candidate plainly.
+struct Plain(HeuristicKind);
+
+impl Heuristic for Plain {
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+    fn needs_closure_test(&self) -> bool {
+        self.0.needs_closure_test()
+    }
+    fn index(&self, po: f64, summary: Option<&fcgrasp_closure::Summary>) -> f64 {
+        self.0.index(po, summary)
+    }
+}
+
+fn check_resolve(hood: Neighborhood, heuristic: HeuristicKind, expected: Neighborhood) {
+    assert_eq!(hood.resolve(&heuristic), expected, "{hood:?} {heuristic:?}");
+}
+
+#[test]
+fn auto_neighbourhood_is_cell_for_po_and_graph_for_po_pq() {
+    use HeuristicKind::{Po, PoMinusPq};
+    use Neighborhood::{Auto, Cell, Graph};
+    assert_eq!(Neighborhood::default(), Auto);
+    check_resolve(Auto, Po, Cell);
+    check_resolve(Auto, PoMinusPq, Graph);
+    check_resolve(Cell, PoMinusPq, Cell);
+    check_resolve(Graph, Po, Graph);
+    for h in [Graph, Cell, Auto] {
+        assert_eq!(h.name().parse::<Neighborhood>().unwrap(), h);
+    }
+}
+
+#[test]
+fn shortcuts_give_the_same_search_as_plain_evaluation() {
+    // The squared cell scan (||PO||) and branch and bound (||PO|| - ||PQ||) must not change
+    // a single step: same trace, status and grasp; branch and bound runs fewer tests.
+    let model = ContactModel::frictional(0.4, 6).unwrap();
+    let mut saved = 0;
+    for seed in 0..3 {
+        let set = common::ellipsoid(14, 8, [1.0, 0.8, 0.6], 0.05, 20 + seed);
+        let table = WrenchTable::new(&set, model, TorqueScale::Auto).unwrap();
+        let allowed = AllowedSets::all(set.len(), 4);
+        let problem = Problem {
+            set: &set,
+            table: &table,
+            allowed: &allowed,
+            filter: &NoFilter,
+        };
+        for heuristic in [HeuristicKind::Po, HeuristicKind::PoMinusPq] {
+            for neighborhood in [Neighborhood::Graph, Neighborhood::Cell] {
+                for local_optimal in [false, true] {
+                    let options = SearchOptions {
+                        neighborhood,
+                        local_optimal,
+                        ..SearchOptions::default()
+                    };
+                    let mut s = LocalSearch::new(Builtin, options.closure);
+                    let fast = s.run(&problem, &heuristic, &options, seed).unwrap();
+                    let plain = s.run(&problem, &Plain(heuristic), &options, seed).unwrap();
+                    let what = format!("{heuristic:?} {neighborhood:?} {local_optimal} {seed}");
+                    assert_eq!(fast.trace, plain.trace, "{what}");
+                    assert_eq!(fast.status, plain.status, "{what}");
+                    assert_eq!(fast.grasp, plain.grasp, "{what}");
+                    assert!(fast.fc_tests <= plain.fc_tests, "{what}");
+                    saved += plain.fc_tests - fast.fc_tests;
+                }
+            }
+        }
+    }
+    assert!(saved > 0, "branch and bound never skipped a closure test");
 }
 
 #[test]
@@ -222,6 +302,44 @@ struct MaskFilter {
 impl FeasibilityFilter for MaskFilter {
     fn allows(&self, finger: usize, point: usize) -> bool {
         self.allowed[finger][point]
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    #[test]
+    fn po_minus_pq_lower_bound_never_exceeds_the_index(
+        n in 8usize..30,
+        fingers in 3usize..7,
+        seed in 0u64..1000,
+        frictionless in any::<bool>(),
+    ) {
+        use rand::seq::index::sample;
+        use rand::SeedableRng;
+        let set = common::random_cloud(n, seed);
+        let model = if frictionless {
+            ContactModel::Frictionless
+        } else {
+            ContactModel::frictional(0.4, 5).unwrap()
+        };
+        let table = WrenchTable::new(&set, model, TorqueScale::Auto).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let grasp = sample(&mut rng, n, fingers.min(n)).into_vec();
+        let mut w = Vec::new();
+        table.gather(&grasp, &mut w);
+        let k = w.len() as f64;
+        let mut centroid = [0.0; 6];
+        for x in &w {
+            for i in 0..6 {
+                centroid[i] += x[i] / k;
+            }
+        }
+        let po = centroid.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut tester = fcgrasp_closure::ClosureTester::new(Builtin);
+        let summary = tester.summary(&w).unwrap();
+        let index = PoMinusPq.index(po, Some(&summary));
+        let bound = PoMinusPq.lower_bound(po, &centroid, &w);
+        prop_assert!(bound <= index, "bound {bound} above index {index}");
     }
 }
 

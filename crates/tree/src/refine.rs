@@ -67,10 +67,11 @@ pub struct Part {
 
 /// Splits `cell` into its non-empty classes, in the order Minus, Plus, Both, On.
 pub fn refine_cell(cell: &PointMask, table: &WrenchTable, e: &Wrench, tau: f64) -> Vec<Part> {
-    let mut lists: [Vec<usize>; 4] = Default::default();
+    // The cell's points are ascending, so each class's list is too (no sort).
+    let mut lists: [Vec<u32>; 4] = Default::default();
     for &p in cell.points() {
         let side = Side::classify(table.point(p as usize), e, tau);
-        lists[side as usize].push(p as usize);
+        lists[side as usize].push(p);
     }
     let sides = [Side::Minus, Side::Plus, Side::Both, Side::On];
     lists
@@ -78,7 +79,7 @@ pub fn refine_cell(cell: &PointMask, table: &WrenchTable, e: &Wrench, tau: f64) 
         .zip(sides)
         .filter(|(l, _)| !l.is_empty())
         .map(|(l, side)| Part {
-            mask: Arc::new(PointMask::from_points(cell.universe(), l)),
+            mask: Arc::new(PointMask::from_ascending(cell.universe(), l)),
             side,
         })
         .collect()

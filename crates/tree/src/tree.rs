@@ -22,10 +22,16 @@ use crate::refine::{balance, compositions, dot6, refine_cell, Part};
 /// `docs/tree.md`); the largest value used is reported in [`TreeStats::max_tolerance`].
 pub const SEPARATION_TOLERANCE: f64 = 1e-9;
 
-/// The union test of [`TreeOptions::prune_union`] first tries an evenly spaced sample of
-/// at most this many wrenches (a positively spanning subset settles it at a fraction of the
-/// cost of an LP over tens of thousands of frictional wrenches).
-pub const UNION_SAMPLE: usize = 600;
+/// The union test of [`TreeOptions::prune_union`] tests unions of at most this many
+/// wrenches directly; larger ones first by cutting planes on a small subset (a positively
+/// spanning subset settles it at a fraction of the cost of an LP over thousands of
+/// wrenches), see [`UNION_ROUNDS`].
+pub const UNION_DIRECT: usize = 64;
+
+/// The most cutting-plane rounds of a union test (each one closure test on a subset of at
+/// most `12 + UNION_ROUNDS` wrenches and one pass over the union) before the whole union is
+/// tested.
+pub const UNION_ROUNDS: usize = 24;
 
 /// Options of the tree search.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,9 +137,13 @@ pub struct TreeStats {
     pub local_minima: usize,
     /// Nodes cut by [`TreeOptions::prune_union`].
     pub pruned: usize,
+    /// Union tests run for [`TreeOptions::prune_union`] (each one or two closure tests,
+    /// counted in [`fc_tests`](Self::fc_tests) too); a child whose cells use every part of
+    /// its parent's refined cells has the parent's union and skips the test.
+    pub union_tests: usize,
     /// Local-search moves over all nodes.
     pub iterations: usize,
-    /// Closure tests over all nodes.
+    /// Closure tests over all nodes (local searches and union tests).
     pub fc_tests: usize,
     /// The largest separation tolerance used (see [`SEPARATION_TOLERANCE`]).
     pub max_tolerance: f64,
@@ -242,6 +252,9 @@ struct Pending {
     depth: usize,
     h: f64,
     parent: Option<usize>,
+    /// Every part of the parent's refined cells has a finger here, so the union of this
+    /// node's points is the parent's.
+    same_union: bool,
 }
 
 /// A pending child: one composition index per parent cell.
@@ -263,6 +276,9 @@ struct Frame {
     splits: Vec<Vec<Vec<usize>>>,
     children: Vec<ChildSpec>,
     next: usize,
+    /// Whether the wrenches of all this node's points positively span R^6, once known
+    /// (tested at this node, or by its first child with the same union).
+    union_spans: Option<bool>,
 }
 
 /// The complete search: a reusable searcher over one LP backend.
@@ -271,6 +287,8 @@ pub struct TreeSearch<S: LpSolver + Clone> {
     search: LocalSearch<S>,
     union_tester: ClosureTester<S>,
     union_wrenches: Vec<Wrench>,
+    union_points: Vec<usize>,
+    union_chosen: Vec<usize>,
 }
 
 impl<S: LpSolver + Clone> TreeSearch<S> {
@@ -280,6 +298,8 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             union_tester: ClosureTester::with_options(solver.clone(), options.search.closure),
             search: LocalSearch::new(solver, options.search.closure),
             union_wrenches: Vec::new(),
+            union_points: Vec::new(),
+            union_chosen: Vec::new(),
         }
     }
 
@@ -362,6 +382,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             depth: 0,
             h: 0.0,
             parent: None,
+            same_union: false,
         });
         let mut next_id = 1usize;
         let mut root_empty = false;
@@ -372,6 +393,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 depth,
                 h,
                 parent,
+                same_union,
             } = match pending.take() {
                 Some(p) => p,
                 None => match next_child(&mut stack) {
@@ -405,13 +427,37 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                     .collect(),
                 result: NodeResult::Unvisited,
             };
-            if options.prune_union && depth > 0 && !self.union_spans(&cells, table, n)? {
-                stats.pruned += 1;
-                record.result = NodeResult::Pruned;
-                if options.record_tree {
-                    nodes.push(record);
+            let mut union_spans = None;
+            if options.prune_union && depth > 0 {
+                let known = if same_union {
+                    stack.last().and_then(|f| f.union_spans)
+                } else {
+                    None
+                };
+                let spans = match known {
+                    Some(v) => v,
+                    None => {
+                        stats.union_tests += 1;
+                        let (v, tests) =
+                            self.union_spans(&cells, table, n, options.separation_tolerance)?;
+                        stats.fc_tests += tests;
+                        if same_union {
+                            if let Some(f) = stack.last_mut() {
+                                f.union_spans = Some(v);
+                            }
+                        }
+                        v
+                    }
+                };
+                if !spans {
+                    stats.pruned += 1;
+                    record.result = NodeResult::Pruned;
+                    if options.record_tree {
+                        nodes.push(record);
+                    }
+                    continue;
                 }
-                continue;
+                union_spans = Some(true);
             }
             // The node's per-finger allowed sets.
             let mut masks: Vec<Option<Arc<PointMask>>> = vec![None; fingers];
@@ -475,7 +521,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 return finish(Outcome::BudgetExhausted(Budget::Time), stats, nodes, trace);
             }
             stats.local_minima += 1;
-            let frame = refine(
+            let mut frame = refine(
                 cells,
                 &result,
                 table,
@@ -485,6 +531,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 &mut next_id,
                 &mut stats,
             );
+            frame.union_spans = union_spans;
             record.result = NodeResult::Refined {
                 children: frame.children.len(),
             };
@@ -496,49 +543,102 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         }
     }
 
-    /// Do the wrenches of all points of the cells together positively span R^6?
+    /// Do the wrenches of all points of the cells together positively span R^6? Also
+    /// returns the number of closure tests run.
+    ///
+    /// A subset that positively spans proves the union does. Cutting planes: the subset
+    /// starts with, for each of the 12 signed coordinate axes, the extreme wrench of the
+    /// point whose wrench sum is extreme along it; while the subset does not span, its
+    /// separating direction `e` names the wrench of the union with the largest `e.w`, which
+    /// joins the subset. When no wrench of the union has `e.w > tolerance` (the tree's base
+    /// separation tolerance), `e` certifies that the union does not span with that margin.
+    /// When the wrench is already in the subset (the closure test's tolerance is relative)
+    /// or after [`UNION_ROUNDS`] rounds, the whole union is tested.
     fn union_spans(
         &mut self,
         cells: &[Cell],
         table: &WrenchTable,
         n: usize,
-    ) -> Result<bool, TreeError> {
-        self.union_wrenches.clear();
+        tolerance: f64,
+    ) -> Result<(bool, usize), TreeError> {
+        let points = &mut self.union_points;
+        points.clear();
         if cells.len() == 1 {
-            for &p in cells[0].mask.points() {
-                self.union_wrenches
-                    .extend_from_slice(table.point(p as usize));
-            }
+            points.extend(cells[0].mask.points().iter().map(|&p| p as usize));
         } else {
             let mut seen = vec![false; n];
             for c in cells {
                 for &p in c.mask.points() {
                     if !std::mem::replace(&mut seen[p as usize], true) {
-                        self.union_wrenches
-                            .extend_from_slice(table.point(p as usize));
+                        points.push(p as usize);
                     }
                 }
             }
         }
-        // A subset that positively spans proves the union does; only when an evenly spaced
-        // sample of the wrenches does not is the whole union tested.
-        if self.union_wrenches.len() > UNION_SAMPLE {
-            let step = self.union_wrenches.len().div_ceil(UNION_SAMPLE);
-            let sample: Vec<Wrench> = self.union_wrenches.iter().step_by(step).copied().collect();
-            if self
-                .union_tester
-                .summary(&sample)
-                .map_err(SearchError::from)?
-                .form_closure
-            {
-                return Ok(true);
+        let m = table.per_point();
+        let all = table.all();
+        let mut tests = 0;
+        if points.len() * m > UNION_DIRECT {
+            let chosen = &mut self.union_chosen;
+            chosen.clear();
+            // One pass: the points with the largest and smallest wrench sum per axis.
+            let first = points.first().copied().unwrap_or(0);
+            let mut hi = [(first, f64::NEG_INFINITY); 6];
+            let mut lo = [(first, f64::INFINITY); 6];
+            for &p in points.iter() {
+                let s = table.sum(p);
+                for a in 0..6 {
+                    if s[a] > hi[a].1 {
+                        hi[a] = (p, s[a]);
+                    }
+                    if s[a] < lo[a].1 {
+                        lo[a] = (p, s[a]);
+                    }
+                }
             }
+            for a in 0..6 {
+                for (sign, p) in [(1.0, hi[a].0), (-1.0, lo[a].0)] {
+                    let j = argmax_by(table.point(p), |w| sign * w[a]).0;
+                    let i = p * m + j;
+                    if !chosen.contains(&i) {
+                        chosen.push(i);
+                    }
+                }
+            }
+            for _ in 0..UNION_ROUNDS {
+                self.union_wrenches.clear();
+                self.union_wrenches
+                    .extend(chosen.iter().filter_map(|&i| all.get(i).copied()));
+                tests += 1;
+                let v = self
+                    .union_tester
+                    .test(&self.union_wrenches)
+                    .map_err(SearchError::from)?;
+                if v.form_closure {
+                    return Ok((true, tests));
+                }
+                let e = v.separating_hyperplane;
+                let (i, d) = most_beyond(points, table, &e);
+                if d <= tolerance {
+                    // Every wrench of the union has `e.w <= tolerance`: no grasp drawn from
+                    // it is form-closure with the tree's margin (docs/tree.md).
+                    return Ok((false, tests));
+                }
+                if chosen.contains(&i) {
+                    break;
+                }
+                chosen.push(i);
+            }
+        }
+        self.union_wrenches.clear();
+        for &p in points.iter() {
+            self.union_wrenches.extend_from_slice(table.point(p));
         }
         let s = self
             .union_tester
             .summary(&self.union_wrenches)
             .map_err(SearchError::from)?;
-        Ok(s.form_closure)
+        Ok((s.form_closure, tests + 1))
     }
 
     fn node_search<H: Heuristic, F: FeasibilityFilter + ?Sized>(
@@ -570,6 +670,33 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 .run(problem, heuristic, search_options, node_seed)
         }
     }
+}
+
+/// The wrench of the points with the largest `e.w`: its index in
+/// `WrenchTable::all` and the value.
+fn most_beyond(points: &[usize], table: &WrenchTable, e: &Wrench) -> (usize, f64) {
+    let m = table.per_point();
+    let mut best = (0, f64::NEG_INFINITY);
+    for &p in points {
+        let (j, d) = argmax_by(table.point(p), |w| dot6(w, e));
+        if d > best.1 {
+            best = (p * m + j, d);
+        }
+    }
+    best
+}
+
+/// The index and value of the largest `f(w)` over `ws` (the first on ties; `(0, -inf)` when
+/// empty).
+fn argmax_by(ws: &[Wrench], f: impl Fn(&Wrench) -> f64) -> (usize, f64) {
+    let mut best = (0, f64::NEG_INFINITY);
+    for (i, w) in ws.iter().enumerate() {
+        let v = f(w);
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    best
 }
 
 /// Refines every cell of a node by the local minimum's separating hyperplane and lists the
@@ -657,6 +784,7 @@ fn refine(
         splits,
         children,
         next: 0,
+        union_spans: None,
     }
 }
 
@@ -671,10 +799,12 @@ fn next_child(stack: &mut Vec<Frame>) -> Option<Pending> {
         let spec = &frame.children[frame.next];
         frame.next += 1;
         let mut cells = Vec::new();
+        let mut same_union = true;
         for (c, (ps, fingers)) in frame.parts.iter().enumerate() {
             let split = &frame.splits[c][spec.choice[c] as usize];
             let mut it = fingers.iter().copied();
             for (part, &a) in ps.iter().zip(split) {
+                same_union &= a > 0;
                 if a > 0 {
                     cells.push(Cell {
                         mask: part.mask.clone(),
@@ -689,6 +819,106 @@ fn next_child(stack: &mut Vec<Frame>) -> Option<Pending> {
             depth: frame.depth + 1,
             h: spec.h,
             parent: Some(frame.id),
+            same_union,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fcgrasp_geometry::Neighbors;
+    use fcgrasp_lp::builtin::Builtin;
+    use fcgrasp_wrench::{ContactModel, TorqueScale};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// `n` random points whose outward normals lie within `aperture_deg` of +z.
+    fn cone_set(n: usize, aperture_deg: f64, rng: &mut ChaCha8Rng) -> PointSet {
+        let cos_max = aperture_deg.to_radians().cos();
+        let mut positions = Vec::new();
+        let mut normals = Vec::new();
+        for _ in 0..n {
+            positions.push([
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ]);
+            let z: f64 = rng.random_range(cos_max..1.0);
+            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let s = (1.0 - z * z).max(0.0).sqrt();
+            normals.push([s * phi.cos(), s * phi.sin(), z]);
+        }
+        PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap()
+    }
+
+    /// The cutting-plane union test agrees with one closure test on the whole union, on
+    /// unions that span and unions that do not, one cell or two overlapping ones.
+    #[test]
+    fn union_test_agrees_with_the_full_closure_test() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let options = TreeOptions::default();
+        let mut tree = TreeSearch::new(Builtin, &options);
+        let mut full = ClosureTester::new(Builtin);
+        let (mut yes, mut no) = (0, 0);
+        for case in 0..60 {
+            let frictionless = case % 3 == 0;
+            let n = if frictionless {
+                rng.random_range(70..120)
+            } else {
+                rng.random_range(12..40)
+            };
+            let aperture = [60.0, 95.0, 140.0, 180.0][case % 4];
+            let set = cone_set(n, aperture, &mut rng);
+            let model = if frictionless {
+                ContactModel::Frictionless
+            } else {
+                ContactModel::frictional(0.3, rng.random_range(4..9)).unwrap()
+            };
+            let table = WrenchTable::new(&set, model, TorqueScale::Auto).unwrap();
+            let mut pick = |keep: f64| {
+                Arc::new(PointMask::from_points(
+                    n,
+                    (0..n).filter(|_| rng.random_bool(keep)),
+                ))
+            };
+            let cells = if case % 2 == 0 {
+                vec![Cell {
+                    mask: pick(0.8),
+                    fingers: vec![0],
+                }]
+            } else {
+                vec![
+                    Cell {
+                        mask: pick(0.5),
+                        fingers: vec![0],
+                    },
+                    Cell {
+                        mask: pick(0.5),
+                        fingers: vec![1],
+                    },
+                ]
+            };
+            let (spans, tests) = tree
+                .union_spans(&cells, &table, n, options.separation_tolerance)
+                .unwrap();
+            let mut points: Vec<usize> = cells
+                .iter()
+                .flat_map(|c| c.mask.points().iter().map(|&p| p as usize))
+                .collect();
+            points.sort_unstable();
+            points.dedup();
+            let mut w = Vec::new();
+            table.gather(&points, &mut w);
+            let expected = full.summary(&w).unwrap().form_closure;
+            assert_eq!(spans, expected, "case {case}: {} wrenches", w.len());
+            assert!(tests >= 1);
+            if spans {
+                yes += 1;
+            } else {
+                no += 1;
+            }
+        }
+        assert!(yes >= 10 && no >= 10, "spanning {yes}, not spanning {no}");
     }
 }
