@@ -302,8 +302,13 @@ pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
+/// Slopes below this in magnitude print as `0.00` (not `-0.00`).
+const SLOPE_ZERO: f64 = 0.005;
+
 fn fmt_slope(s: Option<f64>) -> String {
-    s.map_or("-".into(), |s| format!("{s:.2}"))
+    s.map_or("-".into(), |s| {
+        format!("{:.2}", if s.abs() < SLOPE_ZERO { 0.0 } else { s })
+    })
 }
 
 /// `median (lo-hi)` of integers.
@@ -322,18 +327,39 @@ fn plot_err(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::anyhow!("plotting: {e}")
 }
 
-/// `10^k` tick labels as `1e3`, else three significant figures.
+/// Tick labels: powers of ten as `1e3`, whole numbers below 10^4 as they are, anything
+/// else with three significant figures.
 fn log_tick(v: f64) -> String {
     let e = v.log10();
     if (e - e.round()).abs() < 1e-9 {
         format!("1e{}", e.round() as i64)
+    } else if (v - v.round()).abs() < 1e-9 && v.abs() < 1e4 {
+        format!("{v:.0}")
     } else {
-        format!("{v:.3}")
+        let decimals = (2.0 - e.floor()).clamp(0.0, 12.0) as usize;
+        format!("{v:.decimals$}")
     }
 }
 
+/// Where a plot's legend goes, and whether its series are shifted sideways.
+#[derive(Debug, Clone)]
+struct Layout {
+    legend: SeriesLabelPosition,
+    /// Shift series `k` by a factor `DODGE^(k - (len - 1) / 2)` in N so overlapping
+    /// series stay visible.
+    dodge: bool,
+}
+
+/// The sideways shift factor of [`Layout::dodge`].
+const DODGE: f64 = 1.06;
+
 /// A log-log plot of medians (lines and dots) with spreads (vertical bars), as SVG text.
-fn log_log_svg(title: &str, y_desc: &str, series: &[Series]) -> anyhow::Result<String> {
+fn log_log_svg(
+    title: &str,
+    y_desc: &str,
+    series: &[Series],
+    layout: Layout,
+) -> anyhow::Result<String> {
     let values = series.iter().flat_map(|s| s.2.iter()).filter(|p| p.1 > 0.0);
     let (mut xlo, mut xhi, mut ylo, mut yhi) = (
         f64::INFINITY,
@@ -355,7 +381,9 @@ fn log_log_svg(title: &str, y_desc: &str, series: &[Series]) -> anyhow::Result<S
         bail!("nothing positive to plot in {title}");
     }
     let (xlo, xhi) = (xlo / 1.5, xhi * 1.5);
-    let (ylo, yhi) = (ylo / 2.0, yhi * 2.0);
+    let centre = (series.len() as f64 - 1.0) / 2.0;
+    // Headroom above the data for the legend.
+    let (ylo, yhi) = (ylo / 2.0, yhi * 8.0);
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, PLOT_SIZE).into_drawing_area();
@@ -374,11 +402,21 @@ fn log_log_svg(title: &str, y_desc: &str, series: &[Series]) -> anyhow::Result<S
             .y_desc(y_desc)
             .x_label_formatter(&tick)
             .y_label_formatter(&tick)
+            .max_light_lines(1)
             .draw()
             .map_err(plot_err)?;
-        for (label, colour, pts) in series {
-            let pts: Vec<(f64, f64, f64, f64)> =
-                pts.iter().copied().filter(|p| p.1 > 0.0).collect();
+        for (k, (label, colour, pts)) in series.iter().enumerate() {
+            let shift = if layout.dodge {
+                DODGE.powf(k as f64 - centre)
+            } else {
+                1.0
+            };
+            // Medians of 0 are not drawn; bars reaching 0 end at the bottom edge.
+            let pts: Vec<(f64, f64, f64, f64)> = pts
+                .iter()
+                .filter(|p| p.1 > 0.0)
+                .map(|&(x, m, lo, hi)| (x * shift, m, if lo > 0.0 { lo } else { ylo }, hi))
+                .collect();
             let colour = *colour;
             chart
                 .draw_series(LineSeries::new(
@@ -397,14 +435,14 @@ fn log_log_svg(title: &str, y_desc: &str, series: &[Series]) -> anyhow::Result<S
                 )
                 .map_err(plot_err)?;
             chart
-                .draw_series(pts.iter().filter(|p| p.2 > 0.0).map(|p| {
+                .draw_series(pts.iter().map(|p| {
                     PathElement::new(vec![(p.0, p.2), (p.0, p.3)], colour.stroke_width(1))
                 }))
                 .map_err(plot_err)?;
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
+            .position(layout.legend.clone())
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()
@@ -414,8 +452,51 @@ fn log_log_svg(title: &str, y_desc: &str, series: &[Series]) -> anyhow::Result<S
     Ok(buf)
 }
 
+/// The source measured: `commit abc1234`, plus the paths under `crates/` and `xtask/`
+/// with uncommitted changes when there are any (the working tree is shared, so a run can
+/// measure work in progress; the docs say so).
+pub(super) fn source_state(root: &Path) -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .current_dir(root)
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).to_string())
+    };
+    let head = git(&["rev-parse", "--short", "HEAD"])
+        .map(|h| h.trim().to_string())
+        .unwrap_or_else(|| "unknown".into());
+    let dirty: Vec<String> = git(&[
+        "status",
+        "--porcelain",
+        "--untracked-files=no",
+        "--",
+        "crates",
+        "xtask",
+        "Cargo.toml",
+    ])
+    .unwrap_or_default()
+    .lines()
+    .filter_map(|l| l.get(3..).map(str::to_string))
+    .collect();
+    if dirty.is_empty() {
+        format!("commit {head}")
+    } else {
+        format!(
+            "commit {head} with uncommitted changes in {}",
+            dirty
+                .iter()
+                .map(|p| format!("`{p}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    }
+}
+
 /// The load average (1, 5, 15 minutes) from `/proc/loadavg`.
-fn load_average() -> String {
+pub(super) fn load_average() -> String {
     std::fs::read_to_string("/proc/loadavg")
         .ok()
         .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
@@ -458,6 +539,7 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
     eprintln!("bench: scaling");
     let started = Instant::now();
     let load_start = load_average();
+    let source = source_state(root);
     let sizes: &[usize] = if mode.quick {
         &QUICK_SIZES
     } else {
@@ -586,6 +668,10 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
                 "Tree search time against N (median, p10-p90)",
                 "time (s)",
                 &series(&|p| spread_t(&p.runs, |r| r.time)),
+                Layout {
+                    legend: SeriesLabelPosition::LowerRight,
+                    dodge: false,
+                },
             )?,
         ),
         (
@@ -594,6 +680,10 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
                 "Local-search iterations against N (median, min-max)",
                 "iterations",
                 &series(&|p| spread_u(&p.runs.iter().map(|r| r.iterations).collect::<Vec<_>>())),
+                Layout {
+                    legend: SeriesLabelPosition::UpperLeft,
+                    dodge: true,
+                },
             )?,
         ),
         (
@@ -602,6 +692,10 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
                 "Tree nodes searched against N (median, min-max)",
                 "nodes",
                 &series(&|p| spread_u(&p.runs.iter().map(|r| r.nodes).collect::<Vec<_>>())),
+                Layout {
+                    legend: SeriesLabelPosition::UpperLeft,
+                    dodge: true,
+                },
             )?,
         ),
     ];
@@ -623,8 +717,8 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
          so N is within a fraction of a percent of the target; the filtered instances are \
          the first N points, in grid order, of a grid with enough points passing the \
          filter), seeds 0..{seeds} per N (the seed draws the grid's phase and seeds the \
-         tree). Tree: `TreeSearch::run` with `TreeOptions::default()` (cell neighbourhood, \
-         one start per node, union pruning) and a {}-s safety time limit, `||PO||` \
+         tree). Tree: `TreeSearch::run` with `TreeOptions::default()` (the `auto` \
+         neighbourhood, which is `cell` for `||PO||`; one start per node; union pruning) and a {}-s safety time limit, `||PO||` \
          heuristic, built-in LP backend, one thread. Each search runs once untimed (scratch \
          allocation), then 5 times (N <= 1e4) or 3 times (larger N), and its time is the \
          median of those; `tree time` is the median (p10-p90) of that over seeds; counts are median (min-max). `setup` (generating the points \
@@ -671,7 +765,8 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
          --quick` runs N up to 1e4 and writes nothing under docs/.\n"
     );
     let _ = writeln!(doc, "- Machine: {}", machine());
-    let _ = writeln!(doc, "- Date: {}\n", today());
+    let _ = writeln!(doc, "- Date: {}", today());
+    let _ = writeln!(doc, "- Source: {source}\n");
     doc.push_str(&s.markdown());
     let path = root.join("docs/complexity.md");
     std::fs::write(&path, doc).with_context(|| format!("writing {}", path.display()))?;
@@ -679,26 +774,79 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The written reading, from the measured medians.
+/// `C(n, k)` as a float (for orders of magnitude).
+pub fn binomial(n: usize, k: usize) -> f64 {
+    if k > n {
+        return 0.0;
+    }
+    (0..k).fold(1.0, |c, i| c * (n - i) as f64 / (i + 1) as f64)
+}
+
+/// `lo to hi` of the finite values, two decimals.
+fn range_of(v: &[Option<f64>]) -> String {
+    let f: Vec<f64> = v
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|x| x.is_finite())
+        .collect();
+    let lo = f.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() {
+        "-".into()
+    } else if (hi - lo).abs() < SLOPE_ZERO {
+        fmt_slope(Some(lo))
+    } else {
+        format!("{} to {}", fmt_slope(Some(lo)), fmt_slope(Some(hi)))
+    }
+}
+
+/// Whether every value is present and within `lo..=hi`.
+fn all_within(v: &[Option<f64>], lo: f64, hi: f64) -> bool {
+    !v.is_empty() && v.iter().all(|x| x.is_some_and(|x| (lo..=hi).contains(&x)))
+}
+
+/// Slopes within this distance of 1 are read as linear growth.
+const LINEAR_BAND: f64 = 0.2;
+
+/// Slopes within this distance of 0 are read as no growth.
+const FLAT_BAND: f64 = 0.2;
+
+/// The written reading, computed from the measurements: a line per family, then what the
+/// numbers say about the best, average and worst case, each claim stated only when the
+/// numbers meet its condition.
 fn reading(families: &[Family], medians: &[Vec<Medians>], data: &[Vec<Point>]) -> String {
     let mut out = String::from("### Reading\n\n");
     let slope = |m: &[Medians], f: &dyn Fn(&Medians) -> f64| {
         log_log_slope(&m.iter().map(|x| (x.n, f(x))).collect::<Vec<_>>())
     };
+    let outcome_count = |pts: &[Point], o: &str| {
+        pts.iter()
+            .flat_map(|p| p.runs.iter())
+            .filter(|r| r.outcome == o)
+            .count()
+    };
+    let run_count = |pts: &[Point]| pts.iter().map(|p| p.runs.len()).sum::<usize>();
     for ((family, m), pts) in families.iter().zip(medians).zip(data) {
-        let outcomes: Vec<&str> = pts
+        let total = run_count(pts);
+        let verdict = ["form-closure", "no solution (proved)", "budget"]
             .iter()
-            .flat_map(|p| p.runs.iter().map(|r| r.outcome))
-            .collect();
-        let all_same = |o: &str| outcomes.iter().all(|x| *x == o);
-        let nodes: Vec<u64> = pts
+            .map(|o| (o, outcome_count(pts, o)))
+            .filter(|(_, k)| *k > 0)
+            .map(|(o, k)| format!("{o} {k}/{total}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let nodes_max: Vec<String> = pts
             .iter()
-            .flat_map(|p| p.runs.iter().map(|r| r.nodes))
+            .map(|p| {
+                p.runs
+                    .iter()
+                    .map(|r| r.nodes)
+                    .max()
+                    .unwrap_or(0)
+                    .to_string()
+            })
             .collect();
-        let (nmin, nmax) = (
-            nodes.iter().min().copied().unwrap_or(0),
-            nodes.iter().max().copied().unwrap_or(0),
-        );
         let ends = match (m.first(), m.last()) {
             (Some(a), Some(b)) => format!(
                 "median time {} at N = {:.0} and {} at N = {:.0}",
@@ -709,64 +857,196 @@ fn reading(families: &[Family], medians: &[Vec<Medians>], data: &[Vec<Point>]) -
             ),
             _ => String::new(),
         };
-        let verdict = if all_same("form-closure") {
-            "every run found a form-closure grasp".to_string()
-        } else if all_same("no solution (proved)") {
-            "every run proved that no grasp exists".to_string()
-        } else {
-            format!(
-                "the runs ended {}",
-                ["form-closure", "no solution (proved)", "budget"]
-                    .iter()
-                    .map(|o| format!("{o} {}", outcomes.iter().filter(|x| *x == o).count()))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )
-        };
         let _ = writeln!(
             out,
-            "- {}: {verdict}; {ends}; time slope {}, iterations slope {}, time per \
-             iteration slope {}; nodes searched per run between {nmin} and {nmax}.",
+            "- {}: runs ended {verdict}; {ends}; slopes: time {}, iterations {}, time per \
+             iteration {}; most nodes in one run, per N: {}.",
             family.label,
             fmt_slope(slope(m, &|x| x.time)),
             fmt_slope(slope(m, &|x| x.iterations)),
             fmt_slope(slope(m, &|x| x.per_iteration)),
+            nodes_max.join(", "),
         );
     }
     out.push('\n');
-    out.push_str(READING);
+
+    // Per step.
+    let per_iteration: Vec<Option<f64>> = medians
+        .iter()
+        .map(|m| slope(m, &|x| x.per_iteration))
+        .collect();
+    let _ = write!(
+        out,
+        "**Cost per step.** The median time per local-search iteration had log-log slopes \
+         {} over the four families",
+        range_of(&per_iteration)
+    );
+    if all_within(&per_iteration, 1.0 - LINEAR_BAND, 1.0 + LINEAR_BAND) {
+        out.push_str(
+            ": a step costs time linear in N, as the cell neighbourhood predicts (a step \
+             scores every point of each finger's cell against the current grasp's wrench \
+             sums, so it costs about N times the fingers; `time per iteration` also \
+             carries the per-run fixed work, the initial grasp and the closure tests, \
+             divided among the iterations).\n\n",
+        );
+    } else {
+        out.push_str(", which is not uniformly linear; see the table.\n\n");
+    }
+
+    // Best and average case: the families with solutions.
+    let solvable: Vec<usize> = families
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| matches!(f.source, Source::Revolved))
+        .map(|(k, _)| k)
+        .collect();
+    let pick = |ks: &[usize], f: &dyn Fn(&[Medians]) -> Option<f64>| -> Vec<Option<f64>> {
+        ks.iter()
+            .map(|&k| medians.get(k).and_then(|m| f(m)))
+            .collect()
+    };
+    let s_time = pick(&solvable, &|m| slope(m, &|x| x.time));
+    let s_iter = pick(&solvable, &|m| slope(m, &|x| x.iterations));
+    let root_nodes = solvable.iter().all(|&k| {
+        medians
+            .get(k)
+            .is_some_and(|m| m.iter().all(|x| x.nodes <= 1.0))
+    });
+    let solved_all = solvable.iter().all(|&k| {
+        data.get(k)
+            .is_some_and(|pts| outcome_count(pts, "form-closure") == run_count(pts))
+    });
+    let _ = write!(
+        out,
+        "**Best and average case (objects with solutions).** {}The median iteration counts \
+         had slopes {} and the median times {}",
+        if solved_all && root_nodes {
+            "Every run found a form-closure grasp, and the median run found it in the first \
+             node's local search (median nodes 1 at every N). "
+        } else if solved_all {
+            "Every run found a form-closure grasp. "
+        } else {
+            ""
+        },
+        range_of(&s_iter),
+        range_of(&s_time),
+    );
+    if all_within(&s_iter, -FLAT_BAND, FLAT_BAND)
+        && all_within(&s_time, 1.0 - LINEAR_BAND, 1.0 + LINEAR_BAND)
+    {
+        out.push_str(
+            ": the number of moves to a form-closure grasp did not grow with the sampling \
+             density, so planning time grew linearly in N, at a constant factor set by the \
+             shape and the contact model. That is the best and the typical case measured \
+             here: O(N) per plan.",
+        );
+    } else {
+        out.push('.');
+    }
+    if let Some((k, last)) = solvable
+        .iter()
+        .filter_map(|&k| data.get(k).and_then(|p| p.last()).map(|l| (k, l)))
+        .next()
+    {
+        let (t, lo, hi) = spread_t(&last.runs, |r| r.time);
+        let (_, imin, imax) = spread_u(&last.runs.iter().map(|r| r.iterations).collect::<Vec<_>>());
+        let _ = write!(
+            out,
+            " The spread over seeds is the average-case variation: for {} at N = {}, \
+             p10-p90 {}-{} around a median of {} (x{:.1}), following the iteration counts \
+             ({imin:.0}-{imax:.0}).",
+            families.get(k).map_or("", |f| f.key),
+            last.n,
+            fmt_time(lo),
+            fmt_time(hi),
+            fmt_time(t),
+            hi / lo
+        );
+    }
+    out.push_str("\n\n");
+
+    // Worst case measured: no solution.
+    let none: Vec<usize> = families
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| !matches!(f.source, Source::Revolved))
+        .map(|(k, _)| k)
+        .collect();
+    let n_time = pick(&none, &|m| slope(m, &|x| x.time));
+    let n_iter = pick(&none, &|m| slope(m, &|x| x.iterations));
+    let proved_all = none.iter().all(|&k| {
+        data.get(k)
+            .is_some_and(|pts| outcome_count(pts, "no solution (proved)") == run_count(pts))
+    });
+    let max_nodes = |k: usize, which: usize| -> u64 {
+        data.get(k)
+            .and_then(|pts| pts.get(which))
+            .map_or(0, |p| p.runs.iter().map(|r| r.nodes).max().unwrap_or(0))
+    };
+    let last_ix = data.first().map_or(0, |p| p.len().saturating_sub(1));
+    let not_growing = none
+        .iter()
+        .all(|&k| max_nodes(k, last_ix) <= max_nodes(k, 0));
+    let overall_max = none
+        .iter()
+        .flat_map(|&k| data.get(k).into_iter().flatten())
+        .flat_map(|p| p.runs.iter().map(|r| r.nodes))
+        .max()
+        .unwrap_or(0);
+    let _ = write!(
+        out,
+        "**Worst case measured (no solution).** {}The most nodes any proof needed was \
+         {overall_max}{}; the iteration counts had slopes {} and the times \
+         {}.",
+        if proved_all {
+            "Every run ended with a proof that no form-closure grasp exists. "
+        } else {
+            ""
+        },
+        if not_growing {
+            ", and the most nodes at the largest N was no more than at the smallest, so the \
+             tree did not grow with N"
+        } else {
+            ""
+        },
+        range_of(&n_iter),
+        range_of(&n_time),
+    );
+    if let Some(largest) = none
+        .first()
+        .and_then(|&k| data.get(k))
+        .and_then(|p| p.last())
+        .map(|p| p.n)
+    {
+        let fingers: Vec<usize> = none
+            .iter()
+            .filter_map(|&k| families.get(k).map(|f| f.fingers))
+            .collect();
+        let sizes: Vec<String> = fingers
+            .iter()
+            .map(|&n| format!("C(N, {n}) = {:.1e}", binomial(largest, n)))
+            .collect();
+        let _ = write!(
+            out,
+            " For scale: an exhaustive search tests every grasp, at N = {largest} that is {} \
+             (section 5 of docs/performance.md times it at small N).",
+            sizes.join(" and ")
+        );
+    }
+    out.push_str("\n\n");
+    out.push_str(
+        "**What these numbers do not show.** They bound nothing beyond these four families. \
+         In both no-solution families every primitive wrench lies, by construction, on one \
+         side of the hyperplane f_z = 0, which may be why their proofs stayed small; an \
+         instance whose wrenches are not separated by one hyperplane, or whose local minima \
+         split the points evenly again and again, can need many more nodes (a split into \
+         parts creates a child for every way of sharing the fingers among them, so the \
+         tree can widen quickly with depth), and no measurement here bounds that worst \
+         case. The times are from one shared 2-core \
+         machine (load average above), single-threaded.\n",
+    );
     out
 }
-
-/// The part of the reading that interprets the measurements. Every claim here is about
-/// the four families measured above; the bullet list before it is computed.
-const READING: &str = "\
-What this says, within these four families and sizes (and only there: a measurement \
-cannot bound the worst case over all objects):
-
-- **Per step the cost is linear in N.** With the cell neighbourhood a local-search step \
-scores every point of each finger's cell (`||PO||` after the move, from the per-point \
-wrench sums), so a step costs about N times the number of fingers; the `time per \
-iteration` slope says how close to 1 that is in practice (memory traffic makes large N \
-somewhat dearer per point).
-- **Best and average case (an object with solutions): steps times N.** When the first \
-local search reaches form-closure the tree never splits (one node), and the time is \
-iterations times the per-step cost. How the number of iterations changes with N is the \
-`iterations` slope: near 0 means the number of moves to reach form-closure does not \
-depend on the sampling density, only on the shape, so the whole plan is about linear in \
-N. The spread over seeds (the p10-p90 bars) is the average-case variation the thesis \
-asks about.
-- **Worst case measured (no solution): the proof does not grow with the tree.** On \
-instances with no form-closure grasp the tree has to prove it; for these families the \
-separating hyperplane of the first local minimum puts every point on one side, so the \
-proof takes the nodes counted above rather than anything like the C(N, n) grasps an \
-exhaustive search tests (section 5 of docs/performance.md measures that baseline at \
-small N). The proof's cost is then the local search to that minimum plus one closure \
-test over the union of the wrenches, and it grows with N as the `time` slope says. \
-Instances whose proofs need deep trees (many local minima with hyperplanes that split \
-the points evenly) are the real worst case; their node counts are not bounded by these \
-measurements.
-";
 
 #[cfg(test)]
 mod tests {
@@ -805,9 +1085,20 @@ mod tests {
     }
 
     #[test]
+    fn binomials() {
+        assert_eq!(binomial(5, 2), 10.0);
+        assert_eq!(binomial(3, 5), 0.0);
+        assert_eq!(binomial(24, 7), 346_104.0);
+    }
+
+    #[test]
     fn ticks() {
         assert_eq!(log_tick(1000.0), "1e3");
         assert_eq!(log_tick(1e-4), "1e-4");
         assert_eq!(log_tick(0.25), "0.250");
+        assert_eq!(log_tick(7.0), "7");
+        assert_eq!(log_tick(30.0), "30");
+        assert_eq!(log_tick(2.5), "2.50");
+        assert_eq!(log_tick(0.003), "0.00300");
     }
 }
