@@ -19,10 +19,14 @@
 //!   (good_lp's shadow prices), accurate to the interior-point tolerance.
 //! - **HiGHS**: good_lp maps HiGHS's `UnboundedOrInfeasible` to `Err(Infeasible)`, so every
 //!   infeasible answer is re-checked with `c = 0`: feasible means unbounded. Duals are
-//!   HiGHS's row duals.
+//!   HiGHS's row duals. A model status HiGHS calls "unknown" (seen on nearly rank-deficient
+//!   ray-shooting LPs) is retried without presolve by the primal simplex, then by HiGHS's
+//!   interior-point method.
 
 use crate::{DenseLp, LpError, LpSolver, LpStatus, Solution};
 use ::good_lp::solvers::clarabel::ClarabelSolution;
+#[cfg(feature = "highs")]
+use ::good_lp::solvers::highs::{HighsPresolveType, HighsSolverType};
 use ::good_lp::{
     constraint::ConstraintReference, variable, DualValues, Expression, ProblemVariables,
     ResolutionError, Solution as _, SolutionWithDual, Solver, SolverModel, Variable,
@@ -226,6 +230,10 @@ impl LpSolver for GoodLpClarabel {
     }
 }
 
+/// HiGHS's `simplex_strategy` value for the primal simplex.
+#[cfg(feature = "highs")]
+const HIGHS_PRIMAL_SIMPLEX: i32 = 4;
+
 #[cfg(feature = "highs")]
 impl LpSolver for GoodLpHighs {
     type Workspace = ();
@@ -238,8 +246,32 @@ impl LpSolver for GoodLpHighs {
         if let Pre::Done = pre_check(lp, out) {
             return Ok(());
         }
-        let built = build(lp, ::good_lp::highs, false);
-        match built.model.solve() {
+        let mut built = build(lp, ::good_lp::highs, false);
+        let mut result = built.model.solve();
+        // HiGHS ends some nearly rank-deficient LPs with model status "unknown" (found by the
+        // closure property tests, whatever the presolve or the dual simplex's settings);
+        // the same LP without presolve by the primal simplex (HiGHS's `simplex_strategy`
+        // 4), or else by its interior-point method, succeeds.
+        for retry in 0..2 {
+            if !matches!(
+                result,
+                Err(ResolutionError::Other(_) | ResolutionError::Str(_))
+            ) {
+                break;
+            }
+            let model = move |p| {
+                let h = ::good_lp::highs(p);
+                if retry == 0 {
+                    h.set_presolve(HighsPresolveType::Off)
+                        .set_option("simplex_strategy", HIGHS_PRIMAL_SIMPLEX)
+                } else {
+                    h.set_solver(HighsSolverType::Ipm)
+                }
+            };
+            built = build(lp, model, false);
+            result = built.model.solve();
+        }
+        match result {
             Ok(mut sol) => {
                 write_optimal(lp, &built.vars, |v| sol.value(v), out);
                 let duals = sol.compute_dual();

@@ -261,7 +261,10 @@ mod tests {
     fn all_finite_finds_every_non_finite_entry() {
         let check = |v: &[f64], expected: bool| assert_eq!(all_finite(v), expected, "{v:?}");
         check(&[], true);
-        check(&[1.0, -2.0, 0.0, -0.0, 1e308, -1e308, f64::MIN_POSITIVE], true);
+        check(
+            &[1.0, -2.0, 0.0, -0.0, 1e308, -1e308, f64::MIN_POSITIVE],
+            true,
+        );
         // Every position: inside the chunks of four and in the remainder.
         for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
             for len in 1..10 {
