@@ -743,7 +743,7 @@ impl Planner {
         Ok(())
     }
 
-    /// Tests every grasp (the exhaustive baseline, [`fcgrasp_tree::exhaustive`]) with this
+    /// Tests every grasp (the exhaustive baseline, [`fn@fcgrasp_tree::exhaustive`]) with this
     /// planner's object, contact model, fingers, filter, LP backend, torque scale and
     /// threads. The search settings (method, heuristic, budgets, seed) do not apply.
     pub fn exhaustive(&self, settings: &ExhaustiveSettings) -> Result<ExhaustiveReport, Error> {

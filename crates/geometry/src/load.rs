@@ -1,25 +1,6 @@
 //! The one entry point from a file (or a generated mesh) to a [`PointSet`].
 //!
-//! Rules, in order (see [`from_mesh`]):
-//! 1. The mesh is validated ([`Mesh::validate`]).
-//! 2. `closed` = the mesh has faces and every edge has exactly two ([`Mesh::is_closed`]).
-//!    A closed mesh must be consistently oriented, else
-//!    [`GeometryErrorKind::InconsistentOrientation`]. Its signed volume says which way its
-//!    winding points; inward winding (`V < 0`) is recorded in [`Loaded::winding_flipped`]
-//!    and the normals derived from it are negated, so they point out.
-//! 3. Points and normals: without resampling, the mesh's vertices, with the file's
-//!    normals, or else area-weighted vertex normals from the faces
-//!    ([`Mesh::area_weighted_normals`]; a vertex no face of non-zero area touches is
-//!    [`GeometryErrorKind::UndeterminedNormal`]). With [`Resample`], points drawn uniformly
-//!    by area on the faces with face normals ([`resample_surface`]).
-//! 4. Orientation check on a closed mesh with normals from the file: a normal whose dot
-//!    product with the outward area-weighted normal at its vertex is negative points into
-//!    the solid; any such normal is [`GeometryErrorKind::InwardNormals`] (it counts them and
-//!    names the first), because a grasp planned on inverted normals would be silently wrong.
-//!    (Open meshes and point clouds have no inside; their normals are taken as given.)
-//! 5. Neighbours ([`NeighborChoice`]): `Auto` takes the face edges when there are faces and
-//!    no resampling, else `knn:4`.
-//! 6. The centre of mass ([`CenterOfMass::resolve`]) is subtracted.
+//! The rules it follows are documented on [`from_mesh`].
 
 use std::path::Path;
 use std::str::FromStr;
@@ -128,7 +109,28 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
     Ok(loaded)
 }
 
-/// Builds the point set from a mesh by the rules in the [module docs](self).
+/// Builds the point set from a mesh.
+///
+/// Rules, in order:
+/// 1. The mesh is validated ([`Mesh::validate`]).
+/// 2. `closed` = the mesh has faces and every edge has exactly two ([`Mesh::is_closed`]).
+///    A closed mesh must be consistently oriented, else
+///    [`GeometryErrorKind::InconsistentOrientation`]. Its signed volume says which way its
+///    winding points; inward winding (`V < 0`) is recorded in [`Loaded::winding_flipped`]
+///    and the normals derived from it are negated, so they point out.
+/// 3. Points and normals: without resampling, the mesh's vertices, with the file's
+///    normals, or else area-weighted vertex normals from the faces
+///    ([`Mesh::area_weighted_normals`]; a vertex no face of non-zero area touches is
+///    [`GeometryErrorKind::UndeterminedNormal`]). With [`Resample`], points drawn uniformly
+///    by area on the faces with face normals ([`resample_surface`]).
+/// 4. Orientation check on a closed mesh with normals from the file: a normal whose dot
+///    product with the outward area-weighted normal at its vertex is negative points into
+///    the solid; any such normal is [`GeometryErrorKind::InwardNormals`] (it counts them and
+///    names the first), because a grasp planned on inverted normals would be silently wrong.
+///    (Open meshes and point clouds have no inside; their normals are taken as given.)
+/// 5. Neighbours ([`NeighborChoice`]): `Auto` takes the face edges when there are faces and
+///    no resampling, else `knn:4`.
+/// 6. The centre of mass ([`CenterOfMass::resolve`]) is subtracted.
 pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
     mesh.validate()?;
     let closed = mesh.is_closed();

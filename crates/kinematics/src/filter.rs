@@ -1,7 +1,7 @@
 //! The hand as the search's feasibility filter (thesis section 3.3).
 //!
 //! Finger `f` may take point `p` iff an IK solution within the joint limits puts its
-//! fingertip on `r_p` ([`Finger::inverse_kinematics`]), and, when
+//! fingertip on `r_p` ([`Finger::inverse_kinematics`](crate::Finger::inverse_kinematics)), and, when
 //! [`FilterOptions::approach`] is set, that solution's approach direction `a` (last moving
 //! joint to fingertip) is within the given angle of the inward normal:
 //! `a . (-n_p) >= cos(angle)`. The answers are cached per finger and point: the search asks

@@ -7,7 +7,7 @@
 //!   Yaskawa finger ([`analytic`]), damped least squares with seeded restarts for any chain
 //!   ([`ik`]).
 //! - [`Hand`]: the palm's pose in the object frame plus fingers; the built-in
-//!   [`Hand::yaskawa`], hand files ([`file`], TOML), URDF hands ([`urdf`]).
+//!   [`Hand::yaskawa`], hand files ([`mod@file`], TOML), URDF hands ([`urdf`]).
 //! - [`HandFilter`]: the search's [`FeasibilityFilter`](fcgrasp_search::FeasibilityFilter),
 //!   cached per finger and point, and the joint angles of a grasp.
 //! - Reachable workspaces ([`workspace`]) and a printable [`HandSummary`].
