@@ -1046,6 +1046,36 @@ fn same_seed_same_json_across_runs_and_threads() {
     }
 }
 
+#[test]
+fn batch_results_do_not_depend_on_jobs() {
+    let f = Files::new();
+    let manifest = f.write(
+        "det.jsonl",
+        "{\"object\": \"builtin:airfoil\", \"friction\": 0.2, \"cone_sides\": 4, \"seed\": 1}\n\
+         {\"object\": \"builtin:bulb\", \"neighborhood\": \"graph\"}\n\
+         {\"object\": \"builtin:revolved\", \"method\": \"local\", \"starts\": 3, \"seed\": 4}\n\
+         {\"object\": \"builtin:patch\"}\n",
+    );
+    let mut reference: Option<Vec<String>> = None;
+    for jobs in ["1", "3", "2"] {
+        let out = f.path(&format!("det-{jobs}.jsonl"));
+        let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &out, "--jobs", jobs]);
+        assert_eq!(code, 0, "{err}");
+        // Lines are appended as entries finish; compare them by entry.
+        let mut lines: Vec<String> = std::fs::read_to_string(&out)
+            .unwrap()
+            .lines()
+            .map(without_elapsed)
+            .collect();
+        lines.sort();
+        assert_eq!(lines.len(), 4);
+        match &reference {
+            None => reference = Some(lines),
+            Some(r) => assert_eq!(&lines, r, "--jobs {jobs} differs"),
+        }
+    }
+}
+
 /// The result lines of a batch output file.
 fn result_lines(path: &Path) -> Vec<Value> {
     std::fs::read_to_string(path)
