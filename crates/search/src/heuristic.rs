@@ -30,13 +30,20 @@ pub trait Heuristic: Sync + Send {
     }
 
     /// A lower bound on the index of a candidate, from its wrenches alone (no closure
-    /// test): `po = ||P||`, `centroid = P`, `wrenches` the candidate's primitive wrenches.
-    /// A search with closure tests uses it to skip the tests of candidates that cannot
-    /// win (branch and bound). It must never exceed [`index`](Self::index) of the same
-    /// candidate. The default, `-inf`, skips nothing; `-inf` for every input means "no
-    /// bound".
-    fn lower_bound(&self, po: f64, centroid: &Wrench, wrenches: &[Wrench]) -> f64 {
-        let _ = (po, centroid, wrenches);
+    /// test): `po = ||P||`, `centroid = P`, `wrenches` the candidate's primitive wrenches,
+    /// `directions` unit vectors the bound may use (the search passes the facet normals of
+    /// its recent grasps, which nearby candidates' rays tend to exit through). A search
+    /// with closure tests uses it to skip the tests of candidates that cannot win (branch
+    /// and bound). It must never exceed [`index`](Self::index) of the same candidate. The
+    /// default, `-inf`, skips nothing.
+    fn lower_bound(
+        &self,
+        po: f64,
+        centroid: &Wrench,
+        wrenches: &[Wrench],
+        directions: &[Wrench],
+    ) -> f64 {
+        let _ = (po, centroid, wrenches, directions);
         f64::NEG_INFINITY
     }
 
@@ -92,23 +99,43 @@ impl Heuristic for PoMinusPq {
     }
 
     /// `Q = P + ||PQ|| u` (`u = -P / ||P||`, the ray towards the origin) lies in the hull
-    /// of the wrenches, so `u.Q <= max_i u.w_i` and `||PQ|| <= max_i u.w_i - u.P =
-    /// max_i u.w_i + ||P||`: the index `||PO|| - ||PQ||` is at least `-max_i u.w_i`
-    /// (also when `||PQ||` counts as 0, since `max_i u.w_i >= u.P = -||P||`). Less
-    /// [`BOUND_SLACK`] for rounding in the LP. `-inf` when `P = O`.
-    fn lower_bound(&self, po: f64, centroid: &Wrench, wrenches: &[Wrench]) -> f64 {
-        if po.is_nan() || po <= 0.0 || po.is_infinite() {
+    /// of the wrenches, so for every unit `a` with `a.u > 0`, `a.Q <= max_i a.w_i` and
+    /// `||PQ|| <= (max_i a.w_i - a.P) / (a.u)`. The bound takes the smallest of these over
+    /// `a = u` (then it is `max_i u.w_i + ||P||`) and the given directions, and returns
+    /// `||PO||` minus it (also valid when `||PQ||` counts as 0: every such quotient is
+    /// `>= 0` because `P` is the wrenches' centroid), less [`BOUND_SLACK`] for rounding in
+    /// the LP. `-inf` when `P = O`.
+    fn lower_bound(
+        &self,
+        po: f64,
+        centroid: &Wrench,
+        wrenches: &[Wrench],
+        directions: &[Wrench],
+    ) -> f64 {
+        if po.is_nan() || po <= 0.0 || po.is_infinite() || wrenches.is_empty() {
             return f64::NEG_INFINITY;
         }
-        let mut reach = f64::NEG_INFINITY;
-        for w in wrenches {
-            let mut d = 0.0;
-            for i in 0..6 {
-                d -= w[i] * centroid[i];
+        let u = centroid.map(|v| -v / po);
+        let support = |a: &Wrench| {
+            let mut h = f64::NEG_INFINITY;
+            for w in wrenches {
+                let mut d = 0.0;
+                for i in 0..6 {
+                    d += a[i] * w[i];
+                }
+                h = h.max(d);
             }
-            reach = reach.max(d / po);
+            h
+        };
+        let dot = |a: &Wrench, b: &Wrench| (0..6).map(|i| a[i] * b[i]).sum::<f64>();
+        let mut reach = support(&u) + po;
+        for a in directions {
+            let au = dot(a, &u);
+            if au > MIN_DIRECTION_COSINE {
+                reach = reach.min((support(a) - dot(a, centroid)) / au);
+            }
         }
-        -reach - BOUND_SLACK * (1.0 + reach.abs() + po)
+        po - reach - BOUND_SLACK * (1.0 + reach.abs() + po)
     }
     fn has_lower_bound(&self) -> bool {
         true
@@ -119,6 +146,10 @@ impl Heuristic for PoMinusPq {
 /// [`PoMinusPq`]'s lower bound so that rounding in the closure test's `||PQ||` can never
 /// make the bound exceed the index it bounds.
 pub const BOUND_SLACK: f64 = 1e-9;
+
+/// [`PoMinusPq::lower_bound`] uses a direction `a` only when `a.u` exceeds this (nearly
+/// orthogonal directions bound nothing and divide by almost zero).
+pub const MIN_DIRECTION_COSINE: f64 = 1e-3;
 
 /// The heuristics by name, for the CLI and for a search that picks one at run time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -146,10 +177,16 @@ impl Heuristic for HeuristicKind {
             HeuristicKind::PoMinusPq => PoMinusPq.increasing_in_po(),
         }
     }
-    fn lower_bound(&self, po: f64, centroid: &Wrench, wrenches: &[Wrench]) -> f64 {
+    fn lower_bound(
+        &self,
+        po: f64,
+        centroid: &Wrench,
+        wrenches: &[Wrench],
+        directions: &[Wrench],
+    ) -> f64 {
         match self {
-            HeuristicKind::Po => Po.lower_bound(po, centroid, wrenches),
-            HeuristicKind::PoMinusPq => PoMinusPq.lower_bound(po, centroid, wrenches),
+            HeuristicKind::Po => Po.lower_bound(po, centroid, wrenches, directions),
+            HeuristicKind::PoMinusPq => PoMinusPq.lower_bound(po, centroid, wrenches, directions),
         }
     }
     fn has_lower_bound(&self) -> bool {

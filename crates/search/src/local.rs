@@ -250,6 +250,9 @@ pub struct LocalSearch<S: LpSolver + Clone> {
     closure: ClosureOptions,
     scratch: Vec<Mutex<Scratch<S>>>,
     candidates: Vec<(u32, u32)>,
+    /// The facet normals of the last [`BOUND_DIRECTIONS`] grasps of the current search,
+    /// newest last: the directions [`Heuristic::lower_bound`] may use.
+    hints: Vec<Wrench>,
 }
 
 /// A candidate's evaluation: index, then finger and point for deterministic tie-breaking.
@@ -298,6 +301,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             closure,
             scratch: Vec::new(),
             candidates: Vec::new(),
+            hints: Vec::new(),
         }
     }
 
@@ -345,6 +349,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         check_grasp(problem, &grasp)?;
         self.ensure_scratch(options.closure);
         let neighborhood = options.neighborhood.resolve(heuristic);
+        self.hints.clear();
         let table = problem.table;
         let k = (grasp.len() * table.per_point()) as f64;
         let mut sum = [0.0; 6];
@@ -371,6 +376,12 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         loop {
             let verdict = self.verdict(table, &grasp)?;
             fc_tests += 1;
+            if heuristic.has_lower_bound() {
+                if self.hints.len() >= BOUND_DIRECTIONS {
+                    self.hints.remove(0);
+                }
+                self.hints.push(verdict.separating_hyperplane);
+            }
             reached_fc |= verdict.form_closure;
             if options.record_trace {
                 trace.push(TraceStep {
@@ -615,7 +626,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 table.gather(&trial, &mut wrenches);
                 trial[fu] = grasp[fu];
                 let po = centroid_norm(&s, k);
-                let lb = heuristic.lower_bound(po, &centroid, &wrenches);
+                let lb = heuristic.lower_bound(po, &centroid, &wrenches, &self.hints);
                 if lb < cutoff {
                     ranked.push((lb, f, p));
                 }
@@ -721,6 +732,9 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         Ok(self.with_scratch(|sc| sc.tester.test_grasp(table, grasp))?)
     }
 }
+
+/// How many recent facet normals [`Heuristic::lower_bound`] is given.
+pub const BOUND_DIRECTIONS: usize = 4;
 
 /// The first batch of closure tests in a branch-and-bound step (see
 /// [`Heuristic::lower_bound`]); later batches double.

@@ -315,7 +315,7 @@ proptest! {
         frictionless in any::<bool>(),
     ) {
         use rand::seq::index::sample;
-        use rand::SeedableRng;
+        use rand::{Rng, SeedableRng};
         let set = common::random_cloud(n, seed);
         let model = if frictionless {
             ContactModel::Frictionless
@@ -338,7 +338,18 @@ proptest! {
         let mut tester = fcgrasp_closure::ClosureTester::new(Builtin);
         let summary = tester.summary(&w).unwrap();
         let index = PoMinusPq.index(po, Some(&summary));
-        let bound = PoMinusPq.lower_bound(po, &centroid, &w);
+        // Any unit directions are valid hints: random ones and the grasp's own facet normal.
+        let mut dirs: Vec<[f64; 6]> = (0..3)
+            .map(|_| {
+                let v: [f64; 6] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                v.map(|x| x / n)
+            })
+            .collect();
+        dirs.push(tester.test(&w).unwrap().separating_hyperplane);
+        let plain = PoMinusPq.lower_bound(po, &centroid, &w, &[]);
+        let bound = PoMinusPq.lower_bound(po, &centroid, &w, &dirs);
+        prop_assert!(bound >= plain - 1e-12, "directions made the bound weaker");
         prop_assert!(bound <= index, "bound {bound} above index {index}");
     }
 }

@@ -34,6 +34,7 @@ impl Side {
     }
 
     /// The class of a point whose wrenches `ws` have `e.w` in `[lo, hi]`.
+    #[inline]
     pub fn classify(ws: &[Wrench], e: &Wrench, tau: f64) -> Side {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for w in ws {
@@ -67,16 +68,25 @@ pub struct Part {
 
 /// Splits `cell` into its non-empty classes, in the order Minus, Plus, Both, On.
 pub fn refine_cell(cell: &PointMask, table: &WrenchTable, e: &Wrench, tau: f64) -> Vec<Part> {
-    // The cell's points are ascending, so each class's list is too (no sort).
-    let mut lists: [Vec<u32>; 4] = Default::default();
-    for &p in cell.points() {
-        let side = Side::classify(table.point(p as usize), e, tau);
+    // Two passes: classify and count, then fill lists of the exact sizes. The cell's
+    // points are ascending, so each class's list is too (no sort).
+    let sides: Vec<Side> = cell
+        .points()
+        .iter()
+        .map(|&p| Side::classify(table.point(p as usize), e, tau))
+        .collect();
+    let mut counts = [0usize; 4];
+    for &side in &sides {
+        counts[side as usize] += 1;
+    }
+    let mut lists: [Vec<u32>; 4] = counts.map(Vec::with_capacity);
+    for (&p, &side) in cell.points().iter().zip(&sides) {
         lists[side as usize].push(p);
     }
-    let sides = [Side::Minus, Side::Plus, Side::Both, Side::On];
+    let order = [Side::Minus, Side::Plus, Side::Both, Side::On];
     lists
         .into_iter()
-        .zip(sides)
+        .zip(order)
         .filter(|(l, _)| !l.is_empty())
         .map(|(l, side)| Part {
             mask: Arc::new(PointMask::from_ascending(cell.universe(), l)),
