@@ -793,11 +793,13 @@ fn range_of(v: &[Option<f64>]) -> String {
     let lo = f.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = f.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     if !lo.is_finite() {
-        "-".into()
-    } else if (hi - lo).abs() < SLOPE_ZERO {
-        fmt_slope(Some(lo))
+        return "-".into();
+    }
+    let (lo, hi) = (fmt_slope(Some(lo)), fmt_slope(Some(hi)));
+    if lo == hi {
+        lo
     } else {
-        format!("{} to {}", fmt_slope(Some(lo)), fmt_slope(Some(hi)))
+        format!("{lo} to {hi}")
     }
 }
 
@@ -1082,6 +1084,15 @@ mod tests {
         check_grid(5130, REVOLVED_ASPECT, (90, 57));
         check_grid(1, 1.0, (4, 2));
         check_grid(800, 2.0, (40, 20));
+    }
+
+    #[test]
+    fn slope_ranges() {
+        assert_eq!(range_of(&[]), "-");
+        assert_eq!(range_of(&[None, Some(f64::NAN)]), "-");
+        assert_eq!(range_of(&[Some(1.187), Some(1.193)]), "1.19");
+        assert_eq!(range_of(&[Some(-0.001), Some(0.15)]), "0.00 to 0.15");
+        assert_eq!(range_of(&[Some(0.9), None, Some(1.1)]), "0.90 to 1.10");
     }
 
     #[test]

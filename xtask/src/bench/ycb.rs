@@ -395,9 +395,9 @@ fn observations(results: &[ObjectResult], configs: &[Config], seeds: u64) -> Str
             "\n\nEvery object has form-closure grasps in every configuration, and they are \
              common: random sampling found one in every one of its {} runs ({} seeds per \
              object and configuration). Where a random grasp succeeds within a few dozen \
-             tries, sampling's cost is a few dozen closure tests, while the tree pays for its \
-             initial grasp and local-search steps over all {POINTS} points before its first \
-             test; the tree's strengths, instances where form-closure grasps are rare (section \
+             tries, sampling's cost is a few dozen closure tests, while every local-search \
+             step of the tree scores all {POINTS} points for every finger, so a tree run \
+             costs more than that even when it needs only a few steps; the tree's strengths, instances where form-closure grasps are rare (section \
              4 of docs/performance.md) and proofs that none exist (which sampling cannot give), \
              do not arise on these objects.",
             all.len(),
