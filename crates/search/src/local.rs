@@ -286,11 +286,17 @@ fn pick(a: Option<Scored>, b: Option<Scored>) -> Option<Scored> {
 /// `||(1/k) s||` for a wrench sum `s` over `k` primitive wrenches.
 #[inline]
 fn centroid_norm(sum: &Wrench, k: f64) -> f64 {
-    let mut acc = 0.0;
-    for v in sum {
-        acc += v * v;
-    }
-    acc.sqrt() / k
+    squared_norm(sum).sqrt() / k
+}
+
+/// `||v||^2` summed as `((v0^2 + v2^2) + v4^2) + ((v1^2 + v3^2) + v5^2)`: two independent
+/// chains (a 2-wide vector sum), in one fixed order everywhere, so a candidate's index and
+/// the index of the grasp it becomes are bit-identical.
+#[inline]
+fn squared_norm(v: &Wrench) -> f64 {
+    let even = (v[0] * v[0] + v[2] * v[2]) + v[4] * v[4];
+    let odd = (v[1] * v[1] + v[3] * v[3]) + v[5] * v[5];
+    even + odd
 }
 
 impl<S: LpSolver + Clone> LocalSearch<S> {
@@ -775,18 +781,18 @@ fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
         for &p in points {
             let pu = p as usize;
             let sp = table.sum(pu);
-            let mut acc = 0.0;
+            let mut v = [0.0; 6];
             for i in 0..6 {
-                let v = base[i] + sp[i];
-                acc += v * v;
+                v[i] = base[i] + sp[i];
             }
+            let acc = squared_norm(&v);
             let key = if squared {
                 acc
             } else {
                 heuristic.index(acc.sqrt() / k, None)
             };
-            // Ties keep the earlier (lower) point; NaN keys never win.
-            if !(key < best_key || (best_point.is_none() && key == f64::INFINITY)) {
+            // Ties keep the earlier (lower) point; infinite and NaN keys never win.
+            if key.is_nan() || key >= best_key {
                 continue;
             }
             if grasp.contains(&pu) || !problem.filter.allows(f, pu) {
