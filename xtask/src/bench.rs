@@ -324,6 +324,9 @@ pub enum Topic {
     /// `bench scaling`: cost against N; writes `docs/complexity.md` and
     /// `docs/img/scaling-*.svg` (quick: prints only).
     Scaling,
+    /// `bench hard`: the tree's hard instances (the last section of `docs/performance.md`),
+    /// printed only.
+    Hard,
 }
 
 impl Topic {
@@ -334,6 +337,7 @@ impl Topic {
             "examples" | "--examples" => Some(Topic::Examples),
             "ycb" => Some(Topic::Ycb),
             "scaling" => Some(Topic::Scaling),
+            "hard" => Some(Topic::Hard),
             _ => None,
         }
     }
@@ -345,6 +349,7 @@ impl Topic {
             Topic::Examples => " examples",
             Topic::Ycb => " ycb",
             Topic::Scaling => " scaling",
+            Topic::Hard => " hard",
         }
     }
 }
@@ -387,6 +392,10 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             examples.print();
             return write_examples_doc(&root, &command, &examples);
         }
+        Topic::Hard => {
+            cases::hard_instances(&mode)?.print();
+            return Ok(());
+        }
         Topic::All => {}
         Topic::Ycb => return ycb::run(&root, &mode, &command),
         Topic::Scaling => return scaling::run(&root, &mode, &command),
@@ -419,6 +428,9 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
     };
     peers.print();
     sections.push(peers);
+    let hard = cases::hard_instances(&mode)?;
+    hard.print();
+    sections.push(hard);
     write_performance_doc(&root, &command, &mode, &sections, started.elapsed())?;
     // Real objects and scaling: full mode writes docs/real-objects.md, docs/complexity.md
     // and the plots; quick mode runs tiny versions that print only, and skips them when
