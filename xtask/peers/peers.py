@@ -11,6 +11,7 @@ Peers:
   max t.x s.t. (w_i - P).x <= 1 with t = -P; form-closure iff rank W = 6 and z < 1 - 1e-9.
 - qhull: scipy.spatial.ConvexHull of the wrenches (GraspIt!'s epsilon quality, Dex-Net's
   hull test): form-closure iff min over facets of -offset > tol (the origin strictly inside).
+- Dex-Net's own quality code from graspnetAPI, when installed (dexnet.py).
 """
 
 import json
@@ -19,6 +20,8 @@ import time
 
 import numpy as np
 import scipy
+
+import dexnet
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
@@ -72,6 +75,8 @@ def main():
     with open(src) as f:
         data = json.load(f)
     batches = int(data.get("batches", 5))
+    metrics, why = dexnet.load()
+    dex_peers = dexnet.peers(metrics) if metrics is not None else []
     cases = []
     for c in data["cases"]:
         grasps = [np.asarray(g, dtype=float) for g in c["grasps"]]
@@ -101,10 +106,40 @@ def main():
                 ],
             },
         ]
+        for name, fn, limit in dex_peers:
+            # One timed pass (Dex-Net's epsilon quality takes seconds per 100-wrench grasp):
+            # each call's time is a sample.
+            take = grasps[: limit(len(grasps[0]))]
+            verdicts, t = [], []
+            for g in take:
+                start = time.perf_counter()
+                verdicts.append(fn(g))
+                t.append(time.perf_counter() - start)
+            failed = sum(v is None for v in verdicts)
+            says_fc = sum(bool(v) and not o for v, o in zip(verdicts, ours))
+            says_not = sum(not v and o for v, o in zip(verdicts, ours))
+            note = f", {failed} raised an error" if failed else ""
+            peers.append(
+                {
+                    "name": name,
+                    "grasps": len(take),
+                    "batch_s": t,
+                    "disagreements": [
+                        {
+                            "tolerance": "Dex-Net's settings"
+                            + f" ({says_fc} form-closure where we say not, "
+                            + f"{says_not} not where we say form-closure{note})",
+                            "count": says_fc + says_not,
+                        }
+                    ],
+                }
+            )
         cases.append({"label": c["label"], "grasps": len(grasps), "peers": peers})
     versions = f"Python {sys.version.split()[0]}, numpy {np.__version__}, scipy {scipy.__version__}"
+    versions += f"; {dexnet.version()}" if metrics is not None else ""
+    notes = [] if metrics is not None else [f"Dex-Net quality code skipped: {why}"]
     with open(dst, "w") as f:
-        json.dump({"versions": versions, "cases": cases}, f)
+        json.dump({"versions": versions, "cases": cases, "notes": notes}, f)
 
 
 if __name__ == "__main__":

@@ -370,7 +370,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             "--quick" => mode.quick = true,
             "--no-peers" => mode.peers = false,
             other => bail!(
-                "unknown bench option {other:?} (expected a topic: all, closure, examples; \
+                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling; \
                  or --quick, --no-peers)"
             ),
         }

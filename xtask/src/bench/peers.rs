@@ -1,6 +1,7 @@
 //! Section 6, the Python peers: `scipy.optimize.linprog` (HiGHS) on the same ray-shooting
-//! LP, and a `scipy.spatial.ConvexHull` (qhull) origin-inside test, on the closure pools,
-//! in a virtual environment the bench makes under `target/bench-venv`.
+//! LP, a `scipy.spatial.ConvexHull` (qhull) origin-inside test, and Dex-Net's quality code
+//! from graspnetAPI, on the closure pools, in a virtual environment the bench makes under
+//! `target/bench-venv`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -11,6 +12,9 @@ use serde_json::{json, Value};
 use super::closure::Pool;
 use super::{fmt_ratio, Dist, Mode, Section, Table};
 
+/// The pip requirement that ships Dex-Net's grasp-quality code.
+const DEXNET_PACKAGE: &str = "graspnetAPI==1.2.11";
+
 /// Grasps per pool handed to the peers in quick mode (qhull in 6-D is slow on 100 points).
 const QUICK_PEER_GRASPS: usize = 32;
 
@@ -18,7 +22,7 @@ const QUICK_PEER_GRASPS: usize = 32;
 const FULL_PEER_GRASPS: usize = 128;
 
 fn section() -> Section {
-    Section::new("6. Python peers (scipy HiGHS LP, qhull)")
+    Section::new("6. Python peers (scipy HiGHS LP, qhull, Dex-Net)")
 }
 
 /// The section when the peers did not run.
@@ -81,7 +85,26 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
         .map(|s| s.success())
         .unwrap_or(false);
     if !have {
-        pip_install(root, &["numpy", "scipy"])?;
+        pip_install(root, &["numpy<2", "scipy"])?;
+    }
+    // Dex-Net's quality code (graspnetAPI pins numpy 1.20 and pulls in meshes and plotting;
+    // only the quality module's own imports are installed). pyhull 2015 writes the points
+    // for qhull with numpy's repr, which numpy 2 changed to `np.float64(..)`: qhull then
+    // reads no points and every hull is empty, so the venv keeps numpy below 2.
+    let dex_ready = Command::new(&python)
+        .args([
+            "-c",
+            "import importlib.util as u, numpy, cvxopt, pyhull; \
+             assert u.find_spec('graspnetAPI') and int(numpy.__version__.split('.')[0]) < 2",
+        ])
+        .stderr(std::process::Stdio::null())
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    if !dex_ready {
+        // A failure leaves the Dex-Net rows out (peers.py says why), not the section.
+        let _ = pip_install(root, &["numpy<2", "cvxopt", "pyhull"])
+            .and_then(|()| pip_install(root, &["--no-deps", DEXNET_PACKAGE]));
     }
     let take = if mode.quick {
         QUICK_PEER_GRASPS
@@ -112,6 +135,8 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
         .arg(root.join("xtask/peers/peers.py"))
         .arg(&input)
         .arg(&output)
+        // qhull (through pyhull) prints a page per flat hull on stderr.
+        .stderr(std::process::Stdio::null())
         .status()
         .context("running peers.py")?
         .success();
@@ -158,7 +183,7 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
             tbl.row(vec![
                 label.into(),
                 peer["name"].as_str().unwrap_or("?").into(),
-                n.to_string(),
+                peer["grasps"].as_u64().unwrap_or(n).to_string(),
                 d.map_or("-".into(), |d| d.show()),
                 d.map_or("-".into(), |d| fmt_ratio(d.median, builtin)),
                 differ.join("; "),
@@ -177,8 +202,21 @@ fn try_run(root: &Path, mode: &Mode, pools: &[Pool]) -> anyhow::Result<Section> 
          error, e.g. a flat set, counts as not form-closure). Disagreements are counted at \
          each tolerance. `ratio to our builtin` divides by our builtin backend's median \
          from section 1, timed on the whole pool; Python times include the interpreter's \
-         per-call overhead, which is what a user of these peers pays."
+         per-call overhead, which is what a user of these peers pays. The Dex-Net rows run \
+         Dex-Net's own `PointGraspMetrics3D` code as shipped in {DEXNET_PACKAGE} \
+         (`xtask/peers/dexnet.py` compiles those methods from the installed file, without \
+         the package's mesh and plotting imports) on the same wrench sets: \
+         `force_closure_qp` (the minimum-norm point of the hull by a cvxopt QP, \
+         form-closure iff shorter than 1e-3, an absolute threshold that admits the \
+         boundary) and `ferrari_canny_L1` (the epsilon quality: the same QP, an interiority \
+         check, then one QP per facet of pyhull's hull; form-closure iff > 0), each timed \
+         call by call in one pass, on fewer grasps where a call takes seconds."
     ));
     s.table(&tbl);
+    for note in v["notes"].as_array().map(Vec::as_slice).unwrap_or(&[]) {
+        if let Some(note) = note.as_str() {
+            s.para(note);
+        }
+    }
     Ok(s)
 }
