@@ -41,9 +41,10 @@ pub struct SearchArgs {
     #[arg(long, value_name = "po|po-pq", default_value = "po")]
     pub heuristic: HeuristicKind,
 
-    /// The local search's moves: graph (to a neighbouring point) or cell (to any point of
-    /// the finger's cell). Default: cell.
-    #[arg(long, value_name = "graph|cell")]
+    /// The local search's moves: graph (to a neighbouring point), cell (to any point of
+    /// the finger's cell) or auto (cell for po, graph for po-pq, whose cell steps cost one
+    /// LP per candidate). Default: auto.
+    #[arg(long, value_name = "graph|cell|auto")]
     pub neighborhood: Option<Neighborhood>,
 
     /// Keep improving past form-closure while the index decreases, never leaving
