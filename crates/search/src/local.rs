@@ -14,6 +14,7 @@ use rayon::prelude::*;
 use crate::allowed::AllowedSets;
 use crate::filter::FeasibilityFilter;
 use crate::heuristic::Heuristic;
+use crate::multistart::start_seed;
 
 /// Which points a finger may move to in one iteration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -103,6 +104,12 @@ pub struct SearchOptions {
     pub par: Par,
     /// Random draws of an initial grasp before falling back to an exact matching.
     pub initial_attempts: usize,
+    /// Seeded random grasps [`LocalSearch::run`] closure-tests before it searches (0 and 1
+    /// are the thesis's single random start): the first form-closure one is the answer at
+    /// once, and otherwise the search starts from the one of smallest index. Where
+    /// form-closure grasps are common (the YCB objects, `docs/real-objects.md`) a few
+    /// microseconds of probing find one long before a local search's first move.
+    pub probes: usize,
     /// Record a [`TraceStep`] per iteration.
     pub record_trace: bool,
     /// Options of the closure test.
@@ -119,6 +126,7 @@ impl Default for SearchOptions {
             local_optimal: false,
             par: Par::Seq,
             initial_attempts: 100,
+            probes: 0,
             record_trace: true,
             closure: ClosureOptions::default(),
             deadline: None,
@@ -340,7 +348,33 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         seed: u64,
     ) -> Result<SearchResult, SearchError> {
         let grasp = initial_grasp(problem, options.initial_attempts, seed)?;
-        self.run_from(problem, heuristic, options, grasp)
+        if options.probes <= 1 {
+            return self.run_from(problem, heuristic, options, grasp);
+        }
+        // Probe i > 0 draws from its own seed; probe 0 is the single start's grasp.
+        self.ensure_scratch(options.closure);
+        let mut best: Option<(f64, Vec<usize>)> = None;
+        for i in 0..options.probes {
+            let g = if i == 0 {
+                grasp.clone()
+            } else {
+                initial_grasp(problem, options.initial_attempts, start_seed(seed, i))?
+            };
+            let s = self.summary(problem.table, &g)?;
+            if s.form_closure {
+                let mut r = self.run_from(problem, heuristic, options, g)?;
+                r.fc_tests += i + 1;
+                return Ok(r);
+            }
+            let index = heuristic.index(s.po, Some(&s));
+            if best.as_ref().is_none_or(|(b, _)| index < *b) {
+                best = Some((index, g));
+            }
+        }
+        let start = best.map_or(grasp, |(_, g)| g);
+        let mut r = self.run_from(problem, heuristic, options, start)?;
+        r.fc_tests += options.probes;
+        Ok(r)
     }
 
     /// Searches from a given initial grasp, which must meet the problem's constraints.

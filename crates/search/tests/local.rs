@@ -400,3 +400,68 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn probes_answer_at_once_or_start_from_the_best_probe() {
+    let set = common::ellipsoid(24, 12, [1.0, 0.7, 0.5], 0.02, 1);
+    // Three frictional fingers: random grasps are sometimes form-closure, so both branches run.
+    let table = WrenchTable::new(&set, frictional(), TorqueScale::Auto).unwrap();
+    let allowed = AllowedSets::all(set.len(), 3);
+    let problem = Problem {
+        set: &set,
+        table: &table,
+        allowed: &allowed,
+        filter: &NoFilter,
+    };
+    let plain = SearchOptions::default();
+    let mut started_from_a_probe = 0;
+    let mut search = LocalSearch::new(Builtin, plain.closure);
+    let mut tester = fcgrasp_closure::ClosureTester::new(Builtin);
+    let mut answered_by_a_probe = 0;
+    for seed in 0..12 {
+        // probes 1 is the single start.
+        let one = SearchOptions { probes: 1, ..plain };
+        assert_eq!(
+            search
+                .run(&problem, &HeuristicKind::Po, &one, seed)
+                .unwrap(),
+            search
+                .run(&problem, &HeuristicKind::Po, &plain, seed)
+                .unwrap()
+        );
+        let probes = 3;
+        let options = SearchOptions { probes, ..plain };
+        let r = search
+            .run(&problem, &HeuristicKind::Po, &options, seed)
+            .unwrap();
+        // The same seed gives the same answer.
+        assert_eq!(
+            r,
+            search
+                .run(&problem, &HeuristicKind::Po, &options, seed)
+                .unwrap()
+        );
+        let start = &r.trace[0];
+        let start_fc = tester
+            .summary_grasp(&table, &start.grasp)
+            .unwrap()
+            .form_closure;
+        if start_fc {
+            answered_by_a_probe += 1;
+            assert_eq!(r.iterations, 0);
+            assert_eq!(r.status, Status::FormClosure);
+            assert!(r.fc_tests <= probes + 1);
+        } else {
+            // No probe was form-closure, and the search started from the smallest
+            // index among them: at most the single start's.
+            let single = search
+                .run(&problem, &HeuristicKind::Po, &plain, seed)
+                .unwrap();
+            assert!(start.index <= single.trace[0].index);
+            assert_eq!(r.fc_tests, probes + r.iterations + 1);
+            started_from_a_probe += 1;
+        }
+    }
+    assert!(answered_by_a_probe > 0, "no probe found form-closure");
+    assert!(started_from_a_probe > 0, "every seed had a form-closure probe");
+}

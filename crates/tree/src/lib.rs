@@ -50,6 +50,6 @@ pub use exhaustive::{exhaustive, ExhaustiveOptions, ExhaustiveResult};
 pub use refine::Side;
 pub use tree::{
     Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome, TreeError, TreeOptions,
-    TreeResult, TreeSearch, TreeStats, TreeTraceStep, SEPARATION_TOLERANCE, UNION_DIRECT,
-    UNION_ROUNDS,
+    TreeResult, TreeSearch, TreeStats, TreeTraceStep, ROOT_PROBES, SEPARATION_TOLERANCE,
+    UNION_DIRECT, UNION_ROUNDS,
 };

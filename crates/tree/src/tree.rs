@@ -33,6 +33,13 @@ pub const UNION_DIRECT: usize = 64;
 /// tested.
 pub const UNION_ROUNDS: usize = 24;
 
+/// The default [`TreeOptions::root_probes`]. Measured (`cargo xtask bench ycb`): on the 78
+/// YCB objects random sampling reached a first form-closure grasp in a median of 45, 9 and
+/// 3 closure tests (7 frictionless, 3 and 4 frictional fingers), several times faster than
+/// the root's local search; 16 probes cost about 16 us frictionless (and about 10 us each
+/// with 4 x 20 cone edges) on instances where they find nothing.
+pub const ROOT_PROBES: usize = 16;
+
 /// Options of the tree search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TreeOptions {
@@ -40,6 +47,12 @@ pub struct TreeOptions {
     pub search: SearchOptions,
     /// Local-search starts per node (the best one refines the node).
     pub starts_per_node: usize,
+    /// [`SearchOptions::probes`] at the root: random grasps closure-tested before the
+    /// root's local search (below the root, `search.probes` applies). A form-closure probe
+    /// ends the search at once; otherwise the best probe starts the local search, and the
+    /// tree goes on as in the thesis, so completeness is untouched. Default
+    /// [`ROOT_PROBES`]; 0 is the thesis's tree.
+    pub root_probes: usize,
     /// Stop with [`Outcome::BudgetExhausted`] after this many node searches.
     pub max_nodes: Option<usize>,
     /// Stop with [`Outcome::BudgetExhausted`] after this long.
@@ -60,6 +73,7 @@ impl Default for TreeOptions {
         TreeOptions {
             search: SearchOptions::default(),
             starts_per_node: 1,
+            root_probes: ROOT_PROBES,
             max_nodes: None,
             time_limit: None,
             record_tree: false,
@@ -651,6 +665,16 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         id: usize,
     ) -> Result<SearchResult, SearchError> {
         let node_seed = start_seed(seed, id);
+        let probed;
+        let search_options = if id == 0 && options.root_probes != search_options.probes {
+            probed = SearchOptions {
+                probes: options.root_probes,
+                ..*search_options
+            };
+            &probed
+        } else {
+            search_options
+        };
         if options.starts_per_node > 1 {
             let r = multi_start(
                 self.search.solver(),

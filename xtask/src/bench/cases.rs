@@ -11,7 +11,7 @@ use fcgrasp_lp::Builtin;
 use fcgrasp_search::{
     AllowedSets, HeuristicKind, LocalSearch, Neighborhood, NoFilter, Par, Problem, SearchOptions,
 };
-use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch};
+use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch, ROOT_PROBES};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -368,8 +368,11 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
         let default_hood = SearchOptions::default().neighborhood.resolve(&ex.heuristic);
         for hood in [Neighborhood::Cell, Neighborhood::Graph] {
             let is_default = hood == default_hood;
+            // The thesis's tree: no random probes at the root (`root_probes` 0), so every
+            // example runs the thesis's local search and refinement.
             let mut options = TreeOptions {
                 time_limit: Some(TREE_TIME_LIMIT),
+                root_probes: 0,
                 ..TreeOptions::default()
             };
             options.search.neighborhood = hood;
@@ -442,7 +445,8 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
     }
     let mut s = Section::new("3. The thesis's Examples 1-7");
     s.para(&format!(
-        "The tree (`TreeSearch::run` with `TreeOptions::default()` and \
+        "The thesis's tree (`TreeSearch::run` with `TreeOptions::default()` but \
+         `root_probes: 0`, so no random probes before the root's local search, and \
          `SearchOptions::default()`: one start per node, union pruning on, a trace \
          recorded, and a {}-s safety time limit) on the fixture objects (generator seed \
          {FIXTURE_SEED}), built-in LP backend, one thread, once with each neighbourhood. \
@@ -561,9 +565,10 @@ pub fn sampling(mode: &Mode) -> anyhow::Result<Section> {
          as in section 3). Random sampling draws grasps of distinct uniformly random points \
          (ChaCha8, the seed) and runs the same closure test (`ClosureTester::summary_grasp`, \
          built-in backend) until the first form-closure grasp, giving up after \
-         {SAMPLING_CAP} grasps. The tree runs with `TreeOptions::default()` and the same \
-         seed until its first form-closure grasp; its closure tests include those of the \
-         `||PO||` local search's verdicts and of union pruning."
+         {SAMPLING_CAP} grasps. The tree runs with `TreeOptions::default()` (so \
+         `ROOT_PROBES` = {ROOT_PROBES} seeded random grasps are tested before the root's \
+         local search) and the same seed until its first form-closure grasp; its closure \
+         tests include the probes, the `||PO||` local search's verdicts and union pruning."
     ));
     s.table(&tbl);
     Ok(s)
