@@ -286,6 +286,7 @@ pub struct Planner {
     time_limit: Option<Duration>,
     seed: u64,
     starts: usize,
+    probes: usize,
     threads: Option<usize>,
     solver: AnySolver,
     torque_scale: TorqueScale,
@@ -297,8 +298,8 @@ impl Planner {
     /// A planner for the object `set` with the defaults: frictionless contacts, the
     /// contact model's minimum number of fingers (7 frictionless, 3 frictional), the
     /// `||PO||` heuristic, the tree, the search crate's default neighbourhood, no hand,
-    /// [`DEFAULT_MAX_ITERATIONS`], no node or time limit, seed 0, one start, the current
-    /// rayon pool, the built-in LP solver, the automatic torque scale, traces recorded.
+    /// [`DEFAULT_MAX_ITERATIONS`], no node or time limit, seed 0, one start,
+    /// [`fcgrasp_tree::ROOT_PROBES`] probes, the current rayon pool, the built-in LP solver, the automatic torque scale, traces recorded.
     pub fn new(set: PointSet) -> Self {
         Planner {
             set,
@@ -314,6 +315,7 @@ impl Planner {
             time_limit: None,
             seed: 0,
             starts: 1,
+            probes: fcgrasp_tree::ROOT_PROBES,
             threads: None,
             solver: AnySolver::Builtin(fcgrasp_lp::Builtin),
             torque_scale: TorqueScale::Auto,
@@ -411,6 +413,16 @@ impl Planner {
     /// Local-search starts: per tree node, or in all for the local method (at least 1).
     pub fn starts(mut self, starts: usize) -> Self {
         self.starts = starts;
+        self
+    }
+
+    /// Random grasps closure-tested before the local search: the tree's root
+    /// ([`TreeOptions::root_probes`]), or every start of the local method
+    /// ([`SearchOptions::probes`](fcgrasp_search::SearchOptions::probes)). A form-closure
+    /// probe is the answer at once; otherwise the best one starts the search. 0 runs the
+    /// thesis's algorithm (one random start).
+    pub fn probes(mut self, probes: usize) -> Self {
+        self.probes = probes;
         self
     }
 
@@ -590,6 +602,7 @@ impl Planner {
         let options = TreeOptions {
             search: self.search_options(None),
             starts_per_node: self.starts,
+            root_probes: self.probes,
             max_nodes: self.max_nodes,
             time_limit: self.time_limit.map(|t| t.saturating_sub(start.elapsed())),
             ..TreeOptions::default()
@@ -665,7 +678,10 @@ impl Planner {
     }
 
     fn run_local(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
-        let options = self.search_options(self.time_limit.map(|t| start + t));
+        let options = SearchOptions {
+            probes: self.probes,
+            ..self.search_options(self.time_limit.map(|t| start + t))
+        };
         let allowed = AllowedSets::all(self.set.len(), p.fingers);
         let problem = Problem {
             set: &self.set,

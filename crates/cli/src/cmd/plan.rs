@@ -56,6 +56,12 @@ pub struct SearchArgs {
     #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1_000_000), allow_negative_numbers = true)]
     pub starts: u64,
 
+    /// Random grasps closure-tested before the local search (the tree's root, or every
+    /// start with --method local): a form-closure probe is the answer at once, otherwise
+    /// the best one starts the search. 0 runs the thesis's algorithm.
+    #[arg(long, value_name = "K", default_value_t = fcgrasp::tree::ROOT_PROBES as u64, value_parser = clap::value_parser!(u64).range(0..=1_000_000), allow_negative_numbers = true)]
+    pub probes: u64,
+
     /// The most moves of one local search.
     #[arg(long, value_name = "K", default_value_t = fcgrasp::DEFAULT_MAX_ITERATIONS, allow_negative_numbers = true)]
     pub max_iterations: usize,
@@ -117,6 +123,7 @@ pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Pla
         .heuristic(s.heuristic)
         .local_optimal(s.local_optimal)
         .starts(s.starts as usize)
+        .probes(s.probes as usize)
         .max_iterations(s.max_iterations)
         .max_nodes(s.max_nodes)
         .time_limit((!s.time_limit.is_zero()).then_some(s.time_limit))
