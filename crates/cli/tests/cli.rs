@@ -665,7 +665,7 @@ fn plan_json_has_every_field() {
     ]);
     assert_eq!(c["form_closure"], true);
 
-    // Local method: iterations in the trace count up from 0.
+    // Local method (the thesis's single start): iterations in the trace count up from 0.
     let v = check_plan(
         "builtin:revolved",
         &[
@@ -675,6 +675,8 @@ fn plan_json_has_every_field() {
             "graph",
             "--seed",
             "1",
+            "--probes",
+            "0",
         ],
         "form_closure",
         0,

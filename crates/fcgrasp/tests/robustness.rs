@@ -273,8 +273,8 @@ fn check_time_limit(name: &str, planner: Planner) {
 }
 
 /// A tree search that needs far longer than its limit (the revolved object, frictionless,
-/// graph moves, 4 moves per node: over 12,000 nodes in 2 s without an answer) stops within
-/// 10 percent of it.
+/// graph moves, 4 moves per node, the thesis's single start: over 12,000 nodes in 2 s
+/// without an answer) stops within 10 percent of it.
 #[test]
 fn time_limits_are_honoured_within_ten_percent() {
     check_time_limit(
@@ -282,6 +282,7 @@ fn time_limits_are_honoured_within_ten_percent() {
         Planner::new(builtin("revolved"))
             .neighborhood(Neighborhood::Graph)
             .max_iterations(4)
+            .probes(0)
             .seed(0),
     );
 }

@@ -463,5 +463,8 @@ fn probes_answer_at_once_or_start_from_the_best_probe() {
         }
     }
     assert!(answered_by_a_probe > 0, "no probe found form-closure");
-    assert!(started_from_a_probe > 0, "every seed had a form-closure probe");
+    assert!(
+        started_from_a_probe > 0,
+        "every seed had a form-closure probe"
+    );
 }
