@@ -37,6 +37,22 @@ pub(crate) fn add_outer(g: &mut Mat6, v: &Wrench) {
     }
 }
 
+/// Partial pivoting: the row `p >= k` of largest `|a[p][k]|` (the first on ties) and that
+/// value.
+#[inline(always)]
+fn partial_pivot<const W: usize>(a: &[[f64; W]], k: usize) -> (usize, f64) {
+    let mut p = k;
+    let mut best = a[k][k].abs();
+    for (r, row) in a.iter().enumerate().skip(k + 1) {
+        let v = row[k].abs();
+        if v > best {
+            best = v;
+            p = r;
+        }
+    }
+    (p, best)
+}
+
 /// A Gram matrix `sum_i v_i v_i^T` accumulated on its upper triangle only (21 of the 36
 /// entries, as three row blocks that vectorise: rows 0-1 over columns 0-5, rows 2-3 over
 /// columns 2-5, rows 4-5 over columns 4-5).
@@ -272,15 +288,7 @@ impl Lu7 {
         let mut l = [[0.0f64; 8]; 7];
         let mut perm = [0, 1, 2, 3, 4, 5, 6];
         for k in 0..7 {
-            let mut p = k;
-            let mut best = u[k][k].abs();
-            for r in k + 1..7 {
-                let v = u[r][k].abs();
-                if v > best {
-                    best = v;
-                    p = r;
-                }
-            }
+            let (p, best) = partial_pivot(&u, k);
             if !(best > tiny) {
                 return None;
             }
@@ -365,15 +373,7 @@ pub(crate) fn solve6(mut a: Mat6, mut b: Wrench, rel_pivot: f64) -> Option<Wrenc
     }
     let tiny = rel_pivot * scale;
     for k in 0..6 {
-        let mut p = k;
-        let mut best = a[k][k].abs();
-        for r in k + 1..6 {
-            let v = a[r][k].abs();
-            if v > best {
-                best = v;
-                p = r;
-            }
-        }
+        let (p, best) = partial_pivot(&a, k);
         if !(best > tiny) {
             return None;
         }

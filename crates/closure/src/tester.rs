@@ -694,10 +694,10 @@ fn fast_verdict(wrenches: &[Wrench], prep: &Prepared, tol: &Tolerances) -> Optio
         return None;
     }
     let s = prep.s;
-    let dir: Wrench = e.map(|v| v / e_norm);
     if !(e_norm > 0.0 && e_norm.is_finite()) {
         return None;
     }
+    let dir: Wrench = e.map(|v| v / e_norm);
     let certificate = if sum.form_closure {
         let residual = residual_scaled(wrenches, s, &lambda);
         if !(residual <= tol.certificate * prep.frob) || lambda.iter().any(|&l| !(l > 0.0)) {
