@@ -309,10 +309,15 @@ fn grasps_from_wrench_tables() {
     check_grasp(&frictionless, &shifted, FC);
     // One contact per face: six frictionless contacts never suffice.
     check_grasp(&frictionless, &[0, 2, 4, 6, 8, 10], not_fc(6));
-    // Leaving out the -x face (whose fingers push along +x): e = +e_0 separates.
+    // Leaving out the -x face (whose fingers push along +x): e = +e_0 separates, and O is
+    // on the boundary, so the LP's optimal face is not one vertex and the reported
+    // hyperplane may be another separating one (`check` verifies it).
     let no_minus_x: Vec<usize> = all.iter().copied().filter(|&i| i != 2 && i != 3).collect();
-    let v = check(&gather(&frictionless, &no_minus_x), not_fc(6));
-    assert!(v.separating_hyperplane[0] > 1.0 - 1e-9, "{v:?}");
+    let ws = gather(&frictionless, &no_minus_x);
+    let v = check(&ws, not_fc(6));
+    assert!(ws.iter().all(|w| w[0] <= 0.0), "{ws:?}");
+    let pq = v.pq.unwrap_or(f64::NAN);
+    assert!((v.po - pq).abs() <= 1e-12 * v.po, "{v:?}");
     // A repeated point does not help, and changes P.
     let mut repeated = no_minus_x.clone();
     repeated.push(0);

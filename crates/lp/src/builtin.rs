@@ -1,6 +1,26 @@
 //! The built-in dense simplex, written for fcgrasp's LP shape.
 //!
-//! # Method
+//! # Methods
+//!
+//! Two simplex methods share one basis representation:
+//!
+//! - When every `b_i >= 0` (the ray-shooting LP: `x = 0` is feasible), [`Builtin`] first
+//!   runs a **dual simplex** from a box start (`Core::dual_run`): it adds the rows
+//!   `s_k x_k <= R` with `s_k = sign(c_k)` and `R = `[`DUAL_BOX`]` max_i b_i / ||a_i||`,
+//!   whose basis is dual feasible, and pivots in the most violated row until `x` is
+//!   feasible. Its `O(m n)` step per pivot has no division, and it needs fewer pivots than
+//!   the primal from `x = 0` (on the 80-row LPs of 4 contacts x 20 cone edges: 16.7
+//!   against 21 on average). A final basis that still holds a box row (the LP may be
+//!   unbounded), a failed ratio test, a singular basis or the iteration cap hand the LP
+//!   to the primal simplex, so the answers are the primal's whenever the dual cannot
+//!   certify its own. [`BuiltinWorkspace::method`] says which one answered.
+//! - Otherwise, and on a hand-over, the **primal simplex** below (with a phase 1 when some
+//!   `b_i < 0`). [`BuiltinPrimal`] uses it on every LP.
+//!
+//! Both end at a basis of `n` active rows whose multipliers are the duals, polished by
+//! one step of iterative refinement.
+//!
+//! # The primal simplex
 //!
 //! A primal revised simplex on
 //!
@@ -109,6 +129,11 @@ pub const ITERATION_LIMIT_BASE: usize = 1000;
 /// See [`ITERATION_LIMIT_BASE`].
 pub const ITERATION_LIMIT_PER_DIM: usize = 50;
 
+/// The dual simplex starts at the vertex `x_k = s_k R` of the box `|x_k| <= R`, with
+/// `R = DUAL_BOX * max_i b_i / ||a_i||` (`s_k` the sign of `c_k`). A final basis that still
+/// holds a box row hands the problem to the primal simplex.
+pub const DUAL_BOX: f64 = 1e6;
+
 /// Numerically singular bases tolerated (each restarts from `M = I` at the current point)
 /// before the solve fails.
 const MAX_RESETS: usize = 3;
@@ -119,7 +144,25 @@ const NAME: &str = "builtin";
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Builtin;
 
-/// Scratch memory for [`Builtin`]; reuse it across solves.
+/// The built-in simplex with the dual simplex switched off: every LP is solved by the
+/// primal simplex (from `x = 0`, or from phase 1). Same workspace, tolerances and answers
+/// as [`Builtin`], slower on the ray-shooting LPs; for comparison and for tests of the
+/// primal path, which [`Builtin`] otherwise only takes when the dual hands over.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BuiltinPrimal;
+
+/// Which simplex produced the last answer of a [`BuiltinWorkspace`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// The dual simplex from the box start (`b >= 0`, see the module docs).
+    Dual,
+    /// The primal simplex (phase 1 when some `b_i < 0`, a hand-over from the dual, or
+    /// [`BuiltinPrimal`]).
+    #[default]
+    Primal,
+}
+
+/// Scratch memory for [`Builtin`] and [`BuiltinPrimal`]; reuse it across solves.
 #[derive(Debug, Default)]
 pub struct BuiltinWorkspace {
     core: Core,
@@ -127,13 +170,19 @@ pub struct BuiltinWorkspace {
     p1_b: Vec<f64>,
     p1_c: Vec<f64>,
     iterations: usize,
+    method: Method,
 }
 
 impl BuiltinWorkspace {
-    /// Simplex iterations (pivots plus the final unbounded step, both phases) of the last
-    /// solve.
+    /// Simplex iterations (pivots plus the final unbounded step, both phases, and those
+    /// of a dual run that handed over) of the last solve.
     pub fn iterations(&self) -> usize {
         self.iterations
+    }
+
+    /// The simplex that produced the last answer.
+    pub fn method(&self) -> Method {
+        self.method
     }
 }
 
@@ -190,8 +239,11 @@ struct Block {
     gate: [f64; LANES],
     /// `1 / ||a_i||` (0 for padding).
     inv_norm: [f64; LANES],
-    /// `max(slack_i, 0) / (a_i . d)` of the last pass for blocking rows, `inf` otherwise.
+    /// `max(slack_i, 0) / (a_i . d)` of the last pass for blocking rows, `inf` otherwise
+    /// (primal); the violation `-slack_i * dual_scale_i` (dual).
     ratio: [f64; LANES],
+    /// Dual simplex: `1 / ||a_i||` for an inactive row, 0 for an active or padding row.
+    dual_scale: [f64; LANES],
 }
 
 /// The simplex state.
@@ -223,6 +275,18 @@ struct Core {
     /// The step `t` of the last pivot, not yet applied to the slacks of the inactive rows
     /// (the next ratio pass applies `slack_i -= t * ad_i` as it goes).
     pending: f64,
+    /// Dual simplex: the sign `s_k` of the starting box row `s_k x_k <= R` of each
+    /// variable (see [`Core::dual_run`]).
+    box_sign: Vec<f64>,
+    /// Dual simplex: per basis position, 1 for a constraint row, `s_k` for the box row of
+    /// `x_k`.
+    pos_sign: Vec<f64>,
+    /// Dual simplex: the largest row distance `max_i b_i / ||a_i||` of the problem.
+    row_dist: f64,
+    /// Dual simplex: per basis position, the ratio `y_p / beta_p` of the ratio test (`inf`
+    /// when the position cannot leave) and the pivot's cosine `beta_p / ||M^-1 e_p||`.
+    dual_ratio: Vec<f64>,
+    dual_cos: Vec<f64>,
     iterations: usize,
 }
 
@@ -299,6 +363,14 @@ fn mat_vec_n<const N: usize>(cols: &[[f64; LANES]], v: &[f64], s: &mut [f64; LAN
             s[l] += vk * col[l];
         }
     }
+}
+
+/// `if c { a } else { b }` on the bits, so that it compiles to no branch (a select the
+/// branch predictor cannot miss).
+#[inline(always)]
+fn select(c: bool, a: f64, b: f64) -> f64 {
+    let mask = (c as u64).wrapping_neg();
+    f64::from_bits((a.to_bits() & mask) | (b.to_bits() & !mask))
 }
 
 /// `y -= f * x`.
@@ -671,17 +743,14 @@ impl Core {
         let n = self.n;
         let aq = p.row(q);
         let u = &self.u[..n];
-        for (j, col) in self.minv.chunks_exact_mut(dim::<N>(n)).enumerate() {
-            if j == pos {
-                for (c, &uk) in col.iter_mut().zip(u) {
-                    *c = uk / alpha;
-                }
-            } else {
-                let f = dot_n::<N>(aq, col) / alpha;
-                if f != 0.0 {
-                    axpy_n::<N>(f, u, col);
-                }
-            }
+        // Every column, `pos` included, loses `u (a_q . col_j) / alpha` (no branch per
+        // column); then column `pos` is overwritten.
+        for col in self.minv.chunks_exact_mut(dim::<N>(n)) {
+            let f = dot_n::<N>(aq, col) / alpha;
+            axpy_n::<N>(f, u, col);
+        }
+        for (c, &uk) in self.minv[pos * n..(pos + 1) * n].iter_mut().zip(u) {
+            *c = uk / alpha;
         }
     }
 
@@ -783,6 +852,293 @@ impl Core {
     }
 }
 
+impl Core {
+    /// The dual simplex for `b >= 0`; `false` hands the problem to the primal simplex
+    /// (nothing it computed is kept).
+    ///
+    /// It adds the box rows `s_k x_k <= R` (`s_k = sign(c_k)`, see [`DUAL_BOX`]) and starts
+    /// from the basis of all box rows: `M = I`, `x = R s`, multipliers `|c_k| >= 0`, so the
+    /// start is dual feasible. The box rows are the pseudo rows of the primal, pinning
+    /// `x_k` at `s_k R`. One iteration:
+    ///
+    /// ```text
+    ///     q = the most violated row, by distance (a_q . x - b_q) / ||a_q||
+    ///         (none above the tolerance: x is optimal for the boxed LP)
+    ///     beta = M^-T a_q                  a_q in the basis rows' coordinates
+    ///     leaving p = argmin y_p / beta_p over beta_p > 0 (box rows: s_k y_p / s_k beta_p),
+    ///         which keeps every multiplier >= 0 (dual feasibility); ties go to the
+    ///         largest beta_p / ||M^-1 e_p||
+    ///     x += tau d with d = M^-1 e_p, tau = (b_q - a_q . x) / beta_p  (row q becomes
+    ///         active, row p inactive, every other basis row stays active)
+    /// ```
+    ///
+    /// The one `O(m n)` step is the violation pass: `A d` for the slack update, fused with
+    /// the search for the most violated row, with no division (the primal's ratio test
+    /// divides on every row). On the ray-shooting LPs of 80 rows it needs about a quarter
+    /// fewer pivots than the primal simplex from `x = 0`.
+    ///
+    /// Optimal for the boxed LP with no box row left in the basis means optimal for the
+    /// LP: the active rows' multipliers are `y >= 0` with `A^T y = c`. A box row left in the
+    /// basis (the LP may be unbounded, or `R` too small), no row that can leave (the LP
+    /// looks infeasible, impossible for `b >= 0` but for rounding), a singular basis or the
+    /// iteration cap all return `false`. After [`DEGENERATE_PIVOTS_BEFORE_BLAND`] pivots
+    /// in a row with a zero step of the dual objective it switches to Bland's rule (the
+    /// first violated row, the smallest basis index among ratio ties), which cannot
+    /// cycle, until the next non-degenerate pivot.
+    fn dual_run(&mut self, p: &Problem<'_>) -> bool {
+        match p.n {
+            6 => self.dual_start::<6>(p) && self.dual_iterate::<6>(p),
+            _ => self.dual_start::<0>(p) && self.dual_iterate::<0>(p),
+        }
+    }
+
+    /// The start of [`dual_run`](Self::dual_run): the row states, `M = I` and `x = R s`.
+    #[inline(always)]
+    fn dual_start<const N: usize>(&mut self, p: &Problem<'_>) -> bool {
+        let n = p.n;
+        reset_vec(&mut self.x, n, 0.0);
+        self.start::<N>(p);
+        let dist = self
+            .rows
+            .iter()
+            .zip(p.b)
+            .fold(0.0f64, |acc, (r, &b)| acc.max(b * r.inv_norm));
+        let r = if dist > 0.0 {
+            DUAL_BOX * dist
+        } else {
+            DUAL_BOX
+        };
+        if !r.is_finite() {
+            return false;
+        }
+        self.row_dist = dist;
+        self.box_sign.clear();
+        self.box_sign
+            .extend(p.c.iter().map(|&c| if c < 0.0 { -1.0 } else { 1.0 }));
+        for (x, &s) in self.x.iter_mut().zip(&self.box_sign) {
+            *x = s * r;
+        }
+        self.pos_sign.clone_from(&self.box_sign);
+        self.fresh = true;
+        self.pending = 0.0;
+        for bl in &mut self.blocks {
+            bl.dual_scale = bl.inv_norm;
+        }
+        reset_vec(&mut self.dual_ratio, n, f64::INFINITY);
+        reset_vec(&mut self.dual_cos, n, 0.0);
+        true
+    }
+
+    /// One pass over all rows: applies the pending step (`slack_i -= tau (a_i . d)` with
+    /// `d` in `u`) or recomputes the slacks as `b - A x`, and finds the inactive row with the
+    /// largest violation `-slack_i / ||a_i||`, branch-free per block. Returns the violation
+    /// (`-inf` when every row is active) and the row.
+    #[inline(always)]
+    fn violation_pass<const N: usize>(&mut self) -> (f64, usize) {
+        let n = self.n;
+        let u = &self.u[..n];
+        let x = &self.x[..n];
+        let fresh = self.fresh;
+        let tau = self.pending;
+        let mut vmax = [f64::NEG_INFINITY; LANES];
+        for (cols, bl) in self
+            .at
+            .chunks_exact(dim::<N>(n))
+            .zip(self.blocks.iter_mut())
+        {
+            let slack: [f64; LANES] = if fresh {
+                let mut ax = [0.0; LANES];
+                mat_vec_n::<N>(cols, x, &mut ax);
+                std::array::from_fn(|l| bl.b[l] - ax[l])
+            } else {
+                let mut ad = [0.0; LANES];
+                mat_vec_n::<N>(cols, u, &mut ad);
+                std::array::from_fn(|l| bl.slack[l] - tau * ad[l])
+            };
+            for l in 0..LANES {
+                bl.slack[l] = slack[l];
+                // Active and padding rows have a zero scale: a violation of 0 never
+                // counts (the caller's tolerance is positive).
+                let v = -slack[l] * bl.dual_scale[l];
+                bl.ratio[l] = v;
+                vmax[l] = if v > vmax[l] { v } else { vmax[l] };
+            }
+        }
+        self.fresh = false;
+        self.pending = 0.0;
+        let vmax = vmax.iter().fold(f64::NEG_INFINITY, |a, &v| a.max(v));
+        // The first row that attains the maximum (one branch per block).
+        let row = self
+            .blocks
+            .iter()
+            .position(|bl| bl.ratio.iter().fold(false, |hit, &v| hit | (v == vmax)))
+            .and_then(|blk| {
+                let bl = &self.blocks[blk];
+                (0..LANES)
+                    .find(|&l| bl.ratio[l] == vmax)
+                    .map(|l| blk * LANES + l)
+            })
+            .unwrap_or(usize::MAX);
+        (vmax, row)
+    }
+
+    /// Bland's entering row: the first inactive row violated by more than `tol` (the
+    /// slacks are those of the last [`violation_pass`](Self::violation_pass)).
+    fn first_violated(&self, tol: f64) -> Option<usize> {
+        self.blocks.iter().enumerate().find_map(|(blk, bl)| {
+            (0..LANES)
+                .find(|&l| -bl.slack[l] * bl.dual_scale[l] > tol)
+                .map(|l| blk * LANES + l)
+        })
+    }
+
+    /// The dual simplex loop of [`dual_run`](Self::dual_run), specialised for `n == N`.
+    fn dual_iterate<const N: usize>(&mut self, p: &Problem<'_>) -> bool {
+        let (n, m) = (self.n, self.m);
+        let threshold = OPTIMALITY_TOL * norm(p.c);
+        let limit = ITERATION_LIMIT_BASE + ITERATION_LIMIT_PER_DIM * (m + n);
+        let mut box_rows = n;
+        let mut bland = false;
+        let mut degenerate_run = 0;
+        let mut since_refactor = 0;
+        let mut iterations = 0;
+        let solved = loop {
+            for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(dim::<N>(n))) {
+                *yp = dot_n::<N>(col, p.c);
+            }
+            let xinf = self.x.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+            let tol = FEASIBILITY_TOL * (self.row_dist + xinf);
+            let (vmax, worst) = self.violation_pass::<N>();
+            if vmax.is_nan() {
+                break false;
+            }
+            if vmax <= tol {
+                // Optimal for the boxed LP; for the LP when no box row is left and the
+                // multipliers are (still) dual feasible.
+                if box_rows > 0 || self.y.iter().any(|&y| y.is_nan() || y < -threshold) {
+                    break false;
+                }
+                self.polish::<N>(p);
+                break true;
+            }
+            let q = if bland {
+                match self.first_violated(tol) {
+                    Some(q) => q,
+                    None => worst,
+                }
+            } else {
+                worst
+            };
+            if iterations >= limit {
+                break false;
+            }
+            iterations += 1;
+
+            // The ratio test over the basis positions.
+            let aq = p.row(q);
+            let gate = PIVOT_TOL * self.rows[q].norm;
+            let mut rmin = f64::INFINITY;
+            let cols = self
+                .minv
+                .chunks_exact(dim::<N>(n))
+                .zip(&self.pos_sign)
+                .zip(&self.y)
+                .zip(self.dual_ratio.iter_mut().zip(self.dual_cos.iter_mut()));
+            for (((col, &sgn), &y), (ratio, cos)) in cols {
+                // A box row s_k x_k <= R is the pseudo row e_k with multiplier s_k y_p.
+                let mult = sgn * y;
+                let dir = sgn * dot_n::<N>(col, aq);
+                let cn = dot_n::<N>(col, col).sqrt();
+                let r = mult.max(0.0) / dir;
+                *ratio = select(dir > gate * cn, r, f64::INFINITY);
+                *cos = dir / cn;
+                rmin = rmin.min(*ratio);
+            }
+            if rmin == f64::INFINITY {
+                break false;
+            }
+            let lim = rmin * (1.0 + RATIO_TIE_TOL);
+            let mut pos = usize::MAX;
+            if bland {
+                let mut best_index = usize::MAX;
+                for (k, &r) in self.dual_ratio.iter().enumerate() {
+                    if r <= lim && self.basis[k] < best_index {
+                        best_index = self.basis[k];
+                        pos = k;
+                    }
+                }
+            } else {
+                // The cosines of the tied positions (-inf elsewhere), then their argmax.
+                for (c, &r) in self.dual_cos.iter_mut().zip(&self.dual_ratio) {
+                    *c = select(r <= lim, *c, f64::NEG_INFINITY);
+                }
+                let mut best_cos = f64::NEG_INFINITY;
+                for (k, &c) in self.dual_cos.iter().enumerate() {
+                    let better = c > best_cos;
+                    best_cos = best_cos.max(c);
+                    pos = if better { k } else { pos };
+                }
+            }
+            if pos >= n {
+                break false;
+            }
+            let e = self.basis[pos];
+            if self.pos_sign[pos] * self.y[pos] <= threshold {
+                degenerate_run += 1;
+                if degenerate_run >= DEGENERATE_PIVOTS_BEFORE_BLAND {
+                    bland = true;
+                }
+            } else {
+                degenerate_run = 0;
+                bland = false;
+            }
+
+            // The step: row q becomes active, the row at `pos` leaves; the slacks follow
+            // in the next pass (the entering row's to 0, the leaving row's to -tau).
+            self.u.copy_from_slice(&self.minv[pos * n..(pos + 1) * n]);
+            let beta = dot_n::<N>(&self.u, aq);
+            let (qb, ql) = (q / LANES, q % LANES);
+            let tau = self.blocks[qb].slack[ql] / beta;
+            axpy_n::<N>(-tau, &self.u, &mut self.x);
+            self.pending = tau;
+            if e < m {
+                self.rows[e].active = false;
+                let bl = &mut self.blocks[e / LANES];
+                bl.gate[e % LANES] = self.rows[e].norm;
+                bl.dual_scale[e % LANES] = self.rows[e].inv_norm;
+            } else {
+                box_rows -= 1;
+            }
+            self.pivot::<N>(p, pos, q, beta);
+            self.basis[pos] = q;
+            self.pos_sign[pos] = 1.0;
+            self.rows[q].active = true;
+            let bl = &mut self.blocks[qb];
+            bl.gate[ql] = f64::INFINITY;
+            bl.dual_scale[ql] = 0.0;
+
+            since_refactor += 1;
+            if since_refactor >= REFACTOR_INTERVAL {
+                if !self.refactor(p) {
+                    break false;
+                }
+                since_refactor = 0;
+            } else if box_rows == 0 && e >= m {
+                // The last box row has left: x = M^-1 b drops the rounding of the steps of
+                // size R, and the next pass recomputes the slacks from it.
+                self.x.iter_mut().for_each(|v| *v = 0.0);
+                for (col, &e) in self.minv.chunks_exact(dim::<N>(n)).zip(&self.basis) {
+                    axpy_n::<N>(-p.b[e], col, &mut self.x);
+                }
+                self.fresh = true;
+                self.pending = 0.0;
+            }
+        };
+        self.iterations += iterations;
+        solved
+    }
+}
+
 impl LpSolver for Builtin {
     type Workspace = BuiltinWorkspace;
 
@@ -796,93 +1152,132 @@ impl LpSolver for Builtin {
         ws: &mut BuiltinWorkspace,
         out: &mut Solution,
     ) -> Result<(), LpError> {
-        let n = lp.num_vars();
-        let m = lp.num_rows();
-        out.x.clear();
-        out.duals.clear();
-        out.value = 0.0;
-        out.status = LpStatus::Optimal;
-
-        let BuiltinWorkspace {
-            core,
-            p1_a,
-            p1_b,
-            p1_c,
-            iterations,
-        } = ws;
-        core.iterations = 0;
-        reset_vec(&mut core.x, n, 0.0);
-
-        if lp.rhs().iter().any(|&b| b < 0.0) {
-            // Phase 1 on (x, s): rows (a_i / |a_i|, -1) <= b_i / |a_i|, and -s <= 0.
-            let n1 = n + 1;
-            p1_a.clear();
-            p1_b.clear();
-            let mut bmax = 0.0f64;
-            let mut s0 = 0.0f64;
-            for (row, &b) in lp.constraints().chunks_exact(n).zip(lp.rhs()) {
-                let inv = 1.0 / row_norm(row);
-                p1_a.extend(row.iter().map(|a| a * inv));
-                p1_a.push(-1.0);
-                let bi = b * inv;
-                p1_b.push(bi);
-                bmax = bmax.max(bi.abs());
-                s0 = s0.max(-bi);
-            }
-            p1_a.extend(std::iter::repeat_n(0.0, n));
-            p1_a.push(-1.0);
-            p1_b.push(0.0);
-            reset_vec(p1_c, n1, 0.0);
-            p1_c[n] = -1.0;
-            core.x.push(s0);
-            let phase1 = Problem {
-                n: n1,
-                a: p1_a,
-                b: p1_b,
-                c: p1_c,
-            };
-            match core.run(&phase1)? {
-                Outcome::Optimal => {}
-                Outcome::Unbounded => {
-                    *iterations = core.iterations;
-                    return Err(LpError::solver(NAME, "phase 1 is unbounded (numerical)"));
-                }
-            }
-            let s = core.x[n];
-            core.x.truncate(n);
-            let scale = bmax.max(norm(&core.x));
-            if s > FEASIBILITY_TOL * scale {
-                *iterations = core.iterations;
-                out.status = LpStatus::Infeasible;
-                return Ok(());
-            }
-        }
-
-        let phase2 = Problem {
-            n,
-            a: lp.constraints(),
-            b: lp.rhs(),
-            c: lp.objective(),
-        };
-        let outcome = core.run(&phase2);
-        *iterations = core.iterations;
-        match outcome? {
-            Outcome::Unbounded => {
-                out.status = LpStatus::Unbounded;
-            }
-            Outcome::Optimal => {
-                out.x.extend_from_slice(&core.x);
-                out.value = dot(lp.objective(), &core.x);
-                out.duals.resize(m, 0.0);
-                for (pos, &e) in core.basis.iter().enumerate() {
-                    if e < m {
-                        out.duals[e] = core.y[pos].max(0.0);
-                    }
-                }
-            }
-        }
-        Ok(())
+        solve(lp, ws, out, true)
     }
+}
+
+impl LpSolver for BuiltinPrimal {
+    type Workspace = BuiltinWorkspace;
+
+    fn name(&self) -> &'static str {
+        "builtin-primal"
+    }
+
+    fn solve(
+        &self,
+        lp: &DenseLp<'_>,
+        ws: &mut BuiltinWorkspace,
+        out: &mut Solution,
+    ) -> Result<(), LpError> {
+        solve(lp, ws, out, false)
+    }
+}
+
+/// Both phases; `dual`: try the dual simplex first when `b >= 0`.
+fn solve(
+    lp: &DenseLp<'_>,
+    ws: &mut BuiltinWorkspace,
+    out: &mut Solution,
+    dual: bool,
+) -> Result<(), LpError> {
+    let n = lp.num_vars();
+    let m = lp.num_rows();
+    out.x.clear();
+    out.duals.clear();
+    out.value = 0.0;
+    out.status = LpStatus::Optimal;
+
+    let BuiltinWorkspace {
+        core,
+        p1_a,
+        p1_b,
+        p1_c,
+        iterations,
+        method,
+    } = ws;
+    *method = Method::Primal;
+    core.iterations = 0;
+    reset_vec(&mut core.x, n, 0.0);
+
+    let phase1 = lp.rhs().iter().any(|&b| b < 0.0);
+    if phase1 {
+        // Phase 1 on (x, s): rows (a_i / |a_i|, -1) <= b_i / |a_i|, and -s <= 0.
+        let n1 = n + 1;
+        p1_a.clear();
+        p1_b.clear();
+        let mut bmax = 0.0f64;
+        let mut s0 = 0.0f64;
+        for (row, &b) in lp.constraints().chunks_exact(n).zip(lp.rhs()) {
+            let inv = 1.0 / row_norm(row);
+            p1_a.extend(row.iter().map(|a| a * inv));
+            p1_a.push(-1.0);
+            let bi = b * inv;
+            p1_b.push(bi);
+            bmax = bmax.max(bi.abs());
+            s0 = s0.max(-bi);
+        }
+        p1_a.extend(std::iter::repeat_n(0.0, n));
+        p1_a.push(-1.0);
+        p1_b.push(0.0);
+        reset_vec(p1_c, n1, 0.0);
+        p1_c[n] = -1.0;
+        core.x.push(s0);
+        let phase1 = Problem {
+            n: n1,
+            a: p1_a,
+            b: p1_b,
+            c: p1_c,
+        };
+        match core.run(&phase1)? {
+            Outcome::Optimal => {}
+            Outcome::Unbounded => {
+                *iterations = core.iterations;
+                return Err(LpError::solver(NAME, "phase 1 is unbounded (numerical)"));
+            }
+        }
+        let s = core.x[n];
+        core.x.truncate(n);
+        let scale = bmax.max(norm(&core.x));
+        if s > FEASIBILITY_TOL * scale {
+            *iterations = core.iterations;
+            out.status = LpStatus::Infeasible;
+            return Ok(());
+        }
+    }
+
+    let phase2 = Problem {
+        n,
+        a: lp.constraints(),
+        b: lp.rhs(),
+        c: lp.objective(),
+    };
+    let outcome = if !phase1 && dual && core.dual_run(&phase2) {
+        *method = Method::Dual;
+        Ok(Outcome::Optimal)
+    } else {
+        // The primal from the phase-1 point, or from x = 0.
+        if !phase1 {
+            core.x.iter_mut().for_each(|v| *v = 0.0);
+        }
+        core.run(&phase2)
+    };
+    *iterations = core.iterations;
+    match outcome? {
+        Outcome::Unbounded => {
+            out.status = LpStatus::Unbounded;
+        }
+        Outcome::Optimal => {
+            out.x.extend_from_slice(&core.x);
+            out.value = dot(lp.objective(), &core.x);
+            out.duals.resize(m, 0.0);
+            for (pos, &e) in core.basis.iter().enumerate() {
+                if e < m {
+                    out.duals[e] = core.y[pos].max(0.0);
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

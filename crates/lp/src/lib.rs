@@ -32,7 +32,7 @@ pub mod minilp;
 
 pub use any::{default_backend, AnySolver, AnyWorkspace, Backend, BackendError};
 #[cfg(feature = "builtin")]
-pub use builtin::{Builtin, BuiltinWorkspace};
+pub use builtin::{Builtin, BuiltinPrimal, BuiltinWorkspace};
 #[cfg(feature = "highs")]
 pub use good_lp::GoodLpHighs;
 #[cfg(feature = "good_lp")]

@@ -686,6 +686,7 @@ macro_rules! backend_suite {
 }
 
 backend_suite!(builtin, "builtin", fcgrasp_lp::Builtin, 1e-9);
+backend_suite!(builtin_primal, "builtin", fcgrasp_lp::BuiltinPrimal, 1e-9);
 backend_suite!(minilp, "minilp", fcgrasp_lp::Minilp, 1e-7);
 backend_suite!(microlp, "good_lp", fcgrasp_lp::GoodLpMicrolp, 1e-7);
 backend_suite!(clarabel, "good_lp", fcgrasp_lp::GoodLpClarabel, 1e-6);
@@ -729,5 +730,84 @@ mod builtin_vs_minilp {
                 );
             }
         }
+    }
+}
+
+/// The built-in solver's dual simplex against its primal simplex on random LPs with
+/// `b >= 0` (ray shooting, scaled and duplicated rows, and general `b` with zeros), and a
+/// check that the dual path, not a hand-over to the primal, answers the bounded ones.
+#[cfg(feature = "builtin")]
+mod dual_vs_primal {
+    use super::*;
+    use fcgrasp_lp::builtin::Method;
+    use fcgrasp_lp::{Builtin, BuiltinPrimal, BuiltinWorkspace};
+    use proptest::prelude::{any, prop_assert, prop_assert_eq, proptest, ProptestConfig};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn agree(
+            seed in any::<u64>(),
+            n in 1usize..8,
+            k in 1usize..90,
+            scale_exp in -3i32..=3,
+            dups in 0usize..4,
+            zero_b in any::<bool>(),
+        ) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut lp = ray_shooting(&mut rng, n, k);
+            let scale = 10f64.powi(scale_exp);
+            lp.a.iter_mut().for_each(|a| *a *= scale);
+            for _ in 0..dups {
+                let i = rng.random_range(0..k);
+                let row = lp.row(i).to_vec();
+                lp.a.extend(row);
+                lp.b.push(1.0);
+            }
+            if zero_b {
+                // Some right-hand sides 0 (x = 0 is a degenerate vertex), the others spread.
+                for b in &mut lp.b {
+                    *b = if rng.random_bool(0.3) { 0.0 } else { rng.random_range(0.1..3.0) };
+                }
+            }
+            let mut ws = BuiltinWorkspace::default();
+            let dual = solve_checked(&Builtin, &mut ws, &lp, 1e-9);
+            let method = ws.method();
+            let primal = solve_checked(&BuiltinPrimal, &mut ws, &lp, 1e-9);
+            prop_assert_eq!(ws.method(), Method::Primal);
+            prop_assert_eq!(dual.status, primal.status);
+            if dual.status == LpStatus::Optimal {
+                prop_assert!(
+                    (dual.value - primal.value).abs() <= 1e-8 * (1.0 + primal.value.abs()),
+                    "{} vs {}", dual.value, primal.value
+                );
+            }
+            if dual.status == LpStatus::Unbounded {
+                // Only the primal proves unboundedness (with a ray).
+                prop_assert_eq!(method, Method::Primal);
+            }
+        }
+    }
+
+    /// Ray-shooting LPs whose rows positively span R^n (the form-closure case: a bounded
+    /// LP with `P` inside) are all answered by the dual simplex.
+    #[test]
+    fn bounded_ray_shooting_takes_the_dual_path() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut ws = BuiltinWorkspace::default();
+        let mut out = Solution::default();
+        let mut dual = 0;
+        let mut optimal = 0;
+        for case in 0..400 {
+            let k = 7 + case % 120;
+            let lp = ray_shooting(&mut rng, 6, k);
+            Builtin.solve(&lp.dense(), &mut ws, &mut out).unwrap();
+            if out.status == LpStatus::Optimal {
+                optimal += 1;
+                dual += usize::from(ws.method() == Method::Dual);
+            }
+        }
+        assert!(optimal > 100, "{optimal}");
+        assert_eq!(dual, optimal, "hand-overs on bounded LPs");
     }
 }
