@@ -134,6 +134,13 @@ pub const ITERATION_LIMIT_PER_DIM: usize = 50;
 /// holds a box row hands the problem to the primal simplex.
 pub const DUAL_BOX: f64 = 1e6;
 
+/// The dual simplex enters the row with the largest relative violation
+/// `(a_i . x - b_i) / b_i`: the row whose hyperplane cuts the segment from the feasible
+/// `x = 0` to `x` closest to 0. A row with a tiny `b_i` would dominate, so `b_i` is floored
+/// at `DUAL_WEIGHT_FLOOR ||a_i|| D`, `D = max_i b_i / ||a_i||`; the floor also keeps the
+/// rounding of `a_i . x` below the optimality tolerance.
+pub const DUAL_WEIGHT_FLOOR: f64 = 1e-6;
+
 /// Numerically singular bases tolerated (each restarts from `M = I` at the current point)
 /// before the solve fails.
 const MAX_RESETS: usize = 3;
@@ -221,6 +228,9 @@ struct RowState {
     inv_norm: f64,
     /// The row is in the basis (`a_i . x = b_i`).
     active: bool,
+    /// Dual simplex: `1 / max(b_i, DUAL_WEIGHT_FLOOR ||a_i|| D)`, `D` the largest row
+    /// distance (see [`Core::dual_run`]).
+    dual_weight: f64,
 }
 
 /// The ratio-pass state of [`LANES`] consecutive rows `i = LANES * blk + lane`, stored lane
@@ -242,7 +252,8 @@ struct Block {
     /// `max(slack_i, 0) / (a_i . d)` of the last pass for blocking rows, `inf` otherwise
     /// (primal); the violation `-slack_i * dual_scale_i` (dual).
     ratio: [f64; LANES],
-    /// Dual simplex: `1 / ||a_i||` for an inactive row, 0 for an active or padding row.
+    /// Dual simplex: the row's pricing weight (`RowState::dual_weight`) for an inactive
+    /// row, 0 for an active or padding row.
     dual_scale: [f64; LANES],
 }
 
@@ -281,7 +292,8 @@ struct Core {
     /// Dual simplex: per basis position, 1 for a constraint row, `s_k` for the box row of
     /// `x_k`.
     pos_sign: Vec<f64>,
-    /// Dual simplex: the largest row distance `max_i b_i / ||a_i||` of the problem.
+    /// Dual simplex: the largest row distance `D = max_i b_i / ||a_i||` of the problem (1
+    /// when every `b_i` is 0).
     row_dist: f64,
     /// Dual simplex: per basis position, the ratio `y_p / beta_p` of the ratio test (`inf`
     /// when the position cannot leave) and the pivot's cosine `beta_p / ||M^-1 e_p||`.
@@ -421,6 +433,7 @@ impl Core {
                     norm,
                     inv_norm,
                     active: false,
+                    dual_weight: 0.0,
                 });
                 bl.b[lane] = b;
                 bl.slack[lane] = b;
@@ -862,8 +875,9 @@ impl Core {
     /// `x_k` at `s_k R`. One iteration:
     ///
     /// ```text
-    ///     q = the most violated row, by distance (a_q . x - b_q) / ||a_q||
-    ///         (none above the tolerance: x is optimal for the boxed LP)
+    ///     q = the most violated row, by relative violation (a_q . x - b_q) / b_q
+    ///         ([`DUAL_WEIGHT_FLOOR`]; none above the tolerance: x is optimal for the
+    ///         boxed LP)
     ///     beta = M^-T a_q                  a_q in the basis rows' coordinates
     ///     leaving p = argmin y_p / beta_p over beta_p > 0 (box rows: s_k y_p / s_k beta_p),
     ///         which keeps every multiplier >= 0 (dual feasibility); ties go to the
@@ -911,7 +925,11 @@ impl Core {
         if !r.is_finite() {
             return false;
         }
-        self.row_dist = dist;
+        let base = if dist > 0.0 { dist } else { 1.0 };
+        self.row_dist = base;
+        for (row, &b) in self.rows.iter_mut().zip(p.b) {
+            row.dual_weight = 1.0 / b.max(DUAL_WEIGHT_FLOOR * row.norm * base);
+        }
         self.box_sign.clear();
         self.box_sign
             .extend(p.c.iter().map(|&c| if c < 0.0 { -1.0 } else { 1.0 }));
@@ -921,8 +939,10 @@ impl Core {
         self.pos_sign.clone_from(&self.box_sign);
         self.fresh = true;
         self.pending = 0.0;
-        for bl in &mut self.blocks {
-            bl.dual_scale = bl.inv_norm;
+        for (bl, rows) in self.blocks.iter_mut().zip(self.rows.chunks(LANES)) {
+            for (w, r) in bl.dual_scale.iter_mut().zip(rows) {
+                *w = r.dual_weight;
+            }
         }
         reset_vec(&mut self.dual_ratio, n, f64::INFINITY);
         reset_vec(&mut self.dual_cos, n, 0.0);
@@ -931,7 +951,8 @@ impl Core {
 
     /// One pass over all rows: applies the pending step (`slack_i -= tau (a_i . d)` with
     /// `d` in `u`) or recomputes the slacks as `b - A x`, and finds the inactive row with the
-    /// largest violation `-slack_i / ||a_i||`, branch-free per block. Returns the violation
+    /// largest weighted violation `-slack_i w_i` (`RowState::dual_weight`), branch-free per
+    /// block. Returns the violation
     /// (`-inf` when every row is active) and the row.
     #[inline(always)]
     fn violation_pass<const N: usize>(&mut self) -> (f64, usize) {
@@ -1007,7 +1028,7 @@ impl Core {
                 *yp = dot_n::<N>(col, p.c);
             }
             let xinf = self.x.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
-            let tol = FEASIBILITY_TOL * (self.row_dist + xinf);
+            let tol = FEASIBILITY_TOL * (1.0 + xinf / self.row_dist);
             let (vmax, worst) = self.violation_pass::<N>();
             if vmax.is_nan() {
                 break false;
@@ -1105,7 +1126,7 @@ impl Core {
                 self.rows[e].active = false;
                 let bl = &mut self.blocks[e / LANES];
                 bl.gate[e % LANES] = self.rows[e].norm;
-                bl.dual_scale[e % LANES] = self.rows[e].inv_norm;
+                bl.dual_scale[e % LANES] = self.rows[e].dual_weight;
             } else {
                 box_rows -= 1;
             }
