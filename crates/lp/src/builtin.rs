@@ -455,6 +455,7 @@ impl Core {
     }
 
     /// `M = I`: every basis position a pseudo row, no active row.
+    #[inline(always)]
     fn identity_basis(&mut self) {
         let (n, m) = (self.n, self.m);
         reset_vec(&mut self.minv, n * n, 0.0);
@@ -768,6 +769,7 @@ impl Core {
     }
 
     /// Runs the simplex from `M = I` at the current (feasible) `x`.
+    #[inline(always)]
     fn run(&mut self, p: &Problem<'_>) -> Result<Outcome, LpError> {
         match p.n {
             6 => {
@@ -786,6 +788,7 @@ impl Core {
     }
 
     /// The simplex loop, specialised for `n == N` (or any `n` when `N == 0`).
+    #[inline(always)]
     fn iterate<const N: usize>(&mut self, p: &Problem<'_>) -> Result<Outcome, LpError> {
         let (n, m) = (self.n, self.m);
         let threshold = OPTIMALITY_TOL * norm(p.c);
@@ -899,6 +902,7 @@ impl Core {
     /// in a row with a zero step of the dual objective it switches to Bland's rule (the
     /// first violated row, the smallest basis index among ratio ties), which cannot
     /// cycle, until the next non-degenerate pivot.
+    #[inline(always)]
     fn dual_run(&mut self, p: &Problem<'_>) -> bool {
         match p.n {
             6 => self.dual_start::<6>(p) && self.dual_iterate::<6>(p),
@@ -1005,6 +1009,7 @@ impl Core {
 
     /// Bland's entering row: the first inactive row violated by more than `tol` (the
     /// slacks are those of the last [`violation_pass`](Self::violation_pass)).
+    #[inline(always)]
     fn first_violated(&self, tol: f64) -> Option<usize> {
         self.blocks.iter().enumerate().find_map(|(blk, bl)| {
             (0..LANES)
@@ -1014,6 +1019,7 @@ impl Core {
     }
 
     /// The dual simplex loop of [`dual_run`](Self::dual_run), specialised for `n == N`.
+    #[inline(always)]
     fn dual_iterate<const N: usize>(&mut self, p: &Problem<'_>) -> bool {
         let (n, m) = (self.n, self.m);
         let threshold = OPTIMALITY_TOL * norm(p.c);
@@ -1194,8 +1200,56 @@ impl LpSolver for BuiltinPrimal {
     }
 }
 
-/// Both phases; `dual`: try the dual simplex first when `b >= 0`.
+/// Both phases; `dual`: try the dual simplex first when `b >= 0`. With the `simd`
+/// feature the whole solve is compiled twice, for the baseline target and with AVX2
+/// enabled (`pulp`'s x86-v3), and the CPU picks one at run time: the blocks of
+/// [`LANES`] rows become one 256-bit register instead of two 128-bit ones. Both copies
+/// run the same operations in the same order (Rust never fuses a multiply and an add),
+/// so their answers agree bit for bit; a unit test checks that.
 fn solve(
+    lp: &DenseLp<'_>,
+    ws: &mut BuiltinWorkspace,
+    out: &mut Solution,
+    dual: bool,
+) -> Result<(), LpError> {
+    #[cfg(feature = "simd")]
+    {
+        solve_on(pulp::Arch::new(), lp, ws, out, dual)
+    }
+    #[cfg(not(feature = "simd"))]
+    solve_inner(lp, ws, out, dual)
+}
+
+/// [`solve`] on the given instruction set.
+#[cfg(feature = "simd")]
+fn solve_on(
+    arch: pulp::Arch,
+    lp: &DenseLp<'_>,
+    ws: &mut BuiltinWorkspace,
+    out: &mut Solution,
+    dual: bool,
+) -> Result<(), LpError> {
+    struct Op<'a, 'b> {
+        lp: &'a DenseLp<'b>,
+        ws: &'a mut BuiltinWorkspace,
+        out: &'a mut Solution,
+        dual: bool,
+    }
+    impl pulp::WithSimd for Op<'_, '_> {
+        type Output = Result<(), LpError>;
+        // Inlined into pulp's function with the target features, and everything
+        // `solve_inner` calls is `#[inline(always)]` (but the rare refactorisation), so
+        // all of it is compiled with them.
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
+            solve_inner(self.lp, self.ws, self.out, self.dual)
+        }
+    }
+    arch.dispatch(Op { lp, ws, out, dual })
+}
+
+#[inline(always)]
+fn solve_inner(
     lp: &DenseLp<'_>,
     ws: &mut BuiltinWorkspace,
     out: &mut Solution,
@@ -1391,6 +1445,44 @@ mod tests {
             let lp = DenseLp::new(&c, &a, &b).unwrap();
             Builtin.solve(&lp, &mut ws, &mut out).unwrap();
             assert_eq!(buffers(&ws, &out), before, "m = {m}, shift = {shift}");
+        }
+    }
+
+    /// The AVX2 copy of the solver (where the CPU has it) and the baseline copy give the
+    /// same bits on random LPs of both phases and both methods.
+    #[cfg(feature = "simd")]
+    #[test]
+    fn simd_and_baseline_agree_bit_for_bit() {
+        let mut seed = 0x5eed_u64;
+        let mut next = move || {
+            // xorshift64*: enough for test data, no dependency.
+            seed ^= seed >> 12;
+            seed ^= seed << 25;
+            seed ^= seed >> 27;
+            (seed.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut ws = [BuiltinWorkspace::default(), BuiltinWorkspace::default()];
+        let mut out = [Solution::default(), Solution::default()];
+        for case in 0..200 {
+            let n = 1 + case % 7;
+            let m = 1 + (case * 7) % 90;
+            let c: Vec<f64> = (0..n).map(|_| next() - 0.5).collect();
+            let a: Vec<f64> = (0..m * n).map(|_| next() - 0.5).collect();
+            let shift = if case % 3 == 0 { 0.3 } else { 0.0 };
+            let b: Vec<f64> = (0..m).map(|_| next() + 0.01 - shift).collect();
+            let lp = DenseLp::new(&c, &a, &b).unwrap();
+            for dual in [true, false] {
+                let archs = [pulp::Arch::new(), pulp::Arch::Scalar];
+                for ((arch, ws), out) in archs.into_iter().zip(&mut ws).zip(&mut out) {
+                    solve_on(arch, &lp, ws, out, dual).unwrap();
+                }
+                let bits = |s: &Solution| {
+                    let v: Vec<u64> = s.x.iter().chain(&s.duals).map(|v| v.to_bits()).collect();
+                    (s.status, s.value.to_bits(), v)
+                };
+                assert_eq!(bits(&out[0]), bits(&out[1]), "case {case}, dual {dual}");
+                assert_eq!(ws[0].iterations(), ws[1].iterations());
+            }
         }
     }
 
