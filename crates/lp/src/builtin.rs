@@ -299,6 +299,8 @@ struct Core {
     /// when the position cannot leave) and the pivot's cosine `beta_p / ||M^-1 e_p||`.
     dual_ratio: Vec<f64>,
     dual_cos: Vec<f64>,
+    /// Dual simplex: per basis position, `beta_p = a_q . M^-1 e_p` of the entering row.
+    dual_beta: Vec<f64>,
     iterations: usize,
 }
 
@@ -950,6 +952,7 @@ impl Core {
         }
         reset_vec(&mut self.dual_ratio, n, f64::INFINITY);
         reset_vec(&mut self.dual_cos, n, 0.0);
+        reset_vec(&mut self.dual_beta, n, 0.0);
         true
     }
 
@@ -1018,6 +1021,15 @@ impl Core {
         })
     }
 
+    /// `y = M^-T c` from scratch (the dual simplex updates it between refreshes).
+    #[inline(always)]
+    fn dual_multipliers<const N: usize>(&mut self, p: &Problem<'_>) {
+        let n = self.n;
+        for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(dim::<N>(n))) {
+            *yp = dot_n::<N>(col, p.c);
+        }
+    }
+
     /// The dual simplex loop of [`dual_run`](Self::dual_run), specialised for `n == N`.
     #[inline(always)]
     fn dual_iterate<const N: usize>(&mut self, p: &Problem<'_>) -> bool {
@@ -1029,10 +1041,8 @@ impl Core {
         let mut degenerate_run = 0;
         let mut since_refactor = 0;
         let mut iterations = 0;
+        self.dual_multipliers::<N>(p);
         let solved = loop {
-            for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(dim::<N>(n))) {
-                *yp = dot_n::<N>(col, p.c);
-            }
             let xinf = self.x.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
             let tol = FEASIBILITY_TOL * (1.0 + xinf / self.row_dist);
             let (vmax, worst) = self.violation_pass::<N>();
@@ -1071,10 +1081,11 @@ impl Core {
                 .zip(&self.pos_sign)
                 .zip(&self.y)
                 .zip(self.dual_ratio.iter_mut().zip(self.dual_cos.iter_mut()));
-            for (((col, &sgn), &y), (ratio, cos)) in cols {
+            for ((((col, &sgn), &y), (ratio, cos)), beta) in cols.zip(self.dual_beta.iter_mut()) {
                 // A box row s_k x_k <= R is the pseudo row e_k with multiplier s_k y_p.
                 let mult = sgn * y;
-                let dir = sgn * dot_n::<N>(col, aq);
+                *beta = dot_n::<N>(col, aq);
+                let dir = sgn * *beta;
                 let cn = dot_n::<N>(col, col).sqrt();
                 let r = mult.max(0.0) / dir;
                 *ratio = select(dir > gate * cn, r, f64::INFINITY);
@@ -1123,7 +1134,7 @@ impl Core {
             // The step: row q becomes active, the row at `pos` leaves; the slacks follow
             // in the next pass (the entering row's to 0, the leaving row's to -tau).
             self.u.copy_from_slice(&self.minv[pos * n..(pos + 1) * n]);
-            let beta = dot_n::<N>(&self.u, aq);
+            let beta = self.dual_beta[pos];
             let (qb, ql) = (q / LANES, q % LANES);
             let tau = self.blocks[qb].slack[ql] / beta;
             axpy_n::<N>(-tau, &self.u, &mut self.x);
@@ -1136,7 +1147,21 @@ impl Core {
             } else {
                 box_rows -= 1;
             }
-            self.pivot::<N>(p, pos, q, beta);
+            // M^-1 with the betas (a_q . col_j) of the ratio test; then the multipliers:
+            // c = sum_j y_j M_j and a_q = sum_j beta_j M_j give y_pos' = y_pos / beta_pos
+            // and y_j' = y_j - y_pos' beta_j.
+            let inv_beta = 1.0 / beta;
+            for (col, &bj) in self.minv.chunks_exact_mut(dim::<N>(n)).zip(&self.dual_beta) {
+                axpy_n::<N>(bj * inv_beta, &self.u, col);
+            }
+            for (c, &uk) in self.minv[pos * n..(pos + 1) * n].iter_mut().zip(&self.u) {
+                *c = uk * inv_beta;
+            }
+            let theta = self.y[pos] * inv_beta;
+            for (yj, &bj) in self.y.iter_mut().zip(&self.dual_beta) {
+                *yj -= theta * bj;
+            }
+            self.y[pos] = theta;
             self.basis[pos] = q;
             self.pos_sign[pos] = 1.0;
             self.rows[q].active = true;
@@ -1149,14 +1174,17 @@ impl Core {
                 if !self.refactor(p) {
                     break false;
                 }
+                self.dual_multipliers::<N>(p);
                 since_refactor = 0;
             } else if box_rows == 0 && e >= m {
-                // The last box row has left: x = M^-1 b drops the rounding of the steps of
-                // size R, and the next pass recomputes the slacks from it.
+                // The last box row has left: x = M^-1 b and y = M^-T c drop the rounding
+                // of the steps of size R and of the updates, and the next pass recomputes
+                // the slacks from x.
                 self.x.iter_mut().for_each(|v| *v = 0.0);
                 for (col, &e) in self.minv.chunks_exact(dim::<N>(n)).zip(&self.basis) {
                     axpy_n::<N>(-p.b[e], col, &mut self.x);
                 }
+                self.dual_multipliers::<N>(p);
                 self.fresh = true;
                 self.pending = 0.0;
             }
