@@ -4,7 +4,7 @@
 use std::hint::black_box;
 
 use fcgrasp_closure::{ClosureOptions, ClosureTester, Tolerances, Wrench};
-use fcgrasp_lp::{AnySolver, Backend, Builtin};
+use fcgrasp_lp::{AnySolver, Backend, Builtin, BuiltinPrimal, LpSolver};
 use fcgrasp_wrench::{ContactModel, WrenchTable};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -62,6 +62,45 @@ fn pool(label: &str, table: &WrenchTable, fingers: usize, rng: &mut ChaCha8Rng) 
     }
 }
 
+/// A timed solver: an enabled backend, or the built-in solver's primal simplex alone.
+#[derive(Debug, Clone, Copy)]
+enum Solver {
+    Any(Backend),
+    Primal,
+}
+
+/// Times `ClosureTester::test` with `solver` on the pool: the time per test, the
+/// form-closure verdicts, the errors and the verdicts that differ from the built-in ones.
+fn measure<S: LpSolver>(
+    mode: &Mode,
+    p: &Pool,
+    solver: S,
+    options: ClosureOptions,
+) -> (Dist, usize, usize, usize) {
+    let mut tester = ClosureTester::with_options(solver, options);
+    let mut fc = 0;
+    let mut errors = 0;
+    let mut differ = 0;
+    for (g, &ours) in p.grasps.iter().zip(&p.ours) {
+        match tester.test(g) {
+            Ok(v) => {
+                fc += usize::from(v.form_closure);
+                differ += usize::from(v.form_closure != ours);
+            }
+            Err(_) => errors += 1,
+        }
+    }
+    let mut i = 0;
+    let grasps = &p.grasps;
+    let d = per_call(mode, || {
+        i = (i + 1) % grasps.len();
+        if let Some(g) = grasps.get(i) {
+            let _ = black_box(tester.test(black_box(g)).map(|v| v.form_closure));
+        }
+    });
+    (d, fc, errors, differ)
+}
+
 /// 1. The certified closure test ([`ClosureTester::test`]) per enabled backend.
 pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
     eprintln!("bench: closure tests");
@@ -92,59 +131,53 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
             .map(|g| tester.test(g).map(|v| v.form_closure).unwrap_or(false))
             .collect();
         let seven = p.label.starts_with('a');
-        // (name, backend, fast path): with 7 frictionless wrenches the default options
+        // (name, solver, fast path): with 7 frictionless wrenches the default options
         // decide without an LP whatever the backend, so there the built-in default row is
-        // the fast path and every backend's own LP is timed with the fast path off.
-        let mut variants: Vec<(String, Backend, bool)> = Vec::new();
+        // the fast path and every backend's own LP is timed with the fast path off. The
+        // built-in solver's primal simplex alone (`BuiltinPrimal`) follows the built-in rows.
+        let mut variants: Vec<(String, Solver, bool)> = Vec::new();
         if seven {
             variants.push((
                 "builtin (default: 7-wrench fast path, no LP)".into(),
-                Backend::Builtin,
+                Solver::Any(Backend::Builtin),
                 true,
             ));
-            for &b in Backend::available() {
-                variants.push((format!("{} LP (fast path off)", b.name()), b, false));
-            }
-        } else {
-            for &b in Backend::available() {
-                variants.push((format!("{} LP", b.name()), b, true));
+        }
+        for &b in Backend::available() {
+            let name = if seven {
+                format!("{} LP (fast path off)", b.name())
+            } else {
+                format!("{} LP", b.name())
+            };
+            variants.push((name, Solver::Any(b), !seven));
+            if b == Backend::Builtin {
+                let name = if seven {
+                    "builtin, primal simplex only (BuiltinPrimal, fast path off)"
+                } else {
+                    "builtin, primal simplex only (BuiltinPrimal)"
+                };
+                variants.push((name.into(), Solver::Primal, !seven));
             }
         }
         let mut rows: Vec<(String, Dist, usize, usize, usize)> = Vec::new();
         let mut minilp = None;
-        for (name, b, fast_path) in variants {
-            let solver = AnySolver::new(b)?;
+        for (name, solver, fast_path) in variants {
             let options = ClosureOptions {
                 fast_path,
                 ..ClosureOptions::default()
             };
-            let mut tester = ClosureTester::with_options(solver, options);
-            let mut fc = 0;
-            let mut errors = 0;
-            let mut differ = 0;
-            for (g, &ours) in p.grasps.iter().zip(&p.ours) {
-                match tester.test(g) {
-                    Ok(v) => {
-                        fc += usize::from(v.form_closure);
-                        differ += usize::from(v.form_closure != ours);
-                    }
-                    Err(_) => errors += 1,
+            let (d, fc, errors, differ) = match solver {
+                Solver::Any(b) => measure(mode, p, AnySolver::new(b)?, options),
+                Solver::Primal => measure(mode, p, BuiltinPrimal, options),
+            };
+            if let Solver::Any(b) = solver {
+                if fast_path && b == Backend::Builtin {
+                    p.builtin_median = d.median;
                 }
-            }
-            let mut i = 0;
-            let grasps = &p.grasps;
-            let d = per_call(mode, || {
-                i = (i + 1) % grasps.len();
-                if let Some(g) = grasps.get(i) {
-                    let _ = black_box(tester.test(black_box(g)).map(|v| v.form_closure));
+                // minilp's own LP: fast path off on (a), the default elsewhere.
+                if b == Backend::Minilp && fast_path != seven {
+                    minilp = Some(d.median);
                 }
-            });
-            if fast_path && b == Backend::Builtin {
-                p.builtin_median = d.median;
-            }
-            // minilp's own LP: fast path off on (a), the default elsewhere.
-            if b == Backend::Minilp && fast_path != seven {
-                minilp = Some(d.median);
             }
             rows.push((name, d, fc, errors, differ));
         }
@@ -188,9 +221,12 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
          mu = {POOL_MU}, m = {CONE_EDGES}. Each batch cycles through the pool. With the \
          default options the 7-wrench fast path (one LU factorisation, no LP) decides (a) \
          whatever the backend, so (a) shows it once, and every backend's ray-shooting LP \
-         with the fast path off. `ratio to minilp` is this row's median over minilp's LP \
-         (below 1 is faster). Errors are tests the backend could not certify \
-         (`ClosureError`)."
+         with the fast path off. The built-in solver answers these LPs (all have `b = 1 \
+         >= 0`) with its dual simplex from a box start, compiled for AVX2 where the CPU \
+         has it (feature `simd`); the `BuiltinPrimal` row is the same solver with the dual \
+         simplex off, the algorithm it used before. `ratio to minilp` is this row's median \
+         over minilp's LP (below 1 is faster). Errors are tests the backend could not \
+         certify (`ClosureError`)."
     ));
     s.table(&tbl);
     if !targets.is_empty() {
