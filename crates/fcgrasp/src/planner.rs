@@ -22,8 +22,9 @@ use serde::Serialize;
 use crate::error::{Error, ErrorKind};
 use crate::report::{CertificateReport, ContactReport, TraceEntry};
 
-/// The default of [`Planner::max_iterations`]: moves per local search.
-pub const DEFAULT_MAX_ITERATIONS: usize = 10_000;
+/// The default of [`Planner::max_iterations`]: moves per local search (the search crate's
+/// default).
+pub const DEFAULT_MAX_ITERATIONS: usize = fcgrasp_search::DEFAULT_MAX_ITERATIONS;
 
 /// The default of [`ExhaustiveSettings::max_grasps`]: `exhaustive` refuses to start on a
 /// larger search space (about a minute and a half of closure tests at 1 microsecond each).
@@ -314,7 +315,7 @@ impl Planner {
             max_nodes: None,
             time_limit: None,
             seed: 0,
-            starts: 1,
+            starts: TreeOptions::default().starts_per_node,
             probes: fcgrasp_tree::ROOT_PROBES,
             threads: None,
             solver: AnySolver::Builtin(fcgrasp_lp::Builtin),

@@ -4,8 +4,9 @@
 //!
 //! Two simplex methods share one basis representation:
 //!
-//! - When every `b_i >= 0` (the ray-shooting LP: `x = 0` is feasible), [`Builtin`] first
-//!   runs a **dual simplex** from a box start (`Core::dual_run`): it adds the rows
+//! - When every `b_i >= 0` (the ray-shooting LP: `x = 0` is feasible) and there are at
+//!   least [`DUAL_MIN_ROWS_PER_VAR`]` n` rows, [`Builtin`] first runs a **dual simplex**
+//!   from a box start (`Core::dual_run`): it adds the rows
 //!   `s_k x_k <= R` with `s_k = sign(c_k)` and `R = `[`DUAL_BOX`]` max_i b_i / ||a_i||`,
 //!   whose basis is dual feasible, and pivots in the most violated row until `x` is
 //!   feasible. Its `O(m n)` step per pivot has no division, and it needs fewer pivots than
@@ -15,7 +16,8 @@
 //!   to the primal simplex, so the answers are the primal's whenever the dual cannot
 //!   certify its own. [`BuiltinWorkspace::method`] says which one answered.
 //! - Otherwise, and on a hand-over, the **primal simplex** below (with a phase 1 when some
-//!   `b_i < 0`). [`BuiltinPrimal`] uses it on every LP.
+//!   `b_i < 0`). [`BuiltinPrimal`] uses it on every LP, [`BuiltinDual`] tries the dual on
+//!   every LP with `b >= 0`.
 //!
 //! Both end at a basis of `n` active rows whose multipliers are the duals, polished by
 //! one step of iterative refinement.
@@ -141,6 +143,15 @@ pub const DUAL_BOX: f64 = 1e6;
 /// rounding of `a_i . x` below the optimality tolerance.
 pub const DUAL_WEIGHT_FLOOR: f64 = 1e-6;
 
+/// [`Builtin`] runs the dual simplex only on LPs with at least `DUAL_MIN_ROWS_PER_VAR * n`
+/// rows: below that its fixed costs (the box start, the weights, at least `n` pivots to
+/// clear the box) outweigh its cheaper pivots. Measured on ray-shooting LPs of random
+/// airfoil grasps with `n = 6` (LP alone, both methods compiled for AVX2): the primal was
+/// faster at 7 to 50 rows (7 frictionless: 1.25 against 1.9 us; 4 x 12 and 6 x 8 cone
+/// edges: 4 and 15 % faster), the dual from 54 rows on (3 x 18: 9 %, 3 x 20: 14 %,
+/// 4 x 20: 28 %, 5 x 20: 20 % faster).
+pub const DUAL_MIN_ROWS_PER_VAR: usize = 9;
+
 /// Numerically singular bases tolerated (each restarts from `M = I` at the current point)
 /// before the solve fails.
 const MAX_RESETS: usize = 3;
@@ -157,6 +168,24 @@ pub struct Builtin;
 /// primal path, which [`Builtin`] otherwise only takes when the dual hands over.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct BuiltinPrimal;
+
+/// The built-in simplex with the dual simplex on every LP with `b >= 0`, whatever its
+/// size ([`Builtin`] uses it from [`DUAL_MIN_ROWS_PER_VAR`]` n` rows on); for comparison and
+/// for tests of the dual path on small LPs. A hand-over to the primal still happens where
+/// the dual cannot certify its answer.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BuiltinDual;
+
+/// Which method [`solve`] tries first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Choice {
+    /// The dual simplex when `b >= 0` and `m >= DUAL_MIN_ROWS_PER_VAR n`.
+    Auto,
+    /// The primal simplex only.
+    Primal,
+    /// The dual simplex whenever `b >= 0`.
+    Dual,
+}
 
 /// Which simplex produced the last answer of a [`BuiltinWorkspace`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -1207,7 +1236,24 @@ impl LpSolver for Builtin {
         ws: &mut BuiltinWorkspace,
         out: &mut Solution,
     ) -> Result<(), LpError> {
-        solve(lp, ws, out, true)
+        solve(lp, ws, out, Choice::Auto)
+    }
+}
+
+impl LpSolver for BuiltinDual {
+    type Workspace = BuiltinWorkspace;
+
+    fn name(&self) -> &'static str {
+        "builtin-dual"
+    }
+
+    fn solve(
+        &self,
+        lp: &DenseLp<'_>,
+        ws: &mut BuiltinWorkspace,
+        out: &mut Solution,
+    ) -> Result<(), LpError> {
+        solve(lp, ws, out, Choice::Dual)
     }
 }
 
@@ -1224,11 +1270,11 @@ impl LpSolver for BuiltinPrimal {
         ws: &mut BuiltinWorkspace,
         out: &mut Solution,
     ) -> Result<(), LpError> {
-        solve(lp, ws, out, false)
+        solve(lp, ws, out, Choice::Primal)
     }
 }
 
-/// Both phases; `dual`: try the dual simplex first when `b >= 0`. With the `simd`
+/// Both phases, the dual simplex first where `choice` says so. With the `simd`
 /// feature the whole solve is compiled twice, for the baseline target and with AVX2
 /// enabled (`pulp`'s x86-v3), and the CPU picks one at run time: the blocks of
 /// [`LANES`] rows become one 256-bit register instead of two 128-bit ones. Both copies
@@ -1238,14 +1284,14 @@ fn solve(
     lp: &DenseLp<'_>,
     ws: &mut BuiltinWorkspace,
     out: &mut Solution,
-    dual: bool,
+    choice: Choice,
 ) -> Result<(), LpError> {
     #[cfg(feature = "simd")]
     {
-        solve_on(pulp::Arch::new(), lp, ws, out, dual)
+        solve_on(pulp::Arch::new(), lp, ws, out, choice)
     }
     #[cfg(not(feature = "simd"))]
-    solve_inner(lp, ws, out, dual)
+    solve_inner(lp, ws, out, choice)
 }
 
 /// [`solve`] on the given instruction set.
@@ -1255,13 +1301,13 @@ fn solve_on(
     lp: &DenseLp<'_>,
     ws: &mut BuiltinWorkspace,
     out: &mut Solution,
-    dual: bool,
+    choice: Choice,
 ) -> Result<(), LpError> {
     struct Op<'a, 'b> {
         lp: &'a DenseLp<'b>,
         ws: &'a mut BuiltinWorkspace,
         out: &'a mut Solution,
-        dual: bool,
+        choice: Choice,
     }
     impl pulp::WithSimd for Op<'_, '_> {
         type Output = Result<(), LpError>;
@@ -1270,10 +1316,15 @@ fn solve_on(
         // all of it is compiled with them.
         #[inline(always)]
         fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
-            solve_inner(self.lp, self.ws, self.out, self.dual)
+            solve_inner(self.lp, self.ws, self.out, self.choice)
         }
     }
-    arch.dispatch(Op { lp, ws, out, dual })
+    arch.dispatch(Op {
+        lp,
+        ws,
+        out,
+        choice,
+    })
 }
 
 #[inline(always)]
@@ -1281,7 +1332,7 @@ fn solve_inner(
     lp: &DenseLp<'_>,
     ws: &mut BuiltinWorkspace,
     out: &mut Solution,
-    dual: bool,
+    choice: Choice,
 ) -> Result<(), LpError> {
     let n = lp.num_vars();
     let m = lp.num_rows();
@@ -1353,6 +1404,11 @@ fn solve_inner(
         a: lp.constraints(),
         b: lp.rhs(),
         c: lp.objective(),
+    };
+    let dual = match choice {
+        Choice::Auto => m >= DUAL_MIN_ROWS_PER_VAR * n,
+        Choice::Primal => false,
+        Choice::Dual => true,
     };
     let outcome = if !phase1 && dual && core.dual_run(&phase2) {
         *method = Method::Dual;
@@ -1499,16 +1555,16 @@ mod tests {
             let shift = if case % 3 == 0 { 0.3 } else { 0.0 };
             let b: Vec<f64> = (0..m).map(|_| next() + 0.01 - shift).collect();
             let lp = DenseLp::new(&c, &a, &b).unwrap();
-            for dual in [true, false] {
+            for choice in [Choice::Auto, Choice::Primal, Choice::Dual] {
                 let archs = [pulp::Arch::new(), pulp::Arch::Scalar];
                 for ((arch, ws), out) in archs.into_iter().zip(&mut ws).zip(&mut out) {
-                    solve_on(arch, &lp, ws, out, dual).unwrap();
+                    solve_on(arch, &lp, ws, out, choice).unwrap();
                 }
                 let bits = |s: &Solution| {
                     let v: Vec<u64> = s.x.iter().chain(&s.duals).map(|v| v.to_bits()).collect();
                     (s.status, s.value.to_bits(), v)
                 };
-                assert_eq!(bits(&out[0]), bits(&out[1]), "case {case}, dual {dual}");
+                assert_eq!(bits(&out[0]), bits(&out[1]), "case {case}, {choice:?}");
                 assert_eq!(ws[0].iterations(), ws[1].iterations());
             }
         }

@@ -32,7 +32,7 @@ pub mod minilp;
 
 pub use any::{default_backend, AnySolver, AnyWorkspace, Backend, BackendError};
 #[cfg(feature = "builtin")]
-pub use builtin::{Builtin, BuiltinPrimal, BuiltinWorkspace};
+pub use builtin::{Builtin, BuiltinDual, BuiltinPrimal, BuiltinWorkspace};
 #[cfg(feature = "highs")]
 pub use good_lp::GoodLpHighs;
 #[cfg(feature = "good_lp")]

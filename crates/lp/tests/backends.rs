@@ -687,6 +687,7 @@ macro_rules! backend_suite {
 
 backend_suite!(builtin, "builtin", fcgrasp_lp::Builtin, 1e-9);
 backend_suite!(builtin_primal, "builtin", fcgrasp_lp::BuiltinPrimal, 1e-9);
+backend_suite!(builtin_dual, "builtin", fcgrasp_lp::BuiltinDual, 1e-9);
 backend_suite!(minilp, "minilp", fcgrasp_lp::Minilp, 1e-7);
 backend_suite!(microlp, "good_lp", fcgrasp_lp::GoodLpMicrolp, 1e-7);
 backend_suite!(clarabel, "good_lp", fcgrasp_lp::GoodLpClarabel, 1e-6);
@@ -733,14 +734,16 @@ mod builtin_vs_minilp {
     }
 }
 
-/// The built-in solver's dual simplex against its primal simplex on random LPs with
-/// `b >= 0` (ray shooting, scaled and duplicated rows, and general `b` with zeros), and a
-/// check that the dual path, not a hand-over to the primal, answers the bounded ones.
+/// The built-in solver's dual simplex (`BuiltinDual`, on every size) against its primal
+/// simplex on random LPs with `b >= 0` (ray shooting, scaled and duplicated rows, and
+/// general `b` with zeros), and a check that the dual path, not a hand-over to the primal,
+/// answers the bounded ones.
 #[cfg(feature = "builtin")]
 mod dual_vs_primal {
     use super::*;
     use fcgrasp_lp::builtin::Method;
-    use fcgrasp_lp::{Builtin, BuiltinPrimal, BuiltinWorkspace};
+    use fcgrasp_lp::builtin::DUAL_MIN_ROWS_PER_VAR;
+    use fcgrasp_lp::{Builtin, BuiltinDual, BuiltinPrimal, BuiltinWorkspace};
     use proptest::prelude::{any, prop_assert, prop_assert_eq, proptest, ProptestConfig};
 
     proptest! {
@@ -771,7 +774,7 @@ mod dual_vs_primal {
                 }
             }
             let mut ws = BuiltinWorkspace::default();
-            let dual = solve_checked(&Builtin, &mut ws, &lp, 1e-9);
+            let dual = solve_checked(&BuiltinDual, &mut ws, &lp, 1e-9);
             let method = ws.method();
             let primal = solve_checked(&BuiltinPrimal, &mut ws, &lp, 1e-9);
             prop_assert_eq!(ws.method(), Method::Primal);
@@ -790,24 +793,31 @@ mod dual_vs_primal {
     }
 
     /// Ray-shooting LPs whose rows positively span R^n (the form-closure case: a bounded
-    /// LP with `P` inside) are all answered by the dual simplex.
+    /// LP with `P` inside) are all answered by the dual simplex: by `BuiltinDual` at every
+    /// size, by `Builtin` from `DUAL_MIN_ROWS_PER_VAR n` rows on (and by the primal below).
     #[test]
     fn bounded_ray_shooting_takes_the_dual_path() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let mut ws = BuiltinWorkspace::default();
         let mut out = Solution::default();
-        let mut dual = 0;
         let mut optimal = 0;
         for case in 0..400 {
             let k = 7 + case % 120;
             let lp = ray_shooting(&mut rng, 6, k);
-            Builtin.solve(&lp.dense(), &mut ws, &mut out).unwrap();
-            if out.status == LpStatus::Optimal {
-                optimal += 1;
-                dual += usize::from(ws.method() == Method::Dual);
+            BuiltinDual.solve(&lp.dense(), &mut ws, &mut out).unwrap();
+            if out.status != LpStatus::Optimal {
+                continue;
             }
+            optimal += 1;
+            assert_eq!(ws.method(), Method::Dual, "hand-over at k = {k}");
+            Builtin.solve(&lp.dense(), &mut ws, &mut out).unwrap();
+            let expect = if k >= DUAL_MIN_ROWS_PER_VAR * 6 {
+                Method::Dual
+            } else {
+                Method::Primal
+            };
+            assert_eq!(ws.method(), expect, "k = {k}");
         }
-        assert!(optimal > 100, "{optimal}");
-        assert_eq!(dual, optimal, "hand-overs on bounded LPs");
+        assert!(optimal > 300, "{optimal}");
     }
 }

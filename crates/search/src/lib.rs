@@ -51,6 +51,6 @@ pub use filter::{FeasibilityFilter, NoFilter};
 pub use heuristic::{Heuristic, HeuristicKind, Po, PoMinusPq};
 pub use local::{
     check_grasp, initial_grasp, LocalSearch, Move, Neighborhood, Par, Problem, SearchError,
-    SearchOptions, SearchResult, Status, TraceStep,
+    SearchOptions, SearchResult, Status, TraceStep, DEFAULT_MAX_ITERATIONS,
 };
 pub use multistart::{multi_start, MultiStartResult};

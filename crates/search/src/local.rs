@@ -89,6 +89,9 @@ pub const PAR_MIN_WORK: usize = 4096;
 /// ratio: a ray-shooting LP costs about a thousand times a centroid update).
 pub const LP_WORK: usize = 1000;
 
+/// The default of [`SearchOptions::max_iterations`].
+pub const DEFAULT_MAX_ITERATIONS: usize = 10_000;
+
 /// Options of a local search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SearchOptions {
@@ -121,7 +124,7 @@ pub struct SearchOptions {
 impl Default for SearchOptions {
     fn default() -> Self {
         SearchOptions {
-            max_iterations: 10_000,
+            max_iterations: DEFAULT_MAX_ITERATIONS,
             neighborhood: Neighborhood::default(),
             local_optimal: false,
             par: Par::Seq,

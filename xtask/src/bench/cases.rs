@@ -216,8 +216,8 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
         if h == HeuristicKind::PoMinusPq && hood == Neighborhood::Cell {
             par_note = format!(
                 "Target of issue 4 for (b): parallel at least {PAR_TARGET} times faster on 2 \
-                 cores; measured {} with the cell neighbourhood ({}).",
-                fmt_ratio(seq.median, par.median),
+                 cores; measured {:.3} with the cell neighbourhood ({}).",
+                seq.median / par.median,
                 met(seq.median / par.median >= PAR_TARGET)
             );
         }

@@ -4,7 +4,7 @@
 use std::hint::black_box;
 
 use fcgrasp_closure::{ClosureOptions, ClosureTester, Tolerances, Wrench};
-use fcgrasp_lp::{AnySolver, Backend, Builtin, BuiltinPrimal, LpSolver};
+use fcgrasp_lp::{AnySolver, Backend, Builtin, BuiltinDual, BuiltinPrimal, LpSolver};
 use fcgrasp_wrench::{ContactModel, WrenchTable};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -62,11 +62,12 @@ fn pool(label: &str, table: &WrenchTable, fingers: usize, rng: &mut ChaCha8Rng) 
     }
 }
 
-/// A timed solver: an enabled backend, or the built-in solver's primal simplex alone.
+/// A timed solver: an enabled backend, or one of the built-in solver's two methods alone.
 #[derive(Debug, Clone, Copy)]
 enum Solver {
     Any(Backend),
     Primal,
+    Dual,
 }
 
 /// Times `ClosureTester::test` with `solver` on the pool: the time per test, the
@@ -151,12 +152,17 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
             };
             variants.push((name, Solver::Any(b), !seven));
             if b == Backend::Builtin {
-                let name = if seven {
-                    "builtin, primal simplex only (BuiltinPrimal, fast path off)"
-                } else {
-                    "builtin, primal simplex only (BuiltinPrimal)"
-                };
-                variants.push((name.into(), Solver::Primal, !seven));
+                let off = if seven { ", fast path off" } else { "" };
+                variants.push((
+                    format!("builtin, primal simplex only (BuiltinPrimal{off})"),
+                    Solver::Primal,
+                    !seven,
+                ));
+                variants.push((
+                    format!("builtin, dual simplex only (BuiltinDual{off})"),
+                    Solver::Dual,
+                    !seven,
+                ));
             }
         }
         let mut rows: Vec<(String, Dist, usize, usize, usize)> = Vec::new();
@@ -169,6 +175,7 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
             let (d, fc, errors, differ) = match solver {
                 Solver::Any(b) => measure(mode, p, AnySolver::new(b)?, options),
                 Solver::Primal => measure(mode, p, BuiltinPrimal, options),
+                Solver::Dual => measure(mode, p, BuiltinDual, options),
             };
             if let Solver::Any(b) = solver {
                 if fast_path && b == Backend::Builtin {
@@ -221,12 +228,14 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
          mu = {POOL_MU}, m = {CONE_EDGES}. Each batch cycles through the pool. With the \
          default options the 7-wrench fast path (one LU factorisation, no LP) decides (a) \
          whatever the backend, so (a) shows it once, and every backend's ray-shooting LP \
-         with the fast path off. The built-in solver answers these LPs (all have `b = 1 \
-         >= 0`) with its dual simplex from a box start, compiled for AVX2 where the CPU \
-         has it (feature `simd`); the `BuiltinPrimal` row is the same solver with the dual \
-         simplex off, the algorithm it used before. `ratio to minilp` is this row's median \
-         over minilp's LP (below 1 is faster). Errors are tests the backend could not \
-         certify (`ClosureError`)."
+         with the fast path off. The built-in solver, compiled for AVX2 where the CPU has \
+         it (feature `simd`), answers these LPs (all have `b = 1 >= 0`) with its dual \
+         simplex from a box start when they have at least {} rows per variable (b and c), \
+         and with its primal simplex otherwise (a); the `BuiltinPrimal` and `BuiltinDual` \
+         rows force one method. `ratio to minilp` is this row's median over minilp's LP \
+         (below 1 is faster). Errors are tests the backend could not certify \
+         (`ClosureError`).",
+        fcgrasp_lp::builtin::DUAL_MIN_ROWS_PER_VAR
     ));
     s.table(&tbl);
     if !targets.is_empty() {
