@@ -963,7 +963,8 @@ impl Core {
         let base = if dist > 0.0 { dist } else { 1.0 };
         self.row_dist = base;
         for (row, &b) in self.rows.iter_mut().zip(p.b) {
-            row.dual_weight = 1.0 / b.max(DUAL_WEIGHT_FLOOR * row.norm * base);
+            // Finite even when the floor underflows, so that 0 * weight stays 0.
+            row.dual_weight = (1.0 / b.max(DUAL_WEIGHT_FLOOR * row.norm * base)).min(f64::MAX);
         }
         self.box_sign.clear();
         self.box_sign
@@ -988,8 +989,9 @@ impl Core {
     /// One pass over all rows: applies the pending step (`slack_i -= tau (a_i . d)` with
     /// `d` in `u`) or recomputes the slacks as `b - A x`, and finds the inactive row with the
     /// largest weighted violation `-slack_i w_i` (`RowState::dual_weight`), branch-free per
-    /// block. Returns the violation
-    /// (`-inf` when every row is active) and the row.
+    /// block. Returns that violation (at most 0 when no inactive row is violated) and its
+    /// row. The slacks stay finite because every step `tau` is (the caller checks), so no
+    /// violation is NaN.
     #[inline(always)]
     fn violation_pass<const N: usize>(&mut self) -> (f64, usize) {
         let n = self.n;
@@ -1166,6 +1168,9 @@ impl Core {
             let beta = self.dual_beta[pos];
             let (qb, ql) = (q / LANES, q % LANES);
             let tau = self.blocks[qb].slack[ql] / beta;
+            if !tau.is_finite() {
+                break false;
+            }
             axpy_n::<N>(-tau, &self.u, &mut self.x);
             self.pending = tau;
             if e < m {
