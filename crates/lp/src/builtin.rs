@@ -408,6 +408,15 @@ fn mat_vec_n<const N: usize>(cols: &[[f64; LANES]], v: &[f64], s: &mut [f64; LAN
     }
 }
 
+/// `b - M x` for the `LANES x N` block `cols` stored column by column (the slacks of
+/// [`LANES`] rows at `x`).
+#[inline(always)]
+fn residual_n<const N: usize>(cols: &[[f64; LANES]], x: &[f64], b: &[f64; LANES]) -> [f64; LANES] {
+    let mut ax = [0.0; LANES];
+    mat_vec_n::<N>(cols, x, &mut ax);
+    std::array::from_fn(|l| b[l] - ax[l])
+}
+
 /// `if c { a } else { b }` on the bits, so that it compiles to no branch (a select the
 /// branch predictor cannot miss).
 #[inline(always)]
@@ -736,9 +745,7 @@ impl Core {
             let mut s = [0.0; LANES];
             mat_vec_n::<N>(cols, u, &mut s);
             let slack: [f64; LANES] = if fresh {
-                let mut ax = [0.0; LANES];
-                mat_vec_n::<N>(cols, x, &mut ax);
-                std::array::from_fn(|l| bl.b[l] - ax[l])
+                residual_n::<N>(cols, x, &bl.b)
             } else {
                 std::array::from_fn(|l| bl.slack[l] - t_prev * bl.ad[l])
             };
@@ -1006,9 +1013,7 @@ impl Core {
             .zip(self.blocks.iter_mut())
         {
             let slack: [f64; LANES] = if fresh {
-                let mut ax = [0.0; LANES];
-                mat_vec_n::<N>(cols, x, &mut ax);
-                std::array::from_fn(|l| bl.b[l] - ax[l])
+                residual_n::<N>(cols, x, &bl.b)
             } else {
                 let mut ad = [0.0; LANES];
                 mat_vec_n::<N>(cols, u, &mut ad);
@@ -1228,56 +1233,31 @@ impl Core {
     }
 }
 
-impl LpSolver for Builtin {
-    type Workspace = BuiltinWorkspace;
+/// `impl LpSolver` for a built-in solver value that runs [`solve`] with a [`Choice`].
+macro_rules! builtin_solver {
+    ($solver:ty, $name:expr, $choice:expr) => {
+        impl LpSolver for $solver {
+            type Workspace = BuiltinWorkspace;
 
-    fn name(&self) -> &'static str {
-        NAME
-    }
+            fn name(&self) -> &'static str {
+                $name
+            }
 
-    fn solve(
-        &self,
-        lp: &DenseLp<'_>,
-        ws: &mut BuiltinWorkspace,
-        out: &mut Solution,
-    ) -> Result<(), LpError> {
-        solve(lp, ws, out, Choice::Auto)
-    }
+            fn solve(
+                &self,
+                lp: &DenseLp<'_>,
+                ws: &mut BuiltinWorkspace,
+                out: &mut Solution,
+            ) -> Result<(), LpError> {
+                solve(lp, ws, out, $choice)
+            }
+        }
+    };
 }
 
-impl LpSolver for BuiltinDual {
-    type Workspace = BuiltinWorkspace;
-
-    fn name(&self) -> &'static str {
-        "builtin-dual"
-    }
-
-    fn solve(
-        &self,
-        lp: &DenseLp<'_>,
-        ws: &mut BuiltinWorkspace,
-        out: &mut Solution,
-    ) -> Result<(), LpError> {
-        solve(lp, ws, out, Choice::Dual)
-    }
-}
-
-impl LpSolver for BuiltinPrimal {
-    type Workspace = BuiltinWorkspace;
-
-    fn name(&self) -> &'static str {
-        "builtin-primal"
-    }
-
-    fn solve(
-        &self,
-        lp: &DenseLp<'_>,
-        ws: &mut BuiltinWorkspace,
-        out: &mut Solution,
-    ) -> Result<(), LpError> {
-        solve(lp, ws, out, Choice::Primal)
-    }
-}
+builtin_solver!(Builtin, NAME, Choice::Auto);
+builtin_solver!(BuiltinDual, "builtin-dual", Choice::Dual);
+builtin_solver!(BuiltinPrimal, "builtin-primal", Choice::Primal);
 
 /// Both phases, the dual simplex first where `choice` says so. With the `simd`
 /// feature the whole solve is compiled twice, for the baseline target and with AVX2

@@ -189,6 +189,27 @@ fn ray_shooting(rng: &mut ChaCha8Rng, n: usize, k: usize) -> Lp {
     }
 }
 
+/// [`ray_shooting`] with every row scaled by `10^scale_exp` and `dups` random rows repeated.
+#[cfg(feature = "builtin")]
+fn scaled_ray_shooting(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    k: usize,
+    scale_exp: i32,
+    dups: usize,
+) -> Lp {
+    let mut lp = ray_shooting(rng, n, k);
+    let scale = 10f64.powi(scale_exp);
+    lp.a.iter_mut().for_each(|a| *a *= scale);
+    for _ in 0..dups {
+        let i = rng.random_range(0..k);
+        let row = lp.row(i).to_vec();
+        lp.a.extend(row);
+        lp.b.push(1.0);
+    }
+    lp
+}
+
 /// Solves the square system `m x = r` (row-major), `None` when nearly singular.
 fn solve_square(n: usize, m: &[f64], r: &[f64]) -> Option<Vec<f64>> {
     let mut a: Vec<Vec<f64>> = (0..n)
@@ -711,15 +732,7 @@ mod builtin_vs_minilp {
         #[test]
         fn agree(seed in any::<u64>(), k in 1usize..60, scale_exp in -3i32..=3, dups in 0usize..4) {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let mut lp = ray_shooting(&mut rng, 6, k);
-            let scale = 10f64.powi(scale_exp);
-            lp.a.iter_mut().for_each(|a| *a *= scale);
-            for _ in 0..dups {
-                let i = rng.random_range(0..k);
-                let row = lp.row(i).to_vec();
-                lp.a.extend(row);
-                lp.b.push(1.0);
-            }
+            let lp = scaled_ray_shooting(&mut rng, 6, k, scale_exp, dups);
             let mut ws = fcgrasp_lp::BuiltinWorkspace::default();
             let ours = solve_checked(&fcgrasp_lp::Builtin, &mut ws, &lp, 1e-9);
             let theirs = solve_checked(&fcgrasp_lp::Minilp, &mut (), &lp, 1e-7);
@@ -758,15 +771,7 @@ mod dual_vs_primal {
             zero_b in any::<bool>(),
         ) {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let mut lp = ray_shooting(&mut rng, n, k);
-            let scale = 10f64.powi(scale_exp);
-            lp.a.iter_mut().for_each(|a| *a *= scale);
-            for _ in 0..dups {
-                let i = rng.random_range(0..k);
-                let row = lp.row(i).to_vec();
-                lp.a.extend(row);
-                lp.b.push(1.0);
-            }
+            let mut lp = scaled_ray_shooting(&mut rng, n, k, scale_exp, dups);
             if zero_b {
                 // Some right-hand sides 0 (x = 0 is a degenerate vertex), the others spread.
                 for b in &mut lp.b {
