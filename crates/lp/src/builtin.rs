@@ -255,8 +255,6 @@ struct RowState {
     norm: f64,
     /// `1 / norm`.
     inv_norm: f64,
-    /// The row is in the basis (`a_i . x = b_i`).
-    active: bool,
     /// Dual simplex: `1 / max(b_i, DUAL_WEIGHT_FLOOR ||a_i|| D)`, `D` the largest row
     /// distance (see [`Core::dual_run`]).
     dual_weight: f64,
@@ -315,9 +313,6 @@ struct Core {
     /// The step `t` of the last pivot, not yet applied to the slacks of the inactive rows
     /// (the next ratio pass applies `slack_i -= t * ad_i` as it goes).
     pending: f64,
-    /// Dual simplex: the sign `s_k` of the starting box row `s_k x_k <= R` of each
-    /// variable (see [`Core::dual_run`]).
-    box_sign: Vec<f64>,
     /// Dual simplex: per basis position, 1 for a constraint row, `s_k` for the box row of
     /// `x_k`.
     pos_sign: Vec<f64>,
@@ -328,8 +323,8 @@ struct Core {
     /// when the position cannot leave) and the pivot's cosine `beta_p / ||M^-1 e_p||`.
     dual_ratio: Vec<f64>,
     dual_cos: Vec<f64>,
-    /// Dual simplex: per basis position, `beta_p = a_q . M^-1 e_p` of the entering row.
-    dual_beta: Vec<f64>,
+    /// Per basis position, `beta_p = a_q . M^-1 e_p` of the entering row `q`.
+    beta: Vec<f64>,
     iterations: usize,
 }
 
@@ -472,7 +467,6 @@ impl Core {
                 self.rows.push(RowState {
                     norm,
                     inv_norm,
-                    active: false,
                     dual_weight: 0.0,
                 });
                 bl.b[lane] = b;
@@ -492,6 +486,7 @@ impl Core {
         reset_vec(&mut self.u, n, 0.0);
         reset_vec(&mut self.v, n, 0.0);
         reset_vec(&mut self.w, n, 0.0);
+        reset_vec(&mut self.beta, n, 0.0);
     }
 
     /// `M = I`: every basis position a pseudo row, no active row.
@@ -504,7 +499,6 @@ impl Core {
         }
         self.basis.clear();
         self.basis.extend(m..m + n);
-        self.rows.iter_mut().for_each(|r| r.active = false);
         for (bl, rows) in self.blocks.iter_mut().zip(self.rows.chunks(LANES)) {
             for (g, r) in bl.gate.iter_mut().zip(rows) {
                 *g = r.norm;
@@ -589,9 +583,7 @@ impl Core {
         }
         self.x.copy_from_slice(&x0);
         // y0 = M^-T c; rc = c - M^T y0 (in x0's buffer); y = y0 + M^-T rc.
-        for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(dim::<N>(n))) {
-            *yp = dot_n::<N>(col, p.c);
-        }
+        self.multipliers::<N>(p);
         x0.copy_from_slice(p.c);
         for (&e, &yp) in self.basis.iter().zip(&self.y) {
             if e < m {
@@ -794,12 +786,26 @@ impl Core {
     fn pivot<const N: usize>(&mut self, p: &Problem<'_>, pos: usize, q: usize, alpha: f64) {
         let n = self.n;
         let aq = p.row(q);
+        for (b, col) in self
+            .beta
+            .iter_mut()
+            .zip(self.minv.chunks_exact(dim::<N>(n)))
+        {
+            *b = dot_n::<N>(aq, col);
+        }
+        self.update_inverse::<N>(pos, alpha);
+    }
+
+    /// [`pivot`](Self::pivot) with the `beta_j = a_q . col_j` already in `beta` (the dual
+    /// simplex's ratio test computes them).
+    #[inline(always)]
+    fn update_inverse<const N: usize>(&mut self, pos: usize, alpha: f64) {
+        let n = self.n;
         let u = &self.u[..n];
-        // Every column, `pos` included, loses `u (a_q . col_j) / alpha` (no branch per
-        // column); then column `pos` is overwritten.
-        for col in self.minv.chunks_exact_mut(dim::<N>(n)) {
-            let f = dot_n::<N>(aq, col) / alpha;
-            axpy_n::<N>(f, u, col);
+        // Every column, `pos` included, loses `u beta_j / alpha` (no branch per column);
+        // then column `pos` is overwritten.
+        for (col, &bj) in self.minv.chunks_exact_mut(dim::<N>(n)).zip(&self.beta) {
+            axpy_n::<N>(bj / alpha, u, col);
         }
         for (c, &uk) in self.minv[pos * n..(pos + 1) * n].iter_mut().zip(u) {
             *c = uk / alpha;
@@ -881,7 +887,6 @@ impl Core {
             self.pending = t;
             let leaving = self.basis[pos];
             if leaving < m {
-                self.rows[leaving].active = false;
                 let bl = &mut self.blocks[leaving / LANES];
                 let l = leaving % LANES;
                 bl.slack[l] = 0.0;
@@ -891,7 +896,6 @@ impl Core {
 
             self.pivot::<N>(p, pos, q, sigma * q_ad);
             self.basis[pos] = q;
-            self.rows[q].active = true;
             let bl = &mut self.blocks[qb];
             bl.slack[ql] = 0.0;
             bl.ad[ql] = 0.0;
@@ -973,13 +977,13 @@ impl Core {
             // Finite even when the floor underflows, so that 0 * weight stays 0.
             row.dual_weight = (1.0 / b.max(DUAL_WEIGHT_FLOOR * row.norm * base)).min(f64::MAX);
         }
-        self.box_sign.clear();
-        self.box_sign
+        // Basis position k holds the box row s_k x_k <= R.
+        self.pos_sign.clear();
+        self.pos_sign
             .extend(p.c.iter().map(|&c| if c < 0.0 { -1.0 } else { 1.0 }));
-        for (x, &s) in self.x.iter_mut().zip(&self.box_sign) {
+        for (x, &s) in self.x.iter_mut().zip(&self.pos_sign) {
             *x = s * r;
         }
-        self.pos_sign.clone_from(&self.box_sign);
         self.fresh = true;
         self.pending = 0.0;
         for (bl, rows) in self.blocks.iter_mut().zip(self.rows.chunks(LANES)) {
@@ -989,7 +993,6 @@ impl Core {
         }
         reset_vec(&mut self.dual_ratio, n, f64::INFINITY);
         reset_vec(&mut self.dual_cos, n, 0.0);
-        reset_vec(&mut self.dual_beta, n, 0.0);
         true
     }
 
@@ -1057,9 +1060,9 @@ impl Core {
         })
     }
 
-    /// `y = M^-T c` from scratch (the dual simplex updates it between refreshes).
+    /// `y = M^-T c` from scratch (`y_p` = column `p` of `M^-1` dotted with `c`).
     #[inline(always)]
-    fn dual_multipliers<const N: usize>(&mut self, p: &Problem<'_>) {
+    fn multipliers<const N: usize>(&mut self, p: &Problem<'_>) {
         let n = self.n;
         for (yp, col) in self.y.iter_mut().zip(self.minv.chunks_exact(dim::<N>(n))) {
             *yp = dot_n::<N>(col, p.c);
@@ -1077,14 +1080,11 @@ impl Core {
         let mut degenerate_run = 0;
         let mut since_refactor = 0;
         let mut iterations = 0;
-        self.dual_multipliers::<N>(p);
+        self.multipliers::<N>(p);
         let solved = loop {
             let xinf = self.x.iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
             let tol = FEASIBILITY_TOL * (1.0 + xinf / self.row_dist);
             let (vmax, worst) = self.violation_pass::<N>();
-            if vmax.is_nan() {
-                break false;
-            }
             if vmax <= tol {
                 // Optimal for the boxed LP; for the LP when no box row is left and the
                 // multipliers are (still) dual feasible.
@@ -1095,10 +1095,7 @@ impl Core {
                 break true;
             }
             let q = if bland {
-                match self.first_violated(tol) {
-                    Some(q) => q,
-                    None => worst,
-                }
+                self.first_violated(tol).unwrap_or(worst)
             } else {
                 worst
             };
@@ -1117,7 +1114,7 @@ impl Core {
                 .zip(&self.pos_sign)
                 .zip(&self.y)
                 .zip(self.dual_ratio.iter_mut().zip(self.dual_cos.iter_mut()));
-            for ((((col, &sgn), &y), (ratio, cos)), beta) in cols.zip(self.dual_beta.iter_mut()) {
+            for ((((col, &sgn), &y), (ratio, cos)), beta) in cols.zip(self.beta.iter_mut()) {
                 // A box row s_k x_k <= R is the pseudo row e_k with multiplier s_k y_p.
                 let mult = sgn * y;
                 *beta = dot_n::<N>(col, aq);
@@ -1170,7 +1167,7 @@ impl Core {
             // The step: row q becomes active, the row at `pos` leaves; the slacks follow
             // in the next pass (the entering row's to 0, the leaving row's to -tau).
             self.u.copy_from_slice(&self.minv[pos * n..(pos + 1) * n]);
-            let beta = self.dual_beta[pos];
+            let beta = self.beta[pos];
             let (qb, ql) = (q / LANES, q % LANES);
             let tau = self.blocks[qb].slack[ql] / beta;
             if !tau.is_finite() {
@@ -1179,7 +1176,6 @@ impl Core {
             axpy_n::<N>(-tau, &self.u, &mut self.x);
             self.pending = tau;
             if e < m {
-                self.rows[e].active = false;
                 let bl = &mut self.blocks[e / LANES];
                 bl.gate[e % LANES] = self.rows[e].norm;
                 bl.dual_scale[e % LANES] = self.rows[e].dual_weight;
@@ -1189,21 +1185,14 @@ impl Core {
             // M^-1 with the betas (a_q . col_j) of the ratio test; then the multipliers:
             // c = sum_j y_j M_j and a_q = sum_j beta_j M_j give y_pos' = y_pos / beta_pos
             // and y_j' = y_j - y_pos' beta_j.
-            let inv_beta = 1.0 / beta;
-            for (col, &bj) in self.minv.chunks_exact_mut(dim::<N>(n)).zip(&self.dual_beta) {
-                axpy_n::<N>(bj * inv_beta, &self.u, col);
-            }
-            for (c, &uk) in self.minv[pos * n..(pos + 1) * n].iter_mut().zip(&self.u) {
-                *c = uk * inv_beta;
-            }
-            let theta = self.y[pos] * inv_beta;
-            for (yj, &bj) in self.y.iter_mut().zip(&self.dual_beta) {
+            self.update_inverse::<N>(pos, beta);
+            let theta = self.y[pos] / beta;
+            for (yj, &bj) in self.y.iter_mut().zip(&self.beta) {
                 *yj -= theta * bj;
             }
             self.y[pos] = theta;
             self.basis[pos] = q;
             self.pos_sign[pos] = 1.0;
-            self.rows[q].active = true;
             let bl = &mut self.blocks[qb];
             bl.gate[ql] = f64::INFINITY;
             bl.dual_scale[ql] = 0.0;
@@ -1213,7 +1202,7 @@ impl Core {
                 if !self.refactor(p) {
                     break false;
                 }
-                self.dual_multipliers::<N>(p);
+                self.multipliers::<N>(p);
                 since_refactor = 0;
             } else if box_rows == 0 && e >= m {
                 // The last box row has left: x = M^-1 b and y = M^-T c drop the rounding
@@ -1223,7 +1212,7 @@ impl Core {
                 for (col, &e) in self.minv.chunks_exact(dim::<N>(n)).zip(&self.basis) {
                     axpy_n::<N>(-p.b[e], col, &mut self.x);
                 }
-                self.dual_multipliers::<N>(p);
+                self.multipliers::<N>(p);
                 self.fresh = true;
                 self.pending = 0.0;
             }
