@@ -43,13 +43,18 @@
 #![deny(missing_docs)]
 
 pub mod exhaustive;
+pub mod portfolio;
 pub mod refine;
 pub mod tree;
 
 pub use exhaustive::{exhaustive, ExhaustiveOptions, ExhaustiveResult};
+pub use portfolio::{
+    Member, Portfolio, PortfolioOptions, PortfolioResult, PortfolioStats, Shares, HEAD_START,
+    TREE_LEAD,
+};
 pub use refine::Side;
 pub use tree::{
-    Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome, TreeError, TreeOptions,
-    TreeResult, TreeSearch, TreeStats, TreeTraceStep, ROOT_PROBES, SEPARATION_TOLERANCE,
-    UNION_DIRECT, UNION_ROUNDS,
+    Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome, Started, TreeError,
+    TreeOptions, TreeResult, TreeRun, TreeSearch, TreeStats, TreeTraceStep, ROOT_PROBES,
+    SEPARATION_TOLERANCE, UNION_DIRECT, UNION_ROUNDS,
 };

@@ -61,6 +61,11 @@ pub struct TreeOptions {
     pub record_tree: bool,
     /// The base separation tolerance (at least [`SEPARATION_TOLERANCE`] is sensible).
     pub separation_tolerance: f64,
+    /// Keep at most this many steps of the concatenated trace (when the node searches record
+    /// traces): the first half and the last half, counting the steps left out in
+    /// [`TreeResult::trace_omitted`], so a long search's memory does not grow with its
+    /// running time. `None` keeps every step.
+    pub trace_cap: Option<usize>,
     /// Before searching a node below the root, test whether the primitive wrenches of all
     /// its points together positively span R^6; if they do not, no grasp of the node can,
     /// and the node is a leaf ([`NodeResult::Pruned`]). Exact (it only removes nodes
@@ -77,6 +82,7 @@ impl Default for TreeOptions {
             max_nodes: None,
             time_limit: None,
             record_tree: false,
+            trace_cap: None,
             separation_tolerance: SEPARATION_TOLERANCE,
             prune_union: true,
         }
@@ -98,6 +104,10 @@ pub enum NoSolutionReason {
     TreeExhausted,
     /// No grasp at all meets the allowed sets and the per-finger filter.
     NoFeasibleGrasp,
+    /// The primitive wrenches of all the points the fingers may take together do not
+    /// positively span R^6, so no grasp drawn from them can (the union test of
+    /// [`TreeOptions::prune_union`] applied to the root).
+    NoSpanningUnion,
 }
 
 impl std::fmt::Display for NoSolutionReason {
@@ -109,6 +119,7 @@ impl std::fmt::Display for NoSolutionReason {
             ),
             NoSolutionReason::TreeExhausted => write!(f, "the whole search tree was explored"),
             NoSolutionReason::NoFeasibleGrasp => write!(f, "no grasp meets the fingers' feasibility constraints"),
+            NoSolutionReason::NoSpanningUnion => write!(f, "the wrenches of all the allowed points together do not positively span R^6"),
         }
     }
 }
@@ -229,8 +240,11 @@ pub struct TreeResult {
     pub stats: TreeStats,
     /// The nodes, when [`TreeOptions::record_tree`].
     pub nodes: Vec<NodeRecord>,
-    /// Every node search's trace, concatenated, when the search records traces.
+    /// Every node search's trace, concatenated, when the search records traces (its first
+    /// and last steps when [`TreeOptions::trace_cap`] cut it).
     pub trace: Vec<TreeTraceStep>,
+    /// Trace steps left out by [`TreeOptions::trace_cap`], between the kept head and tail.
+    pub trace_omitted: usize,
 }
 
 /// A tree-search failure (no solution and budget exhaustion are outcomes, not errors).
@@ -295,6 +309,177 @@ struct Frame {
     union_spans: Option<bool>,
 }
 
+/// A tree search in progress: the depth-first stack of refined nodes, the next node to
+/// search, and the counters so far. Made by [`TreeRun::start`], advanced by
+/// [`TreeSearch::step`]; its memory is the stack (one frame per level of the current path)
+/// plus, when asked for, the trace and the node records.
+#[derive(Debug)]
+pub struct TreeRun {
+    started: Instant,
+    deadline: Option<Instant>,
+    search_options: SearchOptions,
+    fingers: usize,
+    stats: TreeStats,
+    nodes: Vec<NodeRecord>,
+    trace: CappedTrace,
+    stack: Vec<Frame>,
+    pending: Option<Pending>,
+    next_id: usize,
+    root_empty: bool,
+}
+
+/// What [`TreeRun::start`] gives: an answer without a search, or a run to step.
+#[derive(Debug)]
+pub enum Started {
+    /// Answered at once (too few fingers for the contact model).
+    Done(TreeResult),
+    /// The root node is ready to search.
+    Running(Box<TreeRun>),
+}
+
+impl TreeRun {
+    /// Validates the arguments and prepares the root: one cell of the points the filter
+    /// allows (finger-independent filters), else one cell per finger. The time limit of
+    /// `options` counts from here.
+    pub fn start<F: FeasibilityFilter + ?Sized>(
+        set: &PointSet,
+        table: &WrenchTable,
+        fingers: usize,
+        filter: &F,
+        options: &TreeOptions,
+    ) -> Result<Started, TreeError> {
+        let started = Instant::now();
+        if table.len() != set.len() {
+            return Err(TreeError::TableMismatch {
+                expected: set.len(),
+                found: table.len(),
+            });
+        }
+        let deadline = options.time_limit.and_then(|t| started.checked_add(t));
+        let mut run = TreeRun {
+            started,
+            deadline,
+            search_options: SearchOptions {
+                deadline,
+                ..options.search
+            },
+            fingers,
+            stats: TreeStats {
+                max_tolerance: options.separation_tolerance,
+                ..TreeStats::default()
+            },
+            nodes: Vec::new(),
+            trace: CappedTrace::new(options.trace_cap),
+            stack: Vec::new(),
+            pending: None,
+            next_id: 1,
+            root_empty: false,
+        };
+        let required = table.model().min_contacts();
+        if fingers < required {
+            let reason = NoSolutionReason::TooFewFingers { fingers, required };
+            return Ok(Started::Done(run.finish(Outcome::NoSolution(reason))));
+        }
+        if set.len() < fingers {
+            return Err(TreeError::TooFewPoints {
+                points: set.len(),
+                fingers,
+            });
+        }
+        let n = set.len();
+        let root: Vec<Cell> = if filter.is_finger_independent() {
+            let mask = PointMask::all(n).filter(|p| filter.allows(0, p));
+            vec![Cell {
+                mask: Arc::new(mask),
+                fingers: (0..fingers).collect(),
+            }]
+        } else {
+            (0..fingers)
+                .map(|f| Cell {
+                    mask: Arc::new(PointMask::all(n).filter(|p| filter.allows(f, p))),
+                    fingers: vec![f],
+                })
+                .collect()
+        };
+        run.stats.nodes_created = 1;
+        run.pending = Some(Pending {
+            cells: root,
+            id: 0,
+            depth: 0,
+            h: 0.0,
+            parent: None,
+            same_union: false,
+        });
+        Ok(Started::Running(Box::new(run)))
+    }
+
+    /// When the time limit runs out.
+    pub fn deadline(&self) -> Option<Instant> {
+        self.deadline
+    }
+
+    /// The counters so far (`elapsed` is filled in by [`finish`](Self::finish)).
+    pub fn stats(&self) -> &TreeStats {
+        &self.stats
+    }
+
+    /// Ends the run with `outcome`.
+    pub fn finish(self, outcome: Outcome) -> TreeResult {
+        let mut stats = self.stats;
+        stats.elapsed = self.started.elapsed();
+        let (trace, trace_omitted) = self.trace.into_parts();
+        TreeResult {
+            outcome,
+            stats,
+            nodes: self.nodes,
+            trace,
+            trace_omitted,
+        }
+    }
+}
+
+/// A trace that keeps its first `cap / 2` steps and its last `cap - cap / 2`.
+#[derive(Debug)]
+struct CappedTrace {
+    head: Vec<TreeTraceStep>,
+    tail: std::collections::VecDeque<TreeTraceStep>,
+    cap: Option<usize>,
+    omitted: usize,
+}
+
+impl CappedTrace {
+    fn new(cap: Option<usize>) -> Self {
+        CappedTrace {
+            head: Vec::new(),
+            tail: std::collections::VecDeque::new(),
+            cap,
+            omitted: 0,
+        }
+    }
+
+    fn push(&mut self, step: TreeTraceStep) {
+        let Some(cap) = self.cap else {
+            self.head.push(step);
+            return;
+        };
+        if self.head.len() < cap / 2 {
+            self.head.push(step);
+            return;
+        }
+        self.tail.push_back(step);
+        if self.tail.len() > cap - cap / 2 {
+            self.tail.pop_front();
+            self.omitted += 1;
+        }
+    }
+
+    fn into_parts(self) -> (Vec<TreeTraceStep>, usize) {
+        let mut trace = self.head;
+        trace.extend(self.tail);
+        (trace, self.omitted)
+    }
+}
+
 /// The complete search: a reusable searcher over one LP backend.
 #[derive(Debug)]
 pub struct TreeSearch<S: LpSolver + Clone> {
@@ -334,227 +519,214 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         options: &TreeOptions,
         seed: u64,
     ) -> Result<TreeResult, TreeError> {
-        let start = Instant::now();
-        let mut stats = TreeStats {
-            max_tolerance: options.separation_tolerance,
-            ..TreeStats::default()
+        let mut run = match TreeRun::start(set, table, fingers, filter, options)? {
+            Started::Done(result) => return Ok(result),
+            Started::Running(run) => *run,
         };
-        let mut nodes = Vec::new();
-        let mut trace = Vec::new();
-        if table.len() != set.len() {
-            return Err(TreeError::TableMismatch {
-                expected: set.len(),
-                found: table.len(),
-            });
-        }
-        let required = table.model().min_contacts();
-        let finish = |outcome, mut stats: TreeStats, nodes, trace| {
-            stats.elapsed = start.elapsed();
-            Ok(TreeResult {
-                outcome,
-                stats,
-                nodes,
-                trace,
-            })
-        };
-        if fingers < required {
-            let reason = NoSolutionReason::TooFewFingers { fingers, required };
-            return finish(Outcome::NoSolution(reason), stats, nodes, trace);
-        }
-        if set.len() < fingers {
-            return Err(TreeError::TooFewPoints {
-                points: set.len(),
-                fingers,
-            });
-        }
-        let deadline = options.time_limit.map(|t| start + t);
-        let search_options = SearchOptions {
-            deadline,
-            ..options.search
-        };
-        let n = set.len();
-        // The root: one cell (or one per finger) of the points the filter allows.
-        let root: Vec<Cell> = if filter.is_finger_independent() {
-            let mask = PointMask::all(n).filter(|p| filter.allows(0, p));
-            vec![Cell {
-                mask: Arc::new(mask),
-                fingers: (0..fingers).collect(),
-            }]
-        } else {
-            (0..fingers)
-                .map(|f| Cell {
-                    mask: Arc::new(PointMask::all(n).filter(|p| filter.allows(f, p))),
-                    fingers: vec![f],
-                })
-                .collect()
-        };
-        stats.nodes_created = 1;
-        let mut stack: Vec<Frame> = Vec::new();
-        let mut pending = Some(Pending {
-            cells: root,
-            id: 0,
-            depth: 0,
-            h: 0.0,
-            parent: None,
-            same_union: false,
-        });
-        let mut next_id = 1usize;
-        let mut root_empty = false;
         loop {
-            let Pending {
-                cells,
-                id,
-                depth,
-                h,
-                parent,
-                same_union,
-            } = match pending.take() {
-                Some(p) => p,
-                None => match next_child(&mut stack) {
-                    Some(c) => c,
-                    None => {
-                        let outcome = if root_empty {
-                            Outcome::NoSolution(NoSolutionReason::NoFeasibleGrasp)
-                        } else {
-                            Outcome::NoSolution(NoSolutionReason::TreeExhausted)
-                        };
-                        return finish(outcome, stats, nodes, trace);
-                    }
-                },
-            };
-            if options.max_nodes.is_some_and(|m| stats.nodes_expanded >= m) {
-                return finish(Outcome::BudgetExhausted(Budget::Nodes), stats, nodes, trace);
+            if let Some(outcome) =
+                self.step(&mut run, set, table, filter, heuristic, options, seed)?
+            {
+                return Ok(run.finish(outcome));
             }
-            if deadline.is_some_and(|d| Instant::now() >= d) {
-                return finish(Outcome::BudgetExhausted(Budget::Time), stats, nodes, trace);
-            }
-            stats.nodes_expanded += 1;
-            stats.max_depth = stats.max_depth.max(depth);
-            let mut record = NodeRecord {
-                id,
-                parent,
-                depth,
-                h,
-                cells: cells
-                    .iter()
-                    .map(|c| (c.mask.len(), c.fingers.len()))
-                    .collect(),
-                result: NodeResult::Unvisited,
+        }
+    }
+
+    /// Searches one node of `run` (prunes it, finds it empty, finds form-closure or refines
+    /// it into children), or ends the run: `Some` is the outcome, and the run must not be
+    /// stepped again. `run` must have been started with the same arguments.
+    ///
+    /// Stepping a run to its end is [`TreeSearch::run`]; the portfolio
+    /// (`crate::portfolio`) interleaves these steps with other searches, and the tree's
+    /// state between steps (the depth-first stack of refined frames) is what keeps it
+    /// complete: a node search is never repeated or skipped.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        run: &mut TreeRun,
+        set: &PointSet,
+        table: &WrenchTable,
+        filter: &F,
+        heuristic: &H,
+        options: &TreeOptions,
+        seed: u64,
+    ) -> Result<Option<Outcome>, TreeError> {
+        let fingers = run.fingers;
+        let n = set.len();
+        let Pending {
+            cells,
+            id,
+            depth,
+            h,
+            parent,
+            same_union,
+        } = match run.pending.take() {
+            Some(p) => p,
+            None => match next_child(&mut run.stack) {
+                Some(c) => c,
+                None => {
+                    let reason = if run.root_empty {
+                        NoSolutionReason::NoFeasibleGrasp
+                    } else {
+                        NoSolutionReason::TreeExhausted
+                    };
+                    return Ok(Some(Outcome::NoSolution(reason)));
+                }
+            },
+        };
+        let stats = &mut run.stats;
+        if options.max_nodes.is_some_and(|m| stats.nodes_expanded >= m) {
+            return Ok(Some(Outcome::BudgetExhausted(Budget::Nodes)));
+        }
+        if run.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Ok(Some(Outcome::BudgetExhausted(Budget::Time)));
+        }
+        stats.nodes_expanded += 1;
+        stats.max_depth = stats.max_depth.max(depth);
+        let mut record = NodeRecord {
+            id,
+            parent,
+            depth,
+            h,
+            cells: cells
+                .iter()
+                .map(|c| (c.mask.len(), c.fingers.len()))
+                .collect(),
+            result: NodeResult::Unvisited,
+        };
+        let stack = &mut run.stack;
+        let nodes = &mut run.nodes;
+        let mut union_spans = None;
+        if options.prune_union && depth > 0 {
+            let known = if same_union {
+                stack.last().and_then(|f| f.union_spans)
+            } else {
+                None
             };
-            let mut union_spans = None;
-            if options.prune_union && depth > 0 {
-                let known = if same_union {
-                    stack.last().and_then(|f| f.union_spans)
-                } else {
-                    None
-                };
-                let spans = match known {
-                    Some(v) => v,
-                    None => {
-                        stats.union_tests += 1;
-                        let (v, tests) =
-                            self.union_spans(&cells, table, n, options.separation_tolerance)?;
-                        stats.fc_tests += tests;
-                        if same_union {
-                            if let Some(f) = stack.last_mut() {
-                                f.union_spans = Some(v);
-                            }
+            let spans = match known {
+                Some(v) => v,
+                None => {
+                    stats.union_tests += 1;
+                    let (v, tests) =
+                        self.union_spans(&cells, table, n, options.separation_tolerance)?;
+                    stats.fc_tests += tests;
+                    if same_union {
+                        if let Some(f) = stack.last_mut() {
+                            f.union_spans = Some(v);
                         }
-                        v
                     }
-                };
-                if !spans {
-                    stats.pruned += 1;
-                    record.result = NodeResult::Pruned;
+                    v
+                }
+            };
+            if !spans {
+                stats.pruned += 1;
+                record.result = NodeResult::Pruned;
+                if options.record_tree {
+                    nodes.push(record);
+                }
+                return Ok(None);
+            }
+            union_spans = Some(true);
+        }
+        // The node's per-finger allowed sets.
+        let mut masks: Vec<Option<Arc<PointMask>>> = vec![None; fingers];
+        for c in &cells {
+            for &f in &c.fingers {
+                masks[f] = Some(c.mask.clone());
+            }
+        }
+        let masks: Vec<Arc<PointMask>> = masks
+            .into_iter()
+            .map(|m| m.unwrap_or_else(|| Arc::new(PointMask::from_points(n, []))))
+            .collect();
+        let allowed = AllowedSets::per_finger(masks);
+        let problem = Problem {
+            set,
+            table,
+            allowed: &allowed,
+            filter,
+        };
+        let result =
+            match self.node_search(&problem, heuristic, &run.search_options, options, seed, id) {
+                Ok(r) => r,
+                Err(SearchError::NoFeasibleGrasp { .. }) => {
+                    run.root_empty |= id == 0;
+                    record.result = NodeResult::Empty;
                     if options.record_tree {
                         nodes.push(record);
                     }
-                    continue;
+                    return Ok(None);
                 }
-                union_spans = Some(true);
-            }
-            // The node's per-finger allowed sets.
-            let mut masks: Vec<Option<Arc<PointMask>>> = vec![None; fingers];
-            for c in &cells {
-                for &f in &c.fingers {
-                    masks[f] = Some(c.mask.clone());
-                }
-            }
-            let masks: Vec<Arc<PointMask>> = masks
-                .into_iter()
-                .map(|m| m.unwrap_or_else(|| Arc::new(PointMask::from_points(n, []))))
-                .collect();
-            let allowed = AllowedSets::per_finger(masks);
-            let problem = Problem {
-                set,
-                table,
-                allowed: &allowed,
-                filter,
+                Err(e) => return Err(e.into()),
             };
-            let result =
-                match self.node_search(&problem, heuristic, &search_options, options, seed, id) {
-                    Ok(r) => r,
-                    Err(SearchError::NoFeasibleGrasp { .. }) => {
-                        root_empty |= id == 0;
-                        record.result = NodeResult::Empty;
-                        if options.record_tree {
-                            nodes.push(record);
-                        }
-                        continue;
-                    }
-                    Err(e) => return Err(e.into()),
-                };
-            stats.iterations += result.iterations;
-            stats.fc_tests += result.fc_tests;
-            let fc = result.status == Status::FormClosure;
-            if !result.trace.is_empty() {
-                let last = result.trace.len() - 1;
-                for (i, step) in result.trace.iter().enumerate() {
-                    trace.push(TreeTraceStep {
-                        node: id,
-                        step: step.clone(),
-                        local_minimum: !fc && i == last,
-                    });
-                }
+        stats.iterations += result.iterations;
+        stats.fc_tests += result.fc_tests;
+        let fc = result.status == Status::FormClosure;
+        if !result.trace.is_empty() {
+            let last = result.trace.len() - 1;
+            for (i, step) in result.trace.iter().enumerate() {
+                run.trace.push(TreeTraceStep {
+                    node: id,
+                    step: step.clone(),
+                    local_minimum: !fc && i == last,
+                });
             }
-            if fc {
-                record.result = NodeResult::FormClosure;
-                if options.record_tree {
-                    nodes.push(record);
-                }
-                let outcome = Outcome::FormClosure {
-                    grasp: result.grasp,
-                    verdict: Box::new(result.verdict),
-                };
-                return finish(outcome, stats, nodes, trace);
-            }
-            if result.status == Status::TimeLimit {
-                if options.record_tree {
-                    nodes.push(record);
-                }
-                return finish(Outcome::BudgetExhausted(Budget::Time), stats, nodes, trace);
-            }
-            stats.local_minima += 1;
-            let mut frame = refine(
-                cells,
-                &result,
-                table,
-                options.separation_tolerance,
-                id,
-                depth,
-                &mut next_id,
-                &mut stats,
-            );
-            frame.union_spans = union_spans;
-            record.result = NodeResult::Refined {
-                children: frame.children.len(),
-            };
-            stats.nodes_created += frame.children.len();
+        }
+        if fc {
+            record.result = NodeResult::FormClosure;
             if options.record_tree {
                 nodes.push(record);
             }
-            stack.push(frame);
+            return Ok(Some(Outcome::FormClosure {
+                grasp: result.grasp,
+                verdict: Box::new(result.verdict),
+            }));
         }
+        if result.status == Status::TimeLimit {
+            if options.record_tree {
+                nodes.push(record);
+            }
+            return Ok(Some(Outcome::BudgetExhausted(Budget::Time)));
+        }
+        stats.local_minima += 1;
+        let mut frame = refine(
+            cells,
+            &result,
+            table,
+            options.separation_tolerance,
+            id,
+            depth,
+            &mut run.next_id,
+            stats,
+        );
+        frame.union_spans = union_spans;
+        record.result = NodeResult::Refined {
+            children: frame.children.len(),
+        };
+        stats.nodes_created += frame.children.len();
+        if options.record_tree {
+            nodes.push(record);
+        }
+        stack.push(frame);
+        Ok(None)
+    }
+
+    /// Do the wrenches of all the points of `run`'s root (every point some finger may take)
+    /// positively span R^6? Also returns the closure tests run. `None` once the root has
+    /// been searched. Where they do not, no grasp is form-closure (with the tree's
+    /// separation tolerance, as for any pruned node).
+    pub fn root_union_spans(
+        &mut self,
+        run: &TreeRun,
+        table: &WrenchTable,
+        options: &TreeOptions,
+    ) -> Result<Option<(bool, usize)>, TreeError> {
+        let Some(root) = run.pending.as_ref().filter(|p| p.id == 0) else {
+            return Ok(None);
+        };
+        let n = table.len();
+        self.union_spans(&root.cells, table, n, options.separation_tolerance)
+            .map(Some)
     }
 
     /// Do the wrenches of all points of the cells together positively span R^6? Also

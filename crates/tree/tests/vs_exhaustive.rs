@@ -71,6 +71,37 @@ fn check<F: FeasibilityFilter>(
         &ExhaustiveOptions::default(),
     )
     .unwrap();
+    let closure = fcgrasp_closure::ClosureOptions::default();
+    let judge = |who: &str, outcome: &Outcome| match outcome {
+        Outcome::FormClosure { grasp, verdict } => {
+            assert!(
+                ex.first.is_some(),
+                "{who} found {grasp:?} but exhaustive found none"
+            );
+            let mut w = Vec::new();
+            table.gather(grasp, &mut w);
+            verify(&w, verdict, &closure.tolerances).unwrap();
+            let allowed = AllowedSets::all(set.len(), fingers);
+            check_grasp(
+                &Problem {
+                    set,
+                    table: &table,
+                    allowed: &allowed,
+                    filter,
+                },
+                grasp,
+            )
+            .unwrap();
+        }
+        Outcome::NoSolution(_) => {
+            assert!(
+                ex.first.is_none(),
+                "{who} proved no solution but exhaustive found {:?}",
+                ex.first.as_ref().map(|f| &f.0)
+            );
+        }
+        Outcome::BudgetExhausted(b) => panic!("{who}: unbounded search hit budget {b:?}"),
+    };
     for neighborhood in [Neighborhood::Graph, Neighborhood::Cell] {
         let options = TreeOptions {
             search: SearchOptions {
@@ -92,35 +123,31 @@ fn check<F: FeasibilityFilter>(
                 seed,
             )
             .unwrap();
-        match &r.outcome {
-            Outcome::FormClosure { grasp, verdict } => {
-                assert!(
-                    ex.first.is_some(),
-                    "tree found {grasp:?} but exhaustive found none"
-                );
-                let mut w = Vec::new();
-                table.gather(grasp, &mut w);
-                verify(&w, verdict, &options.search.closure.tolerances).unwrap();
-                let allowed = AllowedSets::all(set.len(), fingers);
-                check_grasp(
-                    &Problem {
-                        set,
-                        table: &table,
-                        allowed: &allowed,
-                        filter,
-                    },
-                    grasp,
+        judge("tree", &r.outcome);
+        // The default planner: sampling, restarts and the tree interleaved. Small head
+        // starts and shares make every member take part on these small instances.
+        for head_start in [0, 4, HEAD_START] {
+            let p_options = PortfolioOptions {
+                tree: options,
+                head_start,
+                ..PortfolioOptions::default()
+            };
+            let mut portfolio = Portfolio::new(Builtin, &p_options);
+            let r = portfolio
+                .run(
+                    set,
+                    &table,
+                    fingers,
+                    filter,
+                    &HeuristicKind::Po,
+                    &p_options,
+                    seed,
                 )
                 .unwrap();
+            if let Outcome::NoSolution(_) = r.outcome {
+                assert_eq!(r.winner, Some(Member::Tree), "only the tree proves");
             }
-            Outcome::NoSolution(_) => {
-                assert!(
-                    ex.first.is_none(),
-                    "tree proved no solution but exhaustive found {:?}",
-                    ex.first.as_ref().map(|f| &f.0)
-                );
-            }
-            Outcome::BudgetExhausted(b) => panic!("unbounded search hit budget {b:?}"),
+            judge("portfolio", &r.outcome);
         }
     }
     let found = ex.first.is_some();

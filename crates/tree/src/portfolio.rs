@@ -1,0 +1,548 @@
+//! The portfolio: random sampling, restarted local search and the tree, interleaved at
+//! fixed shares of the work, so that no instance waits on the tree's unlucky subtrees.
+//!
+//! The tree alone is complete but heavy-tailed: its first local minima choose the split, and
+//! a bad split sends the depth-first search into a large subtree without a solution (the
+//! airfoil at seed 2, boxes whose points share six normals). Random sampling and restarted
+//! local search have no tail on instances where form-closure grasps are common, but prove
+//! nothing. The portfolio runs all three in one thread, one step at a time:
+//!
+//! - **sampling**: one grasp of distinct points, each drawn uniformly from the points its
+//!   finger may take, closure-tested (one unit of work);
+//! - **local**: one local search from a fresh seeded start (its closure tests, plus its
+//!   cell-neighbourhood scans in closure-test units, [`cell_scan_work`]);
+//! - **tree**: one node of the one tree search ([`TreeSearch::step`]), which is never
+//!   restarted.
+//!
+//! Scheduling is by counts, never by the clock, so a seed gives the same answer on any
+//! machine, load and thread count:
+//!
+//! 1. sampling runs its first [`PortfolioOptions::head_start`] grasps alone (on objects
+//!    where a random grasp closes within a few dozen tries this is the whole run);
+//! 2. the root's union test (with [`TreeOptions::prune_union`]): when the wrenches of all
+//!    the allowed points do not positively span R^6 the answer is `no_solution` at once;
+//! 3. the tree runs alone for its first [`PortfolioOptions::tree_lead`] units of work, so
+//!    its quick proofs and answers are not slowed down;
+//! 4. then each step goes to the member whose work (the tree's less its lead) divided by
+//!    its share ([`Shares`]) is smallest (ties: sampling, tree, local).
+//!
+//! **Completeness.** The root's union test is the tree's own pruning rule applied to the
+//! root (every grasp draws its wrenches from that union). Every step of every member is finite (a sample is one test, a local
+//! search at most `max_iterations` moves, a node one local search and one union test), and
+//! the tree's share is positive, so the tree is stepped again after a bounded amount of
+//! other work; the tree terminates (docs/tree.md), so the portfolio does, at most
+//! `total share / tree share` times the tree's own work plus one step of each other member.
+//! A form-closure answer from any member carries its checkable certificate; `no_solution`
+//! comes only from the tree, so it is exactly the tree's proof.
+
+use std::time::Instant;
+
+use fcgrasp_closure::{ClosureTester, Summary, Verdict};
+use fcgrasp_geometry::PointSet;
+use fcgrasp_lp::LpSolver;
+use fcgrasp_search::local::LP_WORK;
+use fcgrasp_search::multistart::start_seed;
+use fcgrasp_search::{
+    AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, Neighborhood, Problem, SearchError,
+    SearchOptions, Status, TraceStep,
+};
+use fcgrasp_wrench::WrenchTable;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::tree::{
+    Budget, NoSolutionReason, Outcome, Started, TreeError, TreeOptions, TreeRun, TreeSearch,
+    TreeStats, TreeTraceStep,
+};
+
+/// The default [`PortfolioOptions::head_start`]. On the 78 YCB objects random sampling
+/// closes a grasp in a median of 45, 9 and 3 tries (7 frictionless, 3 and 4 frictional
+/// fingers, docs/real-objects.md); 64 tries cost about 50 us (7 frictionless) to 0.5 ms
+/// (4 x 20 cone edges) where they find nothing, the price every proof pays.
+pub const HEAD_START: usize = 64;
+
+/// The default [`PortfolioOptions::tree_lead`], in closure-test units: no-solution proofs
+/// and the tree's quick answers (most take a few dozen units, docs/performance.md section
+/// 8) are not slowed by the other members, which join only when the tree has spent this
+/// much.
+pub const TREE_LEAD: u64 = 256;
+
+/// Random draws per finger before a sample is given up (its fingers' allowed points are
+/// mostly taken by the other fingers); a given-up sample still counts one unit of work.
+const DRAWS: usize = 32;
+
+/// Sampling's and local search's seeds are derived from the run's seed with these salts,
+/// so that they draw other grasps than the tree's root.
+const SAMPLING_SALT: u64 = 0x5A4D_504C_494E_4701;
+const LOCAL_SALT: u64 = 0x4C4F_4341_4C53_5401;
+
+/// The members' shares of the work after the head start (each at least 1 to take part;
+/// the tree's must be positive, which keeps the portfolio complete).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shares {
+    /// Random sampling.
+    pub sampling: u32,
+    /// Restarted local search.
+    pub local: u32,
+    /// The tree.
+    pub tree: u32,
+}
+
+impl Default for Shares {
+    /// Half the work to the tree (its proofs and its strength on rare instances cost at
+    /// most twice the tree alone), a quarter each to sampling and to restarts.
+    fn default() -> Self {
+        Shares {
+            sampling: 1,
+            local: 1,
+            tree: 2,
+        }
+    }
+}
+
+/// Options of [`Portfolio::run`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PortfolioOptions {
+    /// The tree member's options. Its `time_limit` and `max_nodes` are the portfolio's
+    /// budgets, and its `search` is also the restarted local searches' (with no probes).
+    pub tree: TreeOptions,
+    /// The members' shares.
+    pub shares: Shares,
+    /// Random grasps tested before any other member runs (default [`HEAD_START`]).
+    pub head_start: usize,
+    /// Work the tree does alone after the head start, before the shares apply (default
+    /// [`TREE_LEAD`]).
+    pub tree_lead: u64,
+}
+
+impl Default for PortfolioOptions {
+    fn default() -> Self {
+        PortfolioOptions {
+            tree: TreeOptions::default(),
+            shares: Shares::default(),
+            head_start: HEAD_START,
+            tree_lead: TREE_LEAD,
+        }
+    }
+}
+
+/// A member of the portfolio.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Member {
+    /// Random sampling.
+    Sampling,
+    /// Restarted local search.
+    Local,
+    /// The tree.
+    Tree,
+}
+
+impl Member {
+    /// The name used in reports: `sampling`, `local` or `tree`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Member::Sampling => "sampling",
+            Member::Local => "local",
+            Member::Tree => "tree",
+        }
+    }
+}
+
+/// Counters of a portfolio run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PortfolioStats {
+    /// The tree member's counters (its `elapsed` is the whole run's).
+    pub tree: TreeStats,
+    /// Random grasps drawn (closure-tested, or given up after too many draws).
+    pub samples: usize,
+    /// Local searches run.
+    pub local_starts: usize,
+    /// Moves over all local searches.
+    pub local_iterations: usize,
+    /// Closure tests over all local searches.
+    pub local_fc_tests: usize,
+    /// Closure tests of the root's union test (counted in the tree's work, not in
+    /// `tree`).
+    pub root_union_tests: usize,
+    /// Work per member in closure-test units: sampling, local, tree.
+    pub work: [u64; 3],
+}
+
+impl PortfolioStats {
+    /// Closure tests over all members.
+    pub fn fc_tests(&self) -> usize {
+        self.samples + self.local_fc_tests + self.tree.fc_tests + self.root_union_tests
+    }
+
+    /// Moves over the local searches and the tree's node searches.
+    pub fn iterations(&self) -> usize {
+        self.local_iterations + self.tree.iterations
+    }
+}
+
+/// The result of [`Portfolio::run`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct PortfolioResult {
+    /// How it ended: form-closure from any member, `NoSolution` from the tree, or a budget.
+    pub outcome: Outcome,
+    /// The member that found the form-closure grasp or gave the proof.
+    pub winner: Option<Member>,
+    /// Counters.
+    pub stats: PortfolioStats,
+    /// The tree's trace (kept when the tree search records traces; capped as the tree's).
+    pub tree_trace: Vec<TreeTraceStep>,
+    /// Tree trace steps left out by the cap.
+    pub tree_trace_omitted: usize,
+    /// The winning local search's trace, or the one step of the winning sample.
+    pub trace: Vec<TraceStep>,
+}
+
+/// The work of one local-search move's cell scan in closure-test units: the cell fast path
+/// scores every point for every finger by `||PO||` (no LP), `points * fingers / LP_WORK`.
+pub fn cell_scan_work(points: usize, fingers: usize) -> u64 {
+    (points * fingers).div_ceil(LP_WORK) as u64
+}
+
+/// The portfolio searcher: a reusable tree search, local search and closure tester over one
+/// LP backend.
+#[derive(Debug)]
+pub struct Portfolio<S: LpSolver + Clone> {
+    tree: TreeSearch<S>,
+    local: LocalSearch<S>,
+    tester: ClosureTester<S>,
+}
+
+/// Random sampling's state: per finger the points it may take, and the generator.
+struct Sampler {
+    /// One list when the filter is finger-independent, else one per finger.
+    allowed: Vec<Vec<usize>>,
+    rng: ChaCha8Rng,
+    grasp: Vec<usize>,
+}
+
+impl Sampler {
+    /// Draws a grasp of distinct allowed points into `self.grasp`; false when a finger found
+    /// no free point in [`DRAWS`] draws or the whole-grasp filter refused.
+    fn draw<F: FeasibilityFilter + ?Sized>(&mut self, fingers: usize, filter: &F) -> bool {
+        self.grasp.clear();
+        for f in 0..fingers {
+            let pts = &self.allowed[f.min(self.allowed.len() - 1)];
+            let mut found = None;
+            for _ in 0..DRAWS {
+                let p = pts[self.rng.random_range(0..pts.len())];
+                if !self.grasp.contains(&p) {
+                    found = Some(p);
+                    break;
+                }
+            }
+            match found {
+                Some(p) => self.grasp.push(p),
+                None => return false,
+            }
+        }
+        filter.allows_grasp(&self.grasp)
+    }
+}
+
+impl<S: LpSolver + Clone> Portfolio<S> {
+    /// A portfolio whose members use `solver`.
+    pub fn new(solver: S, options: &PortfolioOptions) -> Self {
+        Portfolio {
+            tree: TreeSearch::new(solver.clone(), &options.tree),
+            local: LocalSearch::new(solver.clone(), options.tree.search.closure),
+            tester: ClosureTester::with_options(solver, options.tree.search.closure),
+        }
+    }
+
+    /// Searches for an `fingers`-finger form-closure grasp on `set`: the first form-closure
+    /// grasp any member finds, or the tree's proof that none exists, or a budget.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run<H: Heuristic, F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        set: &PointSet,
+        table: &WrenchTable,
+        fingers: usize,
+        filter: &F,
+        heuristic: &H,
+        options: &PortfolioOptions,
+        seed: u64,
+    ) -> Result<PortfolioResult, TreeError> {
+        let mut stats = PortfolioStats::default();
+        let started = Instant::now();
+        // Bad arguments and the answers without a search come from the tree at once; else
+        // its root is built when the tree first runs (most runs on objects where grasps
+        // are common end in the head start).
+        let required = table.model().min_contacts();
+        if table.len() != set.len() || fingers < required || set.len() < fingers {
+            if let Started::Done(result) =
+                TreeRun::start(set, table, fingers, filter, &options.tree)?
+            {
+                stats.tree = result.stats;
+                return Ok(PortfolioResult {
+                    outcome: result.outcome,
+                    winner: Some(Member::Tree),
+                    stats,
+                    tree_trace: result.trace,
+                    tree_trace_omitted: result.trace_omitted,
+                    trace: Vec::new(),
+                });
+            }
+        }
+        let deadline = options.tree.time_limit.and_then(|t| started.checked_add(t));
+        let mut run: Option<TreeRun> = None;
+        let n = set.len();
+        let local_options = SearchOptions {
+            probes: 0,
+            deadline,
+            ..options.tree.search
+        };
+        let scan = match local_options.neighborhood.resolve(heuristic) {
+            Neighborhood::Cell if !heuristic.needs_closure_test() => cell_scan_work(n, fingers),
+            _ => 0,
+        };
+        let mut sampler = {
+            let lists = if filter.is_finger_independent() {
+                1
+            } else {
+                fingers
+            };
+            let allowed: Vec<Vec<usize>> = (0..lists)
+                .map(|f| (0..n).filter(|&p| filter.allows(f, p)).collect())
+                .collect();
+            // A finger without points (or fewer points than fingers) leaves it to the tree,
+            // which proves there is no feasible grasp.
+            let usable =
+                allowed.iter().all(|a| !a.is_empty()) && (lists > 1 || allowed[0].len() >= fingers);
+            usable.then(|| Sampler {
+                allowed,
+                rng: ChaCha8Rng::seed_from_u64(seed ^ SAMPLING_SALT),
+                grasp: Vec::with_capacity(fingers),
+            })
+        };
+        let shares = [
+            options.shares.sampling,
+            options.shares.local,
+            options.shares.tree.max(1),
+        ];
+        let mut local_alive = shares[1] > 0;
+        if shares[0] == 0 && options.head_start == 0 {
+            sampler = None;
+        }
+        let allowed = AllowedSets::all(n, fingers);
+        let problem = Problem {
+            set,
+            table,
+            allowed: &allowed,
+            filter,
+        };
+        let finish = |run: Option<TreeRun>,
+                      outcome: Outcome,
+                      winner: Option<Member>,
+                      mut stats: PortfolioStats,
+                      trace: Vec<TraceStep>| {
+            let (tree_trace, tree_trace_omitted) = match run {
+                Some(run) => {
+                    let result = run.finish(outcome.clone());
+                    stats.tree = result.stats;
+                    (result.trace, result.trace_omitted)
+                }
+                None => (Vec::new(), 0),
+            };
+            stats.tree.elapsed = started.elapsed();
+            PortfolioResult {
+                outcome,
+                winner,
+                stats,
+                tree_trace,
+                tree_trace_omitted,
+                trace,
+            }
+        };
+        loop {
+            // Pick the member: the head start, then the smallest work per share.
+            let in_head = sampler.is_some() && stats.samples < options.head_start;
+            let member = if in_head {
+                Member::Sampling
+            } else if stats.work[2] < options.tree_lead {
+                Member::Tree
+            } else {
+                let mut best = (Member::Tree, f64::INFINITY);
+                for (m, k, alive) in [
+                    (Member::Sampling, 0, sampler.is_some() && shares[0] > 0),
+                    (Member::Tree, 2, true),
+                    (Member::Local, 1, local_alive),
+                ] {
+                    if !alive {
+                        continue;
+                    }
+                    let lead = if k == 2 { options.tree_lead } else { 0 };
+                    let ratio = stats.work[k].saturating_sub(lead) as f64 / f64::from(shares[k]);
+                    if ratio < best.1 {
+                        best = (m, ratio);
+                    }
+                }
+                best.0
+            };
+            if member != Member::Tree && deadline.is_some_and(|d| Instant::now() >= d) {
+                let outcome = Outcome::BudgetExhausted(Budget::Time);
+                return Ok(finish(run, outcome, None, stats, Vec::new()));
+            }
+            match member {
+                Member::Sampling => {
+                    let Some(s) = sampler.as_mut() else {
+                        continue;
+                    };
+                    stats.samples += 1;
+                    stats.work[0] += 1;
+                    if !s.draw(fingers, filter) {
+                        continue;
+                    }
+                    let summary = self
+                        .tester
+                        .summary_grasp(table, &s.grasp)
+                        .map_err(SearchError::from)?;
+                    if summary.form_closure {
+                        if let Some(found) = self.certified(table, &s.grasp)? {
+                            let trace = if options.tree.search.record_trace {
+                                vec![sample_step(&s.grasp, &found, &summary, heuristic)]
+                            } else {
+                                Vec::new()
+                            };
+                            let outcome = Outcome::FormClosure {
+                                grasp: s.grasp.clone(),
+                                verdict: Box::new(found),
+                            };
+                            return Ok(finish(run, outcome, Some(member), stats, trace));
+                        }
+                    }
+                }
+                Member::Local => {
+                    let start = start_seed(seed ^ LOCAL_SALT, stats.local_starts);
+                    stats.local_starts += 1;
+                    let r = match self.local.run(&problem, heuristic, &local_options, start) {
+                        Ok(r) => r,
+                        Err(SearchError::NoFeasibleGrasp { .. }) => {
+                            // The tree's root finds the same and proves it.
+                            local_alive = false;
+                            continue;
+                        }
+                        Err(e) => return Err(e.into()),
+                    };
+                    stats.local_iterations += r.iterations;
+                    stats.local_fc_tests += r.fc_tests;
+                    stats.work[1] += (r.fc_tests as u64 + r.iterations as u64 * scan).max(1);
+                    match r.status {
+                        Status::FormClosure => {
+                            let outcome = Outcome::FormClosure {
+                                grasp: r.grasp,
+                                verdict: Box::new(r.verdict),
+                            };
+                            return Ok(finish(run, outcome, Some(member), stats, r.trace));
+                        }
+                        Status::TimeLimit => {
+                            let outcome = Outcome::BudgetExhausted(Budget::Time);
+                            return Ok(finish(run, outcome, None, stats, Vec::new()));
+                        }
+                        Status::LocalMinimum | Status::IterationLimit => {}
+                    }
+                }
+                Member::Tree if run.is_none() => {
+                    // The tree's root, its time limit counted from the portfolio's start,
+                    // and the root's union test.
+                    let tree_options = TreeOptions {
+                        time_limit: options
+                            .tree
+                            .time_limit
+                            .map(|t| t.saturating_sub(started.elapsed())),
+                        ..options.tree
+                    };
+                    let root = match TreeRun::start(set, table, fingers, filter, &tree_options)? {
+                        Started::Running(r) => run.insert(*r),
+                        Started::Done(result) => {
+                            // Unreachable: the arguments were checked above.
+                            stats.tree = result.stats;
+                            return Ok(finish(
+                                None,
+                                result.outcome,
+                                Some(member),
+                                stats,
+                                Vec::new(),
+                            ));
+                        }
+                    };
+                    if !options.tree.prune_union {
+                        continue;
+                    }
+                    let Some((spans, tests)) =
+                        self.tree.root_union_spans(root, table, &options.tree)?
+                    else {
+                        continue;
+                    };
+                    stats.work[2] += tests as u64;
+                    stats.root_union_tests = tests;
+                    if !spans {
+                        let outcome = Outcome::NoSolution(NoSolutionReason::NoSpanningUnion);
+                        return Ok(finish(run, outcome, Some(member), stats, Vec::new()));
+                    }
+                }
+                Member::Tree => {
+                    let Some(tree_run) = run.as_mut() else {
+                        continue;
+                    };
+                    let before = *tree_run.stats();
+                    let step = self.tree.step(
+                        tree_run,
+                        set,
+                        table,
+                        filter,
+                        heuristic,
+                        &options.tree,
+                        seed,
+                    )?;
+                    let after = tree_run.stats();
+                    let tests = (after.fc_tests - before.fc_tests) as u64;
+                    let moves = (after.iterations - before.iterations) as u64;
+                    stats.work[2] += (tests + moves * scan).max(1);
+                    if let Some(outcome) = step {
+                        let winner = match outcome {
+                            Outcome::BudgetExhausted(_) => None,
+                            _ => Some(Member::Tree),
+                        };
+                        return Ok(finish(run, outcome, winner, stats, Vec::new()));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The full verdict of a grasp whose summary said form-closure, when it agrees.
+    fn certified(
+        &mut self,
+        table: &WrenchTable,
+        grasp: &[usize],
+    ) -> Result<Option<Verdict>, TreeError> {
+        let v = self
+            .tester
+            .test_grasp(table, grasp)
+            .map_err(SearchError::from)?;
+        Ok(v.form_closure.then_some(v))
+    }
+}
+
+/// The trace step of a sampled form-closure grasp.
+fn sample_step<H: Heuristic>(
+    grasp: &[usize],
+    v: &Verdict,
+    summary: &Summary,
+    heuristic: &H,
+) -> TraceStep {
+    TraceStep {
+        iteration: 0,
+        grasp: grasp.to_vec(),
+        po: v.po,
+        pq: v.pq,
+        form_closure: true,
+        index: heuristic.index(summary.po, Some(summary)),
+        moved: None,
+    }
+}

@@ -1,0 +1,138 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! The portfolio: deterministic, the tree when the other members are off, and free of the
+//! tree's tail on the instances that showed it (counted in nodes, never timed).
+
+use fcgrasp_closure::verify;
+use fcgrasp_geometry::generators::by_name;
+use fcgrasp_lp::builtin::Builtin;
+use fcgrasp_search::{HeuristicKind, NoFilter};
+use fcgrasp_tree::*;
+use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
+
+fn frictionless(name: &str, seed: u64) -> (fcgrasp_geometry::PointSet, WrenchTable) {
+    let set = by_name(name, seed).unwrap().set;
+    let table = WrenchTable::new(&set, ContactModel::Frictionless, TorqueScale::Auto).unwrap();
+    (set, table)
+}
+
+fn portfolio(
+    set: &fcgrasp_geometry::PointSet,
+    table: &WrenchTable,
+    options: &PortfolioOptions,
+    seed: u64,
+) -> PortfolioResult {
+    Portfolio::new(Builtin, options)
+        .run(set, table, 7, &NoFilter, &HeuristicKind::Po, options, seed)
+        .unwrap()
+}
+
+/// With sampling and restarts switched off, the portfolio is the tree: the same outcome
+/// and the same counters.
+#[test]
+fn tree_only_portfolio_is_the_tree() {
+    let (set, table) = frictionless("revolved", 0);
+    for seed in 0..4 {
+        let options = PortfolioOptions {
+            shares: Shares {
+                sampling: 0,
+                local: 0,
+                tree: 1,
+            },
+            head_start: 0,
+            ..PortfolioOptions::default()
+        };
+        let p = portfolio(&set, &table, &options, seed);
+        let t = TreeSearch::new(Builtin, &options.tree)
+            .run(
+                &set,
+                &table,
+                7,
+                &NoFilter,
+                &HeuristicKind::Po,
+                &options.tree,
+                seed,
+            )
+            .unwrap();
+        assert_eq!(p.outcome, t.outcome, "seed {seed}");
+        assert_eq!(p.stats.tree.nodes_expanded, t.stats.nodes_expanded);
+        assert_eq!(p.stats.tree.fc_tests, t.stats.fc_tests);
+        assert_eq!(p.stats.samples + p.stats.local_starts, 0);
+    }
+}
+
+/// The same seed gives the same grasp and the same counts; a form-closure answer carries a
+/// certificate that `verify` accepts.
+#[test]
+fn portfolio_is_deterministic_and_certified() {
+    let (set, table) = frictionless("airfoil", 0);
+    let options = PortfolioOptions::default();
+    for seed in 0..6 {
+        let a = portfolio(&set, &table, &options, seed);
+        let b = portfolio(&set, &table, &options, seed);
+        assert_eq!(a.outcome, b.outcome);
+        assert_eq!(a.stats.work, b.stats.work);
+        let Outcome::FormClosure { grasp, verdict } = &a.outcome else {
+            panic!("seed {seed}: {:?}", a.outcome);
+        };
+        let mut w = Vec::new();
+        table.gather(grasp, &mut w);
+        verify(&w, verdict, &options.tree.search.closure.tolerances).unwrap();
+    }
+}
+
+/// The tail: instances where the tree alone searches thousands of nodes without an answer
+/// are answered by the portfolio within the same node budget. Airfoil at seed 2 ran 3.49 M
+/// nodes in 60 s; the box-like `patch`-free objects behave alike.
+#[test]
+fn portfolio_answers_where_the_tree_is_unlucky() {
+    let (set, table) = frictionless("airfoil", 2);
+    let budget = 2000;
+    let tree_options = TreeOptions {
+        max_nodes: Some(budget),
+        ..TreeOptions::default()
+    };
+    let t = TreeSearch::new(Builtin, &tree_options)
+        .run(
+            &set,
+            &table,
+            7,
+            &NoFilter,
+            &HeuristicKind::Po,
+            &tree_options,
+            2,
+        )
+        .unwrap();
+    assert_eq!(
+        t.outcome,
+        Outcome::BudgetExhausted(Budget::Nodes),
+        "the tree alone answers this seed now ({:?} after {} nodes): pick another",
+        t.outcome,
+        t.stats.nodes_expanded
+    );
+    let options = PortfolioOptions {
+        tree: tree_options,
+        ..PortfolioOptions::default()
+    };
+    let p = portfolio(&set, &table, &options, 2);
+    assert!(
+        matches!(p.outcome, Outcome::FormClosure { .. }),
+        "{:?}",
+        p.outcome
+    );
+    assert!(p.stats.tree.nodes_expanded < budget);
+}
+
+/// With too few fingers the answer comes at once, from the tree's argument.
+#[test]
+fn too_few_fingers_is_answered_without_search() {
+    let (set, table) = frictionless("sphere", 0);
+    let options = PortfolioOptions::default();
+    let r = Portfolio::new(Builtin, &options)
+        .run(&set, &table, 6, &NoFilter, &HeuristicKind::Po, &options, 0)
+        .unwrap();
+    assert!(matches!(
+        r.outcome,
+        Outcome::NoSolution(NoSolutionReason::TooFewFingers { .. })
+    ));
+    assert_eq!(r.stats.fc_tests(), 0);
+}
