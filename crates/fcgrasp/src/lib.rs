@@ -70,7 +70,7 @@ pub use error::{Error, ErrorKind};
 pub use object::{builtin_mesh, ObjectSource, BUILTIN_PREFIX};
 pub use planner::{
     BudgetKind, ExhaustiveReport, ExhaustiveSettings, Method, Plan, PlanStatus, Planner,
-    DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS,
+    DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS, DEFAULT_TRACE_CAP,
 };
 pub use report::{CertificateReport, CheckReport, ContactReport, InspectReport, TraceEntry};
 

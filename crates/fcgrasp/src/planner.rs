@@ -11,10 +11,11 @@ use fcgrasp_kinematics::{FilterOptions, Hand, HandFilter};
 use fcgrasp_lp::AnySolver;
 use fcgrasp_search::{
     multi_start, AllowedSets, FeasibilityFilter, HeuristicKind, Neighborhood, NoFilter, Par,
-    Problem, SearchError, SearchOptions, Status,
+    Problem, SearchError, SearchOptions, Status, TraceStep,
 };
 use fcgrasp_tree::{
-    exhaustive, Budget, ExhaustiveOptions, NoSolutionReason, Outcome, TreeOptions, TreeSearch,
+    exhaustive, Budget, ExhaustiveOptions, Member, NoSolutionReason, Outcome, Portfolio,
+    PortfolioOptions, TreeOptions, TreeSearch, TreeStats, TreeTraceStep,
 };
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use serde::Serialize;
@@ -34,9 +35,13 @@ pub const DEFAULT_MAX_GRASPS: u64 = 100_000_000;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// The complete divide-and-conquer tree (thesis chapter 4): a form-closure grasp, or a
-    /// proof that there is none, or a budget ran out. The default.
+    /// Random sampling, restarted local search and the tree interleaved at fixed shares of
+    /// the work (`fcgrasp_tree::portfolio`): as complete as the tree, without its heavy
+    /// tail. The default.
     #[default]
+    Portfolio,
+    /// The complete divide-and-conquer tree alone (thesis chapter 4): a form-closure grasp,
+    /// or a proof that there is none, or a budget ran out.
     Tree,
     /// The local search alone (thesis section 3.2): a form-closure grasp or a local
     /// minimum.
@@ -45,14 +50,15 @@ pub enum Method {
 
 impl FromStr for Method {
     type Err = Error;
-    /// `tree` or `local`.
+    /// `portfolio`, `tree` or `local`.
     fn from_str(s: &str) -> Result<Self, Error> {
         match s {
+            "portfolio" => Ok(Method::Portfolio),
             "tree" => Ok(Method::Tree),
             "local" => Ok(Method::Local),
             other => Err(Error::invalid(
                 "method",
-                format!("unknown method {other:?}: expected tree or local"),
+                format!("unknown method {other:?}: expected portfolio, tree or local"),
             )),
         }
     }
@@ -61,6 +67,7 @@ impl FromStr for Method {
 impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
+            Method::Portfolio => "portfolio",
             Method::Tree => "tree",
             Method::Local => "local",
         })
@@ -110,6 +117,10 @@ pub struct Plan {
     pub budget: Option<BudgetKind>,
     /// The search that ran.
     pub method: Method,
+    /// Portfolio only: the member that found the grasp or gave the proof (`sampling`,
+    /// `local` or `tree`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub found_by: Option<&'static str>,
     /// The number of fingers.
     pub fingers: usize,
     /// The number of points of the object.
@@ -136,8 +147,14 @@ pub struct Plan {
     /// The deepest tree node searched (the root is 0).
     pub max_depth: usize,
     /// The search trace (empty when not recorded). Local method: the chosen start's
-    /// iterations. Tree: every node search's steps, concatenated.
+    /// iterations. Tree: every node search's steps, concatenated. Portfolio: the tree's,
+    /// or the winning local search's (or the one step of the winning random grasp). Cut to
+    /// its first and last steps by [`Planner::trace_cap`].
     pub trace: Vec<TraceEntry>,
+    /// Trace steps left out by [`Planner::trace_cap`] (between the kept first and last
+    /// steps; absent when none were).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub trace_omitted: usize,
     /// The grasp's certificate (`null` without a grasp).
     pub certificate: Option<CertificateReport>,
     /// With a hand: one array per finger of its actuated joint angles (radians, chain
@@ -150,6 +167,67 @@ pub struct Plan {
     #[serde(skip)]
     pub verdict: Option<Verdict>,
 }
+
+/// The tree's (possibly capped) trace as plan entries: `iteration` is the position in the
+/// whole concatenation, so the kept tail continues after the `omitted` steps.
+fn tree_trace(trace: &[TreeTraceStep], omitted: usize) -> Vec<TraceEntry> {
+    // A cut trace is full: its first half is the head, its second half the tail.
+    let head = if omitted > 0 {
+        trace.len() / 2
+    } else {
+        trace.len()
+    };
+    trace
+        .iter()
+        .enumerate()
+        .map(|(i, t)| TraceEntry {
+            iteration: if i < head { i } else { i + omitted },
+            grasp: t.step.grasp.clone(),
+            po: t.step.po,
+            pq: t.step.pq.filter(|v| v.is_finite()),
+            form_closure: t.step.form_closure,
+            node: Some(t.node),
+            local_minimum: Some(t.local_minimum),
+        })
+        .collect()
+}
+
+/// A local search's trace as plan entries.
+fn local_trace(trace: &[TraceStep]) -> Vec<TraceEntry> {
+    trace
+        .iter()
+        .map(|t| TraceEntry {
+            iteration: t.iteration,
+            grasp: t.grasp.clone(),
+            po: t.po,
+            pq: t.pq.filter(|v| v.is_finite()),
+            form_closure: t.form_closure,
+            node: None,
+            local_minimum: None,
+        })
+        .collect()
+}
+
+/// Keeps the first `cap / 2` and the last `cap - cap / 2` entries; also returns how many
+/// were left out.
+fn cap(mut trace: Vec<TraceEntry>, cap: Option<usize>) -> (Vec<TraceEntry>, usize) {
+    let Some(cap) = cap else {
+        return (trace, 0);
+    };
+    if trace.len() <= cap {
+        return (trace, 0);
+    }
+    let omitted = trace.len() - cap;
+    trace.drain(cap / 2..cap / 2 + omitted);
+    (trace, omitted)
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+/// The default of [`Planner::trace_cap`]: the first 200 and the last 200 steps.
+pub const DEFAULT_TRACE_CAP: usize = 400;
 
 /// Settings of [`Planner::exhaustive`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -292,6 +370,7 @@ pub struct Planner {
     solver: AnySolver,
     torque_scale: TorqueScale,
     record_trace: bool,
+    trace_cap: Option<usize>,
     closure: ClosureOptions,
 }
 
@@ -321,6 +400,7 @@ impl Planner {
             solver: AnySolver::Builtin(fcgrasp_lp::Builtin),
             torque_scale: TorqueScale::Auto,
             record_trace: true,
+            trace_cap: Some(DEFAULT_TRACE_CAP),
             closure: ClosureOptions::default(),
         }
     }
@@ -452,6 +532,14 @@ impl Planner {
         self
     }
 
+    /// Keep at most this many trace steps, the first half and the last half (default
+    /// [`DEFAULT_TRACE_CAP`]; `None` keeps them all). The tree applies the cap while it
+    /// searches, so a long search's memory does not grow with its running time.
+    pub fn trace_cap(mut self, cap: Option<usize>) -> Self {
+        self.trace_cap = cap;
+        self
+    }
+
     /// The closure test's options (tolerances, fast path).
     pub fn closure_options(mut self, options: ClosureOptions) -> Self {
         self.closure = options;
@@ -552,6 +640,7 @@ impl Planner {
             reason: None,
             budget: None,
             method: self.method,
+            found_by: None,
             fingers,
             points: self.set.len(),
             seed: self.seed,
@@ -565,6 +654,7 @@ impl Planner {
             nodes_expanded: 0,
             max_depth: 0,
             trace: Vec::new(),
+            trace_omitted: 0,
             certificate: None,
             joint_angles: None,
             elapsed_seconds: 0.0,
@@ -591,6 +681,7 @@ impl Planner {
             plan
         } else {
             match self.method {
+                Method::Portfolio => self.in_pool(|| self.run_portfolio(&prepared, start))??,
                 Method::Tree => self.in_pool(|| self.run_tree(&prepared, start))??,
                 Method::Local => self.in_pool(|| self.run_local(&prepared, start))??,
             }
@@ -599,15 +690,20 @@ impl Planner {
         Ok(plan)
     }
 
-    fn run_tree(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
-        let options = TreeOptions {
+    fn tree_options(&self, start: Instant) -> TreeOptions {
+        TreeOptions {
             search: self.search_options(None),
             starts_per_node: self.starts,
             root_probes: self.probes,
             max_nodes: self.max_nodes,
             time_limit: self.time_limit.map(|t| t.saturating_sub(start.elapsed())),
+            trace_cap: self.trace_cap,
             ..TreeOptions::default()
-        };
+        }
+    }
+
+    fn run_tree(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
+        let options = self.tree_options(start);
         let mut tree = TreeSearch::new(self.solver, &options);
         let result = tree.run(
             &self.set,
@@ -618,8 +714,53 @@ impl Planner {
             &options,
             self.seed,
         )?;
+        let mut plan = self.tree_plan(p, result.outcome, &result.stats)?;
+        plan.trace = tree_trace(&result.trace, result.trace_omitted);
+        plan.trace_omitted = result.trace_omitted;
+        Ok(plan)
+    }
+
+    fn run_portfolio(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
+        let mut options = PortfolioOptions {
+            tree: self.tree_options(start),
+            ..PortfolioOptions::default()
+        };
+        if self.local_optimal {
+            // A random grasp is not locally optimal: only the searches take part.
+            options.shares.sampling = 0;
+            options.head_start = 0;
+        }
+        let mut portfolio = Portfolio::new(self.solver, &options);
+        let result = portfolio.run(
+            &self.set,
+            &p.table,
+            p.fingers,
+            p.filter.get(),
+            &self.heuristic,
+            &options,
+            self.seed,
+        )?;
         let stats = result.stats;
-        let status = match &result.outcome {
+        let mut plan = self.tree_plan(p, result.outcome, &stats.tree)?;
+        plan.found_by = result.winner.map(Member::name);
+        plan.iterations = stats.iterations();
+        plan.fc_tests = stats.fc_tests();
+        plan.local_minima = stats.tree.local_minima + stats.local_starts
+            - usize::from(result.winner == Some(Member::Local));
+        if result.winner == Some(Member::Tree) || result.trace.is_empty() {
+            plan.trace = tree_trace(&result.tree_trace, result.tree_trace_omitted);
+            plan.trace_omitted = result.tree_trace_omitted;
+        } else {
+            let (trace, omitted) = cap(local_trace(&result.trace), self.trace_cap);
+            plan.trace = trace;
+            plan.trace_omitted = omitted;
+        }
+        Ok(plan)
+    }
+
+    /// The plan of a tree or portfolio outcome, counts from the tree's stats, no trace.
+    fn tree_plan(&self, p: &Prepared, outcome: Outcome, stats: &TreeStats) -> Result<Plan, Error> {
+        let status = match &outcome {
             Outcome::FormClosure { .. } => PlanStatus::FormClosure,
             Outcome::NoSolution(_) => PlanStatus::NoSolution,
             Outcome::BudgetExhausted(_) => PlanStatus::BudgetExhausted,
@@ -630,21 +771,7 @@ impl Planner {
         plan.local_minima = stats.local_minima;
         plan.nodes_expanded = stats.nodes_expanded;
         plan.max_depth = stats.max_depth;
-        plan.trace = result
-            .trace
-            .iter()
-            .enumerate()
-            .map(|(i, t)| TraceEntry {
-                iteration: i,
-                grasp: t.step.grasp.clone(),
-                po: t.step.po,
-                pq: t.step.pq.filter(|v| v.is_finite()),
-                form_closure: t.step.form_closure,
-                node: Some(t.node),
-                local_minimum: Some(t.local_minimum),
-            })
-            .collect();
-        match result.outcome {
+        match outcome {
             Outcome::FormClosure { grasp, verdict } => {
                 self.fill_grasp(&mut plan, &p.filter, grasp, *verdict)?;
             }
@@ -728,19 +855,9 @@ impl Planner {
         plan.iterations = result.iterations;
         plan.fc_tests = result.fc_tests;
         plan.local_minima = usize::from(status == PlanStatus::LocalMinimum);
-        plan.trace = best
-            .trace
-            .iter()
-            .map(|t| TraceEntry {
-                iteration: t.iteration,
-                grasp: t.grasp.clone(),
-                po: t.po,
-                pq: t.pq.filter(|v| v.is_finite()),
-                form_closure: t.form_closure,
-                node: None,
-                local_minimum: None,
-            })
-            .collect();
+        let (trace, omitted) = cap(local_trace(&best.trace), self.trace_cap);
+        plan.trace = trace;
+        plan.trace_omitted = omitted;
         self.fill_grasp(&mut plan, &p.filter, best.grasp, best.verdict)?;
         Ok(plan)
     }

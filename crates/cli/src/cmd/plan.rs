@@ -31,9 +31,11 @@ pub struct SearchArgs {
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub fingers: Option<usize>,
 
-    /// tree: complete (a grasp, or a proof that none exists); local: the local search
-    /// alone (a grasp or a local minimum).
-    #[arg(long, value_name = "tree|local", default_value = "tree")]
+    /// portfolio: random sampling, restarted local search and the tree interleaved at fixed
+    /// shares of the work, as complete as the tree without its heavy tail; tree: the
+    /// thesis's complete tree alone (a grasp, or a proof that none exists); local: the local
+    /// search alone (a grasp or a local minimum).
+    #[arg(long, value_name = "portfolio|tree|local", default_value = "portfolio")]
     pub method: Method,
 
     /// The local search's index: po (||PO||, no LP per candidate) or po-pq
@@ -74,9 +76,23 @@ pub struct SearchArgs {
     #[arg(long, value_name = "SECONDS", default_value = DEFAULT_TIME_LIMIT, value_parser = parse_time_limit, allow_negative_numbers = true)]
     pub time_limit: Duration,
 
-    /// Leave the trace out of the answer (it can be large for long tree searches).
+    /// Leave the trace out of the answer.
     #[arg(long)]
     pub no_trace: bool,
+
+    /// capped: keep the trace's first and last 200 steps (the JSON's trace_omitted counts
+    /// the rest); full: every step (a long tree search's can take gigabytes).
+    #[arg(long, value_name = "capped|full", default_value = "capped")]
+    pub trace: TraceMode,
+}
+
+/// How much of the trace `plan` keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TraceMode {
+    /// The first and last [`fcgrasp::DEFAULT_TRACE_CAP`] / 2 steps.
+    Capped,
+    /// Every step.
+    Full,
 }
 
 /// `fcgrasp plan OBJECT`.
@@ -128,6 +144,10 @@ pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Pla
         .max_nodes(s.max_nodes)
         .time_limit((!s.time_limit.is_zero()).then_some(s.time_limit))
         .record_trace(!s.no_trace)
+        .trace_cap(match s.trace {
+            TraceMode::Capped => Some(fcgrasp::DEFAULT_TRACE_CAP),
+            TraceMode::Full => None,
+        })
         .seed(a.object.seed)
         .threads(a.run.threads());
     if let Some(n) = s.neighborhood {
@@ -277,8 +297,13 @@ pub fn text(p: &Plan) -> String {
     }
     let _ = writeln!(
         s,
-        "search          {} with {} fingers on {} points, seed {}",
-        p.method, p.fingers, p.points, p.seed
+        "search          {} with {} fingers on {} points, seed {}{}",
+        p.method,
+        p.fingers,
+        p.points,
+        p.seed,
+        p.found_by
+            .map_or(String::new(), |m| format!(", answered by {m}"))
     );
     if let Some(g) = &p.grasp {
         let _ = writeln!(s, "grasp           {}", output::grasp(g));
