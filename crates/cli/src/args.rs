@@ -152,10 +152,26 @@ pub const MAX_TIME_LIMIT_SECONDS: f64 = 1e12;
 
 /// Seconds (finite, >= 0); 0 means no limit.
 pub fn parse_time_limit(s: &str) -> Result<Duration, String> {
-    match s.parse::<f64>() {
-        Ok(v) if (0.0..MAX_TIME_LIMIT_SECONDS).contains(&v) => Ok(Duration::from_secs_f64(v)),
-        _ => Err(format!("expected a number of seconds >= 0, got {s:?}")),
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected a number of seconds (0 for no limit), got {s:?}"))?;
+    if v.is_nan() || v < 0.0 {
+        return Err(format!(
+            "expected a number of seconds >= 0 (0 for no limit), got {s:?}"
+        ));
     }
+    if v >= MAX_TIME_LIMIT_SECONDS {
+        return Err(format!(
+            "{s:?} seconds is beyond the largest time limit, {MAX_TIME_LIMIT_SECONDS:e} s \
+             (about 31 700 years); 0 means no limit"
+        ));
+    }
+    if v == 0.0 {
+        return Ok(Duration::ZERO);
+    }
+    // A positive limit below a nanosecond is still a limit, not "none".
+    Ok(Duration::from_secs_f64(v).max(Duration::from_nanos(1)))
 }
 
 /// How a hand is loaded (the HAND itself is a flag or a positional argument).

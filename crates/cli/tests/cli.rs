@@ -566,10 +566,12 @@ fn plan_answers() {
         ),
         (
             "builtin:patch",
-            &["--max-nodes", "0"],
+            &["--method", "tree", "--max-nodes", "0"],
             "budget_exhausted",
             3,
         ),
+        // The portfolio's root union test proves it before any node search.
+        ("builtin:patch", &["--max-nodes", "0"], "no_solution", 0),
         (
             "builtin:sphere",
             &[
@@ -613,9 +615,18 @@ fn plan_json_has_every_field() {
         "trace",
         "certificate",
         "elapsed_seconds",
+        "method",
+        "found_by",
     ] {
         assert!(v.get(key).is_some(), "{key} missing: {v}");
     }
+    assert_eq!(v["method"], "portfolio");
+    let by_tree = v["found_by"] == "tree";
+    assert!(
+        by_tree || v["found_by"] == "sampling" || v["found_by"] == "local",
+        "{v}"
+    );
+    assert!(v.get("trace_omitted").is_none(), "a short trace is not cut");
     assert!(v.get("joint_angles").is_none(), "no hand, no joint angles");
     let grasp = grasp_of(&v);
     assert_eq!(grasp.len(), 3);
@@ -644,9 +655,11 @@ fn plan_json_has_every_field() {
     assert_eq!(last["form_closure"], true);
     assert_eq!(grasp_of(last), grasp);
     for step in trace {
-        for key in ["iteration", "grasp", "po", "pq", "form_closure", "node"] {
+        for key in ["iteration", "grasp", "po", "pq", "form_closure"] {
             assert!(step.get(key).is_some(), "{key} missing in {step}");
         }
+        // Tree steps name their node; local-search and sampled steps have none.
+        assert_eq!(step.get("node").is_some(), by_tree, "{step}");
     }
     // The check of the planned grasp agrees.
     let g = grasp
@@ -724,6 +737,16 @@ fn plan_budgets() {
     assert_eq!(v["budget"], "time");
     assert_eq!(v["nodes_expanded"], 0);
     assert!(v["reason"].as_str().unwrap().contains("time limit"));
+    // A tiny positive limit is a limit, not "none" (it rounded to zero once).
+    for method in ["portfolio", "tree", "local"] {
+        let v = check_plan(
+            "builtin:airfoil",
+            &["--method", method, "--time-limit", "1e-10", "--no-trace"],
+            "budget_exhausted",
+            3,
+        );
+        assert_eq!(v["budget"], "time", "{method}");
+    }
     let v = check_plan(
         "builtin:airfoil",
         &[
@@ -739,7 +762,14 @@ fn plan_budgets() {
     assert_eq!(v["budget"], "time");
     assert_eq!(v["iterations"], 0);
     // The readable summary says why too.
-    let (code, out, _) = fcgrasp(&["plan", "builtin:patch", "--max-nodes", "0"]);
+    let (code, out, _) = fcgrasp(&[
+        "plan",
+        "builtin:patch",
+        "--method",
+        "tree",
+        "--max-nodes",
+        "0",
+    ]);
     assert_eq!(code, 3);
     assert!(
         out.contains("budget_exhausted") && out.contains("node limit"),
@@ -912,6 +942,11 @@ fn bad_input_is_a_clear_error_with_exit_code_2() {
         ),
         (&["plan", sphere, "--time-limit", "-3"], "--time-limit"),
         (&["plan", sphere, "--time-limit", "soon"], "--time-limit"),
+        // Beyond the largest limit: said so, not "expected >= 0".
+        (
+            &["plan", sphere, "--time-limit", "1e18"],
+            "largest time limit",
+        ),
         (&["plan", sphere, "--threads", "0"], "--threads"),
         (&["plan", sphere, "--starts", "0"], "--starts"),
         // Fingers.
@@ -1085,6 +1120,38 @@ fn result_lines(path: &Path) -> Vec<Value> {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect()
+}
+
+/// Output options of `plan` are refused in a manifest, all alike (`json` was refused while
+/// `plot` and `html` were silently ignored).
+#[test]
+fn batch_refuses_output_options() {
+    let f = Files::new();
+    let manifest = f.write(
+        "manifest.jsonl",
+        "{\"object\": \"builtin:sphere\", \"friction\": 0.5, \"json\": true}\n\
+         {\"object\": \"builtin:sphere\", \"friction\": 0.5, \"quiet\": true}\n\
+         {\"object\": \"builtin:sphere\", \"friction\": 0.5, \"plot\": \"dir\"}\n\
+         {\"object\": \"builtin:sphere\", \"friction\": 0.5, \"html\": \"v.html\"}\n\
+         {\"object\": \"builtin:sphere\", \"friction\": 0.5, \"method\": \"portfolio\", \"trace\": \"full\"}\n",
+    );
+    let out = PathBuf::from(f.path("results.jsonl"));
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let lines = result_lines(&out);
+    assert_eq!(lines.len(), 5);
+    for (e, key) in [(1u64, "json"), (2, "quiet"), (3, "plot"), (4, "html")] {
+        let line = lines.iter().find(|l| l["entry"] == e).unwrap();
+        let msg = line["error"].as_str().unwrap_or_default();
+        assert!(
+            msg.contains(key) && msg.contains("not a plan setting"),
+            "{line}"
+        );
+    }
+    let last = lines.iter().find(|l| l["entry"] == 5).unwrap();
+    assert_eq!(last["plan"]["method"], "portfolio", "{last}");
+    assert_eq!(last["plan"]["status"], "form_closure", "{last}");
+    assert!(!std::path::Path::new(&f.path("dir")).exists());
 }
 
 #[test]

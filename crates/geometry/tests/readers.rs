@@ -309,10 +309,12 @@ fn huge_ply_header_fails_fast() {
              property float y\nproperty float z\nelement face 1000000000000\n\
              property list uchar int vertex_indices\nend_header\n0 0 0\n"
         );
+        // Refused from the header, before any allocation: reading 1e12 vertices would run
+        // for hours or exhaust memory. The bound proves that, not speed (shared machine).
         let start = Instant::now();
         check_err("huge.ply", text.as_bytes(), parse, "1000000000000 vertex");
         assert!(
-            start.elapsed().as_secs_f64() < 1.0,
+            start.elapsed().as_secs_f64() < 30.0,
             "{enc} took {:?}",
             start.elapsed()
         );

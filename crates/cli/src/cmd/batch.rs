@@ -104,8 +104,12 @@ fn entry_words(m: &Map<String, Value>) -> Result<Vec<String>, String> {
         if key == "object" {
             continue;
         }
-        if key == "json" || key == "quiet" {
-            return Err(format!("{key:?} is not a plan setting in a manifest"));
+        // Output options of `plan`: a batch writes its results to --out only, so these
+        // are refused rather than silently ignored.
+        if matches!(key.as_str(), "json" | "quiet" | "plot" | "html") {
+            return Err(format!(
+                "{key:?} is not a plan setting in a manifest (a batch writes only its --out file)"
+            ));
         }
         let flag = format!("--{}", key.replace('_', "-"));
         match value {
