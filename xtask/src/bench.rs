@@ -15,6 +15,7 @@ mod cases;
 mod closure;
 mod peers;
 mod scaling;
+mod tail;
 mod ycb;
 
 use std::fmt::Write as _;
@@ -272,6 +273,11 @@ impl Section {
     fn markdown(&self) -> String {
         format!("## {}\n\n{}", self.title, self.body)
     }
+
+    /// The section as markdown, heading included.
+    pub fn markdown_text(&self) -> String {
+        self.markdown()
+    }
 }
 
 /// The workspace root (xtask's parent).
@@ -324,9 +330,12 @@ pub enum Topic {
     /// `bench scaling`: cost against N; writes `docs/complexity.md` and
     /// `docs/img/scaling-*.svg` (quick: prints only).
     Scaling,
-    /// `bench hard`: the tree's hard instances (the last section of `docs/performance.md`),
+    /// `bench hard`: the tree's hard instances (section 7 of `docs/performance.md`),
     /// printed only.
     Hard,
+    /// `bench tail`: the planner's time distributions per family (section 8 of
+    /// `docs/performance.md`, spliced in; quick: printed only).
+    Tail,
 }
 
 impl Topic {
@@ -338,6 +347,7 @@ impl Topic {
             "ycb" => Some(Topic::Ycb),
             "scaling" => Some(Topic::Scaling),
             "hard" => Some(Topic::Hard),
+            "tail" => Some(Topic::Tail),
             _ => None,
         }
     }
@@ -350,6 +360,7 @@ impl Topic {
             Topic::Ycb => " ycb",
             Topic::Scaling => " scaling",
             Topic::Hard => " hard",
+            Topic::Tail => " tail",
         }
     }
 }
@@ -370,7 +381,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             "--quick" => mode.quick = true,
             "--no-peers" => mode.peers = false,
             other => bail!(
-                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling; \
+                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling, hard, tail; \
                  or --quick, --no-peers)"
             ),
         }
@@ -394,6 +405,15 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
         }
         Topic::Hard => {
             cases::hard_instances(&mode)?.print();
+            return Ok(());
+        }
+        Topic::Tail => {
+            let s = tail::tail(&root, &mode)?;
+            s.print();
+            if !mode.quick {
+                tail::splice(&root, &s)?;
+                eprintln!("bench: wrote the tail section into docs/performance.md");
+            }
             return Ok(());
         }
         Topic::All => {}
@@ -431,6 +451,9 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
     let hard = cases::hard_instances(&mode)?;
     hard.print();
     sections.push(hard);
+    let tail = tail::tail(&root, &mode)?;
+    tail.print();
+    sections.push(tail);
     write_performance_doc(&root, &command, &mode, &sections, started.elapsed())?;
     // Real objects and scaling: full mode writes docs/real-objects.md, docs/complexity.md
     // and the plots; quick mode runs tiny versions that print only, and skips them when

@@ -204,6 +204,28 @@ fn load_object(path: &Path) -> Result<(PointSet, bool, bool), GeometryError> {
     }
 }
 
+/// The YCB objects as [`run`] loads them, `(name, set)` in name order (quick mode: a few
+/// evenly spaced ones); objects that fail to load are left out.
+pub fn objects(root: &Path, mode: &Mode) -> anyhow::Result<Vec<(String, PointSet)>> {
+    let dir = stl_dir(root)?;
+    let mut files = stl_files(&dir)?;
+    if mode.quick {
+        let step = (files.len() / QUICK_OBJECTS).max(1);
+        files = files
+            .into_iter()
+            .step_by(step)
+            .take(QUICK_OBJECTS)
+            .collect();
+    }
+    Ok(files
+        .iter()
+        .filter_map(|path| {
+            let name = path.file_stem()?.to_string_lossy().to_string();
+            load_object(path).ok().map(|(set, _, _)| (name, set))
+        })
+        .collect())
+}
+
 /// The tree's options: the defaults plus the time limit.
 fn tree_options(limit: Duration) -> TreeOptions {
     TreeOptions {
