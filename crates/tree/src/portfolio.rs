@@ -212,24 +212,61 @@ pub struct Portfolio<S: LpSolver + Clone> {
     tester: ClosureTester<S>,
 }
 
-/// Random sampling's state: per finger the points it may take, and the generator.
+/// Random sampling's state: per finger the points it may take (found lazily), and the
+/// generator.
 struct Sampler {
-    /// One list when the filter is finger-independent, else one per finger.
-    allowed: Vec<Vec<usize>>,
+    /// The object's points.
+    n: usize,
+    /// Whether every finger has the same allowed points (then one list serves all).
+    shared: bool,
+    /// Per list (one when `shared`, else one per finger): `None` while points are drawn
+    /// from all `n` and checked with the filter (rejection sampling, uniform over the
+    /// allowed points); the explicit allowed points once [`DRAWS`] draws in a row were
+    /// refused.
+    allowed: Vec<Option<Vec<usize>>>,
     rng: ChaCha8Rng,
     grasp: Vec<usize>,
 }
 
+/// What one draw gave.
+enum Draw {
+    /// `Sampler::grasp` holds a grasp of distinct allowed points.
+    Grasp,
+    /// This draw was given up (taken points, or the whole-grasp filter refused).
+    GivenUp,
+    /// Some finger has no allowed point (or a shared list has fewer than the fingers):
+    /// sampling cannot take part, and the tree proves there is no feasible grasp.
+    Unusable,
+}
+
 impl Sampler {
-    /// Draws a grasp of distinct allowed points into `self.grasp`; false when a finger found
-    /// no free point in [`DRAWS`] draws or the whole-grasp filter refused.
-    fn draw<F: FeasibilityFilter + ?Sized>(&mut self, fingers: usize, filter: &F) -> bool {
+    fn new(n: usize, fingers: usize, shared: bool, seed: u64) -> Self {
+        Sampler {
+            n,
+            shared,
+            allowed: vec![None; if shared { 1 } else { fingers }],
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            grasp: Vec::with_capacity(fingers),
+        }
+    }
+
+    /// Draws a grasp of distinct allowed points into `self.grasp`.
+    fn draw<F: FeasibilityFilter + ?Sized>(&mut self, fingers: usize, filter: &F) -> Draw {
         self.grasp.clear();
         for f in 0..fingers {
-            let pts = &self.allowed[f.min(self.allowed.len() - 1)];
+            let (k, asked) = if self.shared { (0, 0) } else { (f, f) };
             let mut found = None;
             for _ in 0..DRAWS {
-                let p = pts[self.rng.random_range(0..pts.len())];
+                let p = match &self.allowed[k] {
+                    None => {
+                        let p = self.rng.random_range(0..self.n);
+                        if !filter.allows(asked, p) {
+                            continue;
+                        }
+                        p
+                    }
+                    Some(pts) => pts[self.rng.random_range(0..pts.len())],
+                };
                 if !self.grasp.contains(&p) {
                     found = Some(p);
                     break;
@@ -237,10 +274,25 @@ impl Sampler {
             }
             match found {
                 Some(p) => self.grasp.push(p),
-                None => return false,
+                None => {
+                    if self.allowed[k].is_none() {
+                        // Rejection sampling failed: list the allowed points once.
+                        let pts: Vec<usize> =
+                            (0..self.n).filter(|&p| filter.allows(asked, p)).collect();
+                        if pts.is_empty() || (self.shared && pts.len() < fingers) {
+                            return Draw::Unusable;
+                        }
+                        self.allowed[k] = Some(pts);
+                    }
+                    return Draw::GivenUp;
+                }
             }
         }
-        filter.allows_grasp(&self.grasp)
+        if filter.allows_grasp(&self.grasp) {
+            Draw::Grasp
+        } else {
+            Draw::GivenUp
+        }
     }
 }
 
@@ -300,25 +352,14 @@ impl<S: LpSolver + Clone> Portfolio<S> {
             Neighborhood::Cell if !heuristic.needs_closure_test() => cell_scan_work(n, fingers),
             _ => 0,
         };
-        let mut sampler = {
-            let lists = if filter.is_finger_independent() {
-                1
-            } else {
-                fingers
-            };
-            let allowed: Vec<Vec<usize>> = (0..lists)
-                .map(|f| (0..n).filter(|&p| filter.allows(f, p)).collect())
-                .collect();
-            // A finger without points (or fewer points than fingers) leaves it to the tree,
-            // which proves there is no feasible grasp.
-            let usable =
-                allowed.iter().all(|a| !a.is_empty()) && (lists > 1 || allowed[0].len() >= fingers);
-            usable.then(|| Sampler {
-                allowed,
-                rng: ChaCha8Rng::seed_from_u64(seed ^ SAMPLING_SALT),
-                grasp: Vec::with_capacity(fingers),
-            })
-        };
+        let mut sampler = (n >= fingers).then(|| {
+            Sampler::new(
+                n,
+                fingers,
+                filter.is_finger_independent(),
+                seed ^ SAMPLING_SALT,
+            )
+        });
         let shares = [
             options.shares.sampling,
             options.shares.local,
@@ -328,13 +369,7 @@ impl<S: LpSolver + Clone> Portfolio<S> {
         if shares[0] == 0 && options.head_start == 0 {
             sampler = None;
         }
-        let allowed = AllowedSets::all(n, fingers);
-        let problem = Problem {
-            set,
-            table,
-            allowed: &allowed,
-            filter,
-        };
+        let mut allowed: Option<AllowedSets> = None;
         let finish = |run: Option<TreeRun>,
                       outcome: Outcome,
                       winner: Option<Member>,
@@ -394,8 +429,13 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                     };
                     stats.samples += 1;
                     stats.work[0] += 1;
-                    if !s.draw(fingers, filter) {
-                        continue;
+                    match s.draw(fingers, filter) {
+                        Draw::Grasp => {}
+                        Draw::GivenUp => continue,
+                        Draw::Unusable => {
+                            sampler = None;
+                            continue;
+                        }
                     }
                     let summary = self
                         .tester
@@ -419,6 +459,12 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                 Member::Local => {
                     let start = start_seed(seed ^ LOCAL_SALT, stats.local_starts);
                     stats.local_starts += 1;
+                    let problem = Problem {
+                        set,
+                        table,
+                        allowed: allowed.get_or_insert_with(|| AllowedSets::all(n, fingers)),
+                        filter,
+                    };
                     let r = match self.local.run(&problem, heuristic, &local_options, start) {
                         Ok(r) => r,
                         Err(SearchError::NoFeasibleGrasp { .. }) => {
