@@ -52,8 +52,9 @@ pub enum GeometryErrorKind {
         /// Its coordinates.
         value: [f64; 3],
     },
-    /// A normal is zero, NaN or infinite.
-    #[error("point {index} has a zero or non-finite normal {value:?}")]
+    /// A normal is zero (of length at most [`crate::math::MIN_NORMAL_LENGTH`]), NaN or
+    /// infinite.
+    #[error("point {index} has a zero (length at most 1e-12), NaN or infinite normal {value:?}")]
     BadNormal {
         /// The point.
         index: usize,

@@ -47,4 +47,4 @@ pub use math::Vec3;
 pub use mesh::Mesh;
 pub use neighbors::{Asymmetry, Neighbors};
 pub use point_set::PointSet;
-pub use resample::resample_surface;
+pub use resample::{resample_surface, MAX_RESAMPLE};

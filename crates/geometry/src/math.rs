@@ -50,15 +50,22 @@ pub fn norm(a: Vec3) -> f64 {
     dot(a, a).sqrt()
 }
 
-/// `a / ||a||`, or `None` when `||a||` is not finite or at most [`MIN_NORMAL_LENGTH`].
+/// `a / ||a||`, or `None` when a coordinate is not finite or `||a||` is at most
+/// [`MIN_NORMAL_LENGTH`]. A finite vector whose norm overflows (coordinates near 1e300) is
+/// first divided by its largest coordinate, so its direction is kept.
 #[inline]
 pub fn normalize(a: Vec3) -> Option<Vec3> {
     let n = norm(a);
     if n.is_finite() && n > MIN_NORMAL_LENGTH {
-        Some(scale(a, 1.0 / n))
-    } else {
-        None
+        return Some(scale(a, 1.0 / n));
     }
+    if n.is_infinite() && is_finite(a) {
+        let m = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let b = scale(a, 1.0 / m);
+        let n = norm(b);
+        return (n.is_finite() && n > 0.0).then(|| scale(b, 1.0 / n));
+    }
+    None
 }
 
 /// True when every coordinate is finite.
@@ -69,6 +76,16 @@ pub fn is_finite(a: Vec3) -> bool {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn huge_finite_vectors_keep_their_direction() {
+        let n = super::normalize([3e300, 4e300, 0.0]).unwrap();
+        assert!((n[0] - 0.6).abs() < 1e-15 && (n[1] - 0.8).abs() < 1e-15 && n[2] == 0.0);
+        assert!(super::normalize([f64::MAX, f64::MAX, f64::MAX]).is_some());
+        assert!(super::normalize([f64::INFINITY, 0.0, 0.0]).is_none());
+        assert!(super::normalize([f64::NAN, 1.0, 0.0]).is_none());
+        assert!(super::normalize([0.0; 3]).is_none());
+    }
+
     use super::*;
 
     #[test]

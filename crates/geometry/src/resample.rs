@@ -7,6 +7,12 @@ use crate::error::{GeometryError, GeometryErrorKind};
 use crate::math::{self, Vec3};
 use crate::mesh::Mesh;
 
+/// The most points [`resample_surface`] draws (as many as a generator makes,
+/// [`crate::generators::MAX_POINTS`]): about 2.4 GB of positions, normals and the kNN graph
+/// at the 240 bytes per point the loader holds, so larger counts are refused before any
+/// allocation instead of running out of memory.
+pub const MAX_RESAMPLE: usize = crate::generators::MAX_POINTS;
+
 /// Draws `count` points uniformly by area on the mesh surface (polygons fan-triangulated),
 /// each with the unit normal of the triangle it lies on. Returns `(positions, normals)` in
 /// the input's coordinates.
@@ -23,14 +29,24 @@ use crate::mesh::Mesh;
 /// given per-vertex normals, a triangle's normal is instead turned to agree with the sum
 /// of its vertices' given normals (where that sum is not perpendicular to it).
 ///
-/// Errors: [`GeometryErrorKind::InvalidParameter`] for `count = 0` or a mesh without a
-/// face of non-zero area; the errors of [`Mesh::validate`].
+/// Errors: [`GeometryErrorKind::InvalidParameter`] for `count = 0`, a `count` above
+/// [`MAX_RESAMPLE`], or a mesh without a face of non-zero area; the errors of
+/// [`Mesh::validate`].
 pub fn resample_surface(
     mesh: &Mesh,
     count: usize,
     seed: u64,
     winding_sign: f64,
 ) -> Result<(Vec<Vec3>, Vec<Vec3>), GeometryError> {
+    if count > MAX_RESAMPLE {
+        return Err(GeometryErrorKind::InvalidParameter {
+            name: "resample",
+            message: format!(
+                "{count} points is more than the most a resampling makes, {MAX_RESAMPLE}"
+            ),
+        }
+        .into());
+    }
     mesh.validate()?;
     if count == 0 {
         return Err(GeometryErrorKind::InvalidParameter {

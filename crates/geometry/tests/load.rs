@@ -308,6 +308,39 @@ fn from_mesh_errors() {
     });
 }
 
+/// Resampling counts beyond the cap are refused before anything is allocated (1e7 points
+/// took 3 GB, 1e9 aborted and 2^64 - 1 exited with "capacity overflow").
+#[test]
+fn huge_resample_counts_are_refused() {
+    let cube = cuboid([0.0; 3], [1.0; 3]);
+    for points in [
+        fcgrasp_geometry::MAX_RESAMPLE + 1,
+        1_000_000_000,
+        usize::MAX,
+    ] {
+        let err = from_mesh(
+            cube.clone(),
+            &opts(
+                CenterOfMass::MeshSolid,
+                NeighborChoice::Auto,
+                Some(Resample { points, seed: 0 }),
+            ),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                err.kind(),
+                GeometryErrorKind::InvalidParameter {
+                    name: "resample",
+                    ..
+                }
+            ),
+            "{points}: {err}"
+        );
+        assert!(err.to_string().contains("more than"), "{err}");
+    }
+}
+
 #[test]
 fn resample_is_uniform_outward_and_seeded() {
     let cube = cuboid([0.0; 3], [1.0; 3]);
