@@ -436,15 +436,21 @@ impl Finger {
         let mut built = Vec::with_capacity(joints.len());
         for (k, spec) in joints.iter().enumerate() {
             let unit_axis = |axis: Vec3| -> Result<Vec3> {
-                if !math::is_finite(axis) || math::norm(axis) < MIN_AXIS_LENGTH {
-                    return Err(joint_err(
+                let bad = || {
+                    joint_err(
                         &name,
                         &spec.name,
                         "axis",
                         format!("{axis:?} is zero or not finite"),
-                    ));
+                    )
+                };
+                // The norm of a finite axis may overflow (`[0, 0, 1e308]`): `normalize`
+                // then divides by the largest coordinate first, so the direction is kept
+                // (it once became `[0, 0, 0]`).
+                if !math::is_finite(axis) || math::norm(axis) < MIN_AXIS_LENGTH {
+                    return Err(bad());
                 }
-                Ok(math::scale(axis, 1.0 / math::norm(axis)))
+                math::normalize(axis).ok_or_else(bad)
             };
             let (axis, own_limits, motion) = match &spec.kind {
                 JointSpecKind::Fixed => ([0.0; 3], Limits::UNLIMITED, Motion::Fixed),

@@ -118,8 +118,21 @@ pub(crate) fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Ha
         }
         .into());
     }
+    let links: std::collections::HashSet<&str> =
+        robot.links.iter().map(|l| l.name.as_str()).collect();
     let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
     for j in &robot.joints {
+        for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+            if !links.contains(link.as_str()) {
+                return Err(urdf_error(
+                    path,
+                    format!(
+                        "joint `{}` names the {role} link `{link}`, which no <link> declares",
+                        j.name
+                    ),
+                ));
+            }
+        }
         if parent_joint.insert(j.child.link.as_str(), j).is_some() {
             return Err(urdf_error(
                 path,
@@ -127,7 +140,7 @@ pub(crate) fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Ha
             ));
         }
     }
-    let has_link = |name: &str| robot.links.iter().any(|l| l.name == name);
+    let has_link = |name: &str| links.contains(name);
     let palm = match &options.palm_link {
         Some(p) => {
             if !has_link(p) {

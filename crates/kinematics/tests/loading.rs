@@ -130,6 +130,16 @@ fn a_valid_file_loads() {
     ));
 }
 
+/// A finite axis whose norm overflows keeps its direction (`[0, 0, 1e308]` once became
+/// `[0, 0, 0]`, and then no point was reachable).
+#[test]
+fn huge_finite_axes_are_normalised() {
+    let text = VALID.replacen("axis = [0.0, 0.0, 1.0]", "axis = [0.0, 0.0, 1e308]", 1);
+    assert_ne!(text, VALID);
+    let huge = Hand::from_toml_str(&text).unwrap();
+    assert_same_hand(&huge, &Hand::from_toml_str(VALID).unwrap());
+}
+
 #[test]
 fn invalid_files_name_what_is_wrong() {
     use KinematicsErrorKind as K;
@@ -445,6 +455,17 @@ fn urdf_errors_name_the_link_or_joint() {
     check_urdf_err("<robot name=\"x\"><link name=", &small_options(), |k| {
         matches!(k, K::Urdf { .. })
     });
+    // A joint that names an undeclared link (it was accepted).
+    let undeclared = SMALL_URDF.replace(
+        "<parent link=\"palm\"/><child link=\"a_mount\"/>",
+        "<parent link=\"palm\"/><child link=\"a_mount\"/></joint><joint name=\"ghost\" type=\"fixed\"><parent link=\"slider\"/><child link=\"nowhere\"/>",
+    );
+    assert_ne!(undeclared, SMALL_URDF);
+    check_urdf_err(
+        &undeclared,
+        &small_options(),
+        |k| matches!(k, K::Urdf { message, .. } if message.contains("ghost") && message.contains("nowhere")),
+    );
 }
 
 /// The Allegro hand URDF from the mani-skill package: `FCGRASP_ALLEGRO_URDF`, else the
