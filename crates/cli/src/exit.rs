@@ -51,6 +51,14 @@ pub fn code_of(e: &anyhow::Error) -> u8 {
     INTERNAL
 }
 
+/// True when a cause of `e` is a write to a closed pipe.
+pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
 /// The error and its causes on one line, `: `-separated, leaving out a cause whose text
 /// the line already holds (many errors print their source in their own message).
 pub fn one_line(e: &anyhow::Error) -> String {

@@ -91,6 +91,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match panic::catch_unwind(AssertUnwindSafe(|| run(cli))) {
         Ok(Ok(code)) => code,
+        // A closed pipe (`fcgrasp plan ... | head`) is the reader's choice, not an error:
+        // stop quietly, as ripgrep and the coreutils do.
+        Ok(Err(e)) if exit::is_broken_pipe(&e) => exit::ok(),
         Ok(Err(e)) => {
             eprintln!("error: {}", exit::one_line(&e));
             ExitCode::from(exit::code_of(&e))

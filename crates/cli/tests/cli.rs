@@ -1316,6 +1316,78 @@ fn batch_sigint_stops_after_the_current_entry_and_resumes() {
     assert_eq!(seen.len(), entries);
 }
 
+/// Picture paths that cannot be written are bad input found before planning (exit 2, no
+/// stdout); `--plot` says what it wrote; a closed stdout pipe ends the run quietly.
+#[test]
+fn plan_output_paths_and_pipes() {
+    let f = Files::new();
+    let file = f.write("existing.txt", "keep me\n");
+    let (code, out, err) = fcgrasp(&[
+        "plan",
+        "builtin:sphere",
+        "--friction",
+        "0.5",
+        "--plot",
+        &file,
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        out.is_empty() && err.contains("not a directory"),
+        "{out} {err}"
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me\n");
+    let nowhere = f.path("no/such/dir/view.html");
+    let (code, out, err) = fcgrasp(&[
+        "plan",
+        "builtin:sphere",
+        "--friction",
+        "0.5",
+        "--html",
+        &nowhere,
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        out.is_empty() && err.contains("does not exist"),
+        "{out} {err}"
+    );
+    let (code, out, err) = fcgrasp(&[
+        "plan",
+        "builtin:sphere",
+        "--friction",
+        "0.5",
+        "--html",
+        &f.path(""),
+    ]);
+    assert_eq!(code, 2, "{out} {err}");
+    let dir = f.path("plots");
+    let (code, out, err) = fcgrasp(&[
+        "plan",
+        "builtin:sphere",
+        "--friction",
+        "0.5",
+        "--plot",
+        &dir,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("form_closure"));
+    assert!(
+        err.contains("wrote convergence.svg, view_front.svg, view_top.svg, view_iso.svg into"),
+        "{err}"
+    );
+    // `| head`: the reader is gone before the answer is printed.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fcgrasp"))
+        .args(["plan", "builtin:revolved", "--json", "--trace", "full"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(0), "{err}");
+    assert!(err.is_empty(), "{err}");
+}
+
 #[test]
 fn plan_writes_plots_and_the_viewer() {
     let f = Files::new();

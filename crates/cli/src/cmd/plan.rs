@@ -8,7 +8,7 @@ use fcgrasp::search::{HeuristicKind, Neighborhood};
 use fcgrasp::{Method, Plan, PlanStatus, Planner};
 
 use crate::args::{parse_time_limit, HandArgs, ModelArgs, ObjectArgs, RunArgs};
-use crate::exit;
+use crate::exit::{self, bad};
 use crate::output::{self, num, v3, Spinner};
 use crate::render;
 
@@ -168,8 +168,46 @@ pub fn exit_code(plan: &Plan) -> ExitCode {
     }
 }
 
+/// Checks, before planning, that the picture outputs can be written: `--plot DIR` is (or
+/// becomes) a directory, and `--html FILE` is not a directory and lies in one. A path that
+/// cannot be used is bad input (exit 2) found before any work, and nothing is truncated.
+fn check_outputs(a: &Args) -> anyhow::Result<()> {
+    if let Some(dir) = &a.plot {
+        if dir.exists() && !dir.is_dir() {
+            return Err(bad(format!(
+                "--plot {}: exists and is not a directory",
+                dir.display()
+            )));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| {
+            bad(format!(
+                "--plot {}: cannot create the directory: {e}",
+                dir.display()
+            ))
+        })?;
+    }
+    if let Some(file) = &a.html {
+        if file.is_dir() {
+            return Err(bad(format!("--html {}: is a directory", file.display())));
+        }
+        let parent = file
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(std::path::Path::new("."));
+        if !parent.is_dir() {
+            return Err(bad(format!(
+                "--html {}: the directory {} does not exist",
+                file.display(),
+                parent.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Runs the subcommand.
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
+    check_outputs(a)?;
     let (source, loaded) = a.object.load()?;
     let set = loaded.set.clone();
     let planner = planner(a, loaded.set)?;
@@ -177,19 +215,32 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     let plan = planner.plan();
     spinner.finish();
     let plan = plan?;
-    if a.plot.is_some() || a.html.is_some() {
-        let (scene, convergence) = pictures(a, &source.to_string(), &set, &plan)?;
-        if let Some(dir) = &a.plot {
-            render::write_plots(dir, &scene, &convergence)?;
-        }
-        if let Some(file) = &a.html {
-            render::write_html(file, &scene, &convergence)?;
-        }
-    }
+    // The answer first: a picture that cannot be written loses nothing already printed.
     if a.json {
         output::print_json(&plan)?;
     } else {
         output::print(&text(&plan))?;
+    }
+    if a.plot.is_some() || a.html.is_some() {
+        let (scene, convergence) = pictures(a, &source.to_string(), &set, &plan)?;
+        if let Some(dir) = &a.plot {
+            let written = render::write_plots(dir, &scene, &convergence)
+                .map_err(|e| bad(format!("--plot: {e}")))?;
+            if !a.run.quiet {
+                let names: Vec<String> = written
+                    .iter()
+                    .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+                    .collect();
+                eprintln!("wrote {} into {}", names.join(", "), dir.display());
+            }
+        }
+        if let Some(file) = &a.html {
+            render::write_html(file, &scene, &convergence)
+                .map_err(|e| bad(format!("--html: {e}")))?;
+            if !a.run.quiet {
+                eprintln!("wrote {}", file.display());
+            }
+        }
     }
     Ok(exit_code(&plan))
 }
