@@ -71,10 +71,16 @@ pub const TREE_LEAD: u64 = 256;
 /// mostly taken by the other fingers); a given-up sample still counts one unit of work.
 const DRAWS: usize = 32;
 
-/// Sampling's and local search's seeds are derived from the run's seed with these salts,
-/// so that they draw other grasps than the tree's root.
-const SAMPLING_SALT: u64 = 0x5A4D_504C_494E_4701;
+/// The local searches' starts are seeded from the run's seed with this salt, so that they
+/// draw other grasps than the tree's nodes (`start_seed(seed, node)`). Sampling's generator
+/// is `ChaCha8Rng::seed_from_u64(seed)` itself: with every point allowed it draws exactly
+/// the grasps of plain random sampling with that seed (`cargo xtask bench tail` compares
+/// the two on the same grasps).
 const LOCAL_SALT: u64 = 0x4C4F_4341_4C53_5401;
+
+/// Sampling checks the deadline every this many grasps (a clock read costs about a
+/// twentieth of a 7-contact closure test).
+const SAMPLES_PER_CLOCK_READ: usize = 16;
 
 /// The members' shares of the work after the head start (each at least 1 to take part;
 /// the tree's must be positive, which keeps the portfolio complete).
@@ -352,14 +358,8 @@ impl<S: LpSolver + Clone> Portfolio<S> {
             Neighborhood::Cell if !heuristic.needs_closure_test() => cell_scan_work(n, fingers),
             _ => 0,
         };
-        let mut sampler = (n >= fingers).then(|| {
-            Sampler::new(
-                n,
-                fingers,
-                filter.is_finger_independent(),
-                seed ^ SAMPLING_SALT,
-            )
-        });
+        let mut sampler =
+            (n >= fingers).then(|| Sampler::new(n, fingers, filter.is_finger_independent(), seed));
         let shares = [
             options.shares.sampling,
             options.shares.local,
@@ -418,7 +418,12 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                 }
                 best.0
             };
-            if member != Member::Tree && deadline.is_some_and(|d| Instant::now() >= d) {
+            let read_clock = match member {
+                Member::Sampling => stats.samples % SAMPLES_PER_CLOCK_READ == 0,
+                Member::Local => true,
+                Member::Tree => false,
+            };
+            if read_clock && deadline.is_some_and(|d| Instant::now() >= d) {
                 let outcome = Outcome::BudgetExhausted(Budget::Time);
                 return Ok(finish(run, outcome, None, stats, Vec::new()));
             }
