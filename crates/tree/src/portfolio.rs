@@ -61,11 +61,12 @@ use crate::tree::{
 /// (4 x 20 cone edges) where they find nothing, the price every proof pays.
 pub const HEAD_START: usize = 64;
 
-/// The default [`PortfolioOptions::tree_lead`], in closure-test units: no-solution proofs
-/// and the tree's quick answers (most take a few dozen units, docs/performance.md section
-/// 8) are not slowed by the other members, which join only when the tree has spent this
-/// much.
-pub const TREE_LEAD: u64 = 256;
+/// The default [`PortfolioOptions::tree_lead`], in closure-test units: the tree's root node
+/// (its 16 probes and a local search of a few moves, a few dozen units) runs before the
+/// other members join. Measured (`cargo xtask bench tail`): a lead of 64 against 256 cut
+/// the slowest default run from 18.9 to 10.2 ms (built-in) and from 11.9 to 9.9 ms (YCB),
+/// with the proofs' median unchanged (they mostly end at the root's union test).
+pub const TREE_LEAD: u64 = 64;
 
 /// Random draws per finger before a sample is given up (its fingers' allowed points are
 /// mostly taken by the other fingers); a given-up sample still counts one unit of work.
