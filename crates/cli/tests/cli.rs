@@ -1316,6 +1316,19 @@ fn batch_sigint_stops_after_the_current_entry_and_resumes() {
     assert_eq!(seen.len(), entries);
 }
 
+/// 20 000 copies of one point (real scans repeat points): the knn:4 graph stays O(N K)
+/// (it grew quadratically: 10 s and 3.7 GB, then an abort), and the plan is a proof.
+#[test]
+fn coincident_points_are_cheap() {
+    let f = Files::new();
+    let dup = f.write("dup.txt", &"0.5 0.5 0.5 0 0 1\n".repeat(20_000));
+    let v = json(&["inspect", &dup, "--json"]);
+    assert_eq!(v["points"], 20_000);
+    assert!(v["edges"].as_u64().unwrap() <= 4 * 20_000, "{v}");
+    let v = check_plan(&dup, &["--friction", "0.5", "--no-trace"], "no_solution", 0);
+    assert_eq!(v["nodes_expanded"], 0, "the root's union test proves it");
+}
+
 /// Picture paths that cannot be written are bad input found before planning (exit 2, no
 /// stdout); `--plot` says what it wrote; a closed stdout pipe ends the run quietly.
 #[test]

@@ -128,11 +128,51 @@ pub fn knn(positions: &[Vec3], k: usize) -> Result<Neighbors, GeometryError> {
         return Neighbors::empty(n);
     }
     let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(positions);
+    let copies = coincident_groups(positions, k);
     let mut lists: Vec<Vec<usize>> = Vec::with_capacity(n);
     for (i, p) in positions.iter().enumerate() {
-        lists.push(nearest_others(&tree, p, i, k));
+        let list = match copies.get(&key(p)) {
+            // At least k other copies at distance 0: the k lowest-index ones, without
+            // asking the tree (whose tie query would list the whole group for every member,
+            // O(g^2) for a group of g copies).
+            Some(group) => group.iter().copied().filter(|&j| j != i).take(k).collect(),
+            None => nearest_others(&tree, p, i, k),
+        };
+        lists.push(list);
     }
     Neighbors::from_lists(&lists, Asymmetry::Symmetrize)
+}
+
+/// A position as exact bits (`-0.0` as `0.0`), for grouping coincident points.
+fn key(p: &Vec3) -> [u64; 3] {
+    p.map(|x| (x + 0.0).to_bits())
+}
+
+/// The groups of more than `k` points at one position (exact coordinates): position ->
+/// the group's `k + 1` lowest indices, ascending (enough for every member's `k` nearest).
+fn coincident_groups(
+    positions: &[Vec3],
+    k: usize,
+) -> std::collections::HashMap<[u64; 3], Vec<usize>> {
+    let mut order: Vec<usize> = (0..positions.len()).collect();
+    order.sort_by(|&a, &b| key(&positions[a]).cmp(&key(&positions[b])).then(a.cmp(&b)));
+    let mut groups = std::collections::HashMap::new();
+    let mut start = 0;
+    while start < order.len() {
+        let here = key(&positions[order[start]]);
+        let mut end = start + 1;
+        while end < order.len() && key(&positions[order[end]]) == here {
+            end += 1;
+        }
+        if end - start > k {
+            groups.insert(
+                here,
+                order[start..end].iter().copied().take(k + 1).collect(),
+            );
+        }
+        start = end;
+    }
+    groups
 }
 
 /// The `k` nearest points to `p` other than `i`, sorted by (distance, index).
@@ -178,6 +218,40 @@ mod tests {
         assert!(grid(0, 3, false).is_err());
         assert!(grid(2, 3, true).is_err());
         assert!(grid(usize::MAX, 3, false).is_err());
+    }
+
+    #[test]
+    fn coincident_points_keep_the_graph_linear() {
+        // 2000 copies of one point among others: the edge count is O(n k), not O(n^2).
+        let mut p: Vec<Vec3> = vec![[0.5, 0.5, 0.5]; 2000];
+        p.extend((0..10).map(|i| [i as f64, 2.0, 0.0]));
+        let g = knn(&p, 4).unwrap();
+        assert_eq!(g.len(), 2010);
+        assert!(g.edge_count() <= 2010 * 4, "{} edges", g.edge_count());
+        // The shortcut gives exactly the tree's lists (distance, then index): groups of
+        // k + 1 and 40 copies (one at -0.0) among scattered points.
+        let mut p: Vec<Vec3> = (0..30)
+            .map(|i| {
+                [
+                    (i * 7 % 11) as f64 * 0.3,
+                    (i * 5 % 13) as f64 * 0.2,
+                    i as f64 * 0.01,
+                ]
+            })
+            .collect();
+        p.extend(vec![[0.0, 0.0, 0.0]; 39]);
+        p.push([-0.0, 0.0, 0.0]);
+        p.extend(vec![[1.0, 1.0, 1.0]; 5]);
+        let k = 4;
+        let tree: ImmutableKdTree<f64, 3> = ImmutableKdTree::new_from_slice(&p);
+        let groups = coincident_groups(&p, k);
+        assert_eq!(groups.len(), 2);
+        for (i, q) in p.iter().enumerate() {
+            if let Some(group) = groups.get(&key(q)) {
+                let short: Vec<usize> = group.iter().copied().filter(|&j| j != i).take(k).collect();
+                assert_eq!(short, nearest_others(&tree, q, i, k), "point {i}");
+            }
+        }
     }
 
     #[test]
