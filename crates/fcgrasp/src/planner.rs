@@ -808,7 +808,7 @@ impl Planner {
     fn run_local(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
         let options = SearchOptions {
             probes: self.probes,
-            ..self.search_options(self.time_limit.map(|t| start + t))
+            ..self.search_options(self.time_limit.and_then(|t| start.checked_add(t)))
         };
         let allowed = AllowedSets::all(self.set.len(), p.fingers);
         let problem = Problem {

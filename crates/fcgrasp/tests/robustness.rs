@@ -314,6 +314,27 @@ fn time_limits_are_honoured() {
     check_time_limit("tree", Planner::new(airfoil).method(Method::Tree).seed(2));
 }
 
+/// A limit too far away to add to the clock is no limit (`Duration::MAX` panicked on
+/// `Instant` overflow).
+#[test]
+fn huge_time_limits_do_not_overflow() {
+    for method in [Method::Portfolio, Method::Tree, Method::Local] {
+        let plan = Planner::new(builtin("sphere"))
+            .contact_model(ContactModel::frictional(0.5, 8).unwrap())
+            .method(method)
+            .time_limit(Some(Duration::MAX))
+            .plan()
+            .unwrap();
+        assert!(
+            matches!(
+                plan.status,
+                PlanStatus::FormClosure | PlanStatus::LocalMinimum
+            ),
+            "{method}: {plan:?}"
+        );
+    }
+}
+
 /// Many starts (local method, and per tree node): no start begins after the deadline, and
 /// the plan reports the time budget (this overshot to 1.3 s and reported a local minimum
 /// before `multi_start` checked the deadline between starts).
