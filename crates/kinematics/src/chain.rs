@@ -34,6 +34,11 @@ pub const ANGLE_TOLERANCE: f64 = 1e-12;
 /// Axes shorter than this (before normalisation) are rejected.
 pub const MIN_AXIS_LENGTH: f64 = 1e-9;
 
+/// The most joints (fixed ones included) of one finger's chain. Real fingers have at most
+/// a dozen; the cap bounds the time of the per-joint work (inverse kinematics, workspace
+/// sampling) on hostile files: a 200 000-joint URDF chain ran for minutes.
+pub const MAX_FINGER_JOINTS: usize = 256;
+
 /// The closed interval `[lower, upper]` of a revolute joint, in radians. Either end may be
 /// infinite (an unlimited or continuous joint).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -336,6 +341,16 @@ impl Finger {
         let name = name.into();
         if name.is_empty() {
             return Err(finger_err(&name, "name", "is empty"));
+        }
+        if joints.len() > MAX_FINGER_JOINTS {
+            return Err(finger_err(
+                &name,
+                "joints",
+                format!(
+                    "{} joints is more than a finger may have, {MAX_FINGER_JOINTS}",
+                    joints.len()
+                ),
+            ));
         }
         if !base.is_finite() {
             return Err(finger_err(&name, "base", "is not finite"));

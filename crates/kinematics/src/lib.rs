@@ -47,7 +47,9 @@ pub mod urdf;
 pub mod workspace;
 pub mod yaskawa;
 
-pub use chain::{Finger, FingerFrames, Joint, JointSpec, JointSpecKind, Limits, Motion};
+pub use chain::{
+    Finger, FingerFrames, Joint, JointSpec, JointSpecKind, Limits, Motion, MAX_FINGER_JOINTS,
+};
 pub use error::{KinematicsError, KinematicsErrorKind};
 pub use filter::{FilterOptions, HandFilter};
 pub use hand::{Hand, LengthUnit, LoadOptions};

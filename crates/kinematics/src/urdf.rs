@@ -109,7 +109,73 @@ fn joint_spec(finger: &str, j: &urdf_rs::Joint) -> Result<JointSpec> {
     })
 }
 
+/// The deepest element nesting a URDF may have. URDF nests about four levels (`robot`,
+/// `joint`, `origin`); the XML parser recurses per level, so deeper documents are refused
+/// before parsing (200 000 nested elements, 1.4 MB, overflowed the stack).
+pub const MAX_URDF_DEPTH: usize = 64;
+
+/// The deepest element nesting of an XML document, scanned without parsing: `<a>` opens a
+/// level, `</a>` closes one; `<a/>`, comments, processing instructions, CDATA and
+/// declarations do not count. Returns as soon as `limit` is exceeded.
+fn xml_depth(text: &str, limit: usize) -> usize {
+    let b = text.as_bytes();
+    let (mut i, mut depth, mut max) = (0usize, 0usize, 0usize);
+    let find = |from: usize, pat: &[u8]| -> usize {
+        b[from.min(b.len())..]
+            .windows(pat.len())
+            .position(|w| w == pat)
+            .map_or(b.len(), |p| from + p + pat.len())
+    };
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = find(i + 4, b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = find(i + 9, b"]]>");
+        } else if rest.starts_with(b"<?") {
+            i = find(i + 2, b"?>");
+        } else if rest.starts_with(b"<!") {
+            i = find(i + 2, b">");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = find(i + 2, b">");
+        } else {
+            // An opening tag: to its `>`, outside quoted attribute values.
+            let mut j = i + 1;
+            let mut quote = None;
+            while j < b.len() {
+                match (quote, b[j]) {
+                    (None, b'"' | b'\'') => quote = Some(b[j]),
+                    (Some(q), c) if c == q => quote = None,
+                    (None, b'>') => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            if j >= b.len() || b[j - 1] != b'/' {
+                depth += 1;
+                max = max.max(depth);
+                if max > limit {
+                    return max;
+                }
+            }
+            i = j + 1;
+        }
+    }
+    max
+}
+
 pub(crate) fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Hand> {
+    if xml_depth(text, MAX_URDF_DEPTH) > MAX_URDF_DEPTH {
+        return Err(urdf_error(
+            path,
+            format!("elements are nested more than {MAX_URDF_DEPTH} levels deep"),
+        ));
+    }
     let robot = urdf_rs::read_from_string(text).map_err(|e| urdf_error(path, e.to_string()))?;
     if options.fingertips.is_empty() {
         return Err(KinematicsErrorKind::InvalidOption {
@@ -239,5 +305,23 @@ impl Hand {
     /// Reads a hand from URDF text held in memory.
     pub fn from_urdf_str(text: &str, options: &UrdfOptions) -> Result<Hand> {
         parse(text, Path::new("<memory>"), options)
+    }
+}
+
+#[cfg(test)]
+mod depth_tests {
+    #[test]
+    fn xml_depth_counts_open_elements_only() {
+        assert_eq!(super::xml_depth("<robot><link name=\"a\"/></robot>", 64), 1);
+        assert_eq!(super::xml_depth("<a><b x='>'><c></c></b></a>", 64), 3);
+        assert_eq!(
+            super::xml_depth(
+                "<?xml version=\"1.0\"?><!-- <x><y> --><a><![CDATA[<b>]]></a>",
+                64
+            ),
+            1
+        );
+        let deep = format!("{}{}", "<a>".repeat(1000), "</a>".repeat(1000));
+        assert_eq!(super::xml_depth(&deep, 64), 65, "stops once past the limit");
     }
 }

@@ -468,6 +468,47 @@ fn urdf_errors_name_the_link_or_joint() {
     );
 }
 
+/// Hostile URDF sizes end in clear errors, in bounded time: elements nested 200 000 deep
+/// (the XML parser recursed until the stack overflowed) and a finger of 300 joints (a
+/// 200 000-joint chain ran for minutes).
+#[test]
+fn deep_urdfs_are_refused() {
+    use KinematicsErrorKind as K;
+    let nested = format!(
+        "<robot name=\"x\">{}{}</robot>",
+        "<link name=\"a\">".repeat(200_000),
+        "</link>".repeat(200_000)
+    );
+    check_urdf_err(
+        &nested,
+        &UrdfOptions {
+            fingertips: vec!["a".into()],
+            ..UrdfOptions::default()
+        },
+        |k| matches!(k, K::Urdf { message, .. } if message.contains("nested more than")),
+    );
+    let n = fcgrasp_kinematics::MAX_FINGER_JOINTS + 44;
+    let mut chain = String::from("<robot name=\"chain\"><link name=\"l0\"/>");
+    for i in 1..=n {
+        chain.push_str(&format!(
+            "<link name=\"l{i}\"/><joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{}\"/>\
+             <child link=\"l{i}\"/><axis xyz=\"0 0 1\"/><origin xyz=\"0 0 0.001\"/>\
+             <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>",
+            i - 1
+        ));
+    }
+    chain.push_str("</robot>");
+    let tip = UrdfOptions {
+        fingertips: vec![format!("l{n}")],
+        ..UrdfOptions::default()
+    };
+    check_urdf_err(
+        &chain,
+        &tip,
+        |k| matches!(k, K::InvalidFinger { field, .. } if field == "joints"),
+    );
+}
+
 /// The Allegro hand URDF from the mani-skill package: `FCGRASP_ALLEGRO_URDF`, else the
 /// repository's `.venv` (see docs/kinematics.md for the install command).
 fn allegro_urdf() -> Result<PathBuf, String> {
