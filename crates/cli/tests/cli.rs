@@ -1122,6 +1122,60 @@ fn result_lines(path: &Path) -> Vec<Value> {
         .collect()
 }
 
+/// `batch` never writes into a file that is not its own: `--out` naming the manifest, a
+/// non-result file, a device, or a results file another batch holds are refused with exit 2
+/// and left byte for byte as they were.
+#[test]
+fn batch_refuses_foreign_outputs() {
+    let f = Files::new();
+    // No final newline: the old repair cut the manifest's last line before refusing.
+    let text =
+        "{\"object\": \"builtin:sphere\", \"friction\": 0.5}\n{\"object\": \"builtin:patch\"}";
+    let manifest = f.write("m.jsonl", text);
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &manifest]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("is the manifest"), "{err}");
+    assert_eq!(std::fs::read_to_string(&manifest).unwrap(), text);
+    // The same file under another name.
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &f.path("./m.jsonl")]);
+    assert_eq!(code, 2, "{err}");
+    let notes = f.write("notes.txt", "my notes\nmore notes");
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &notes]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not a result line"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&notes).unwrap(),
+        "my notes\nmore notes"
+    );
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", "/dev/full"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("not a regular file"), "{err}");
+    // A second batch on a results file that one holds.
+    let out = f.path("held.jsonl");
+    let held = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&out)
+        .unwrap();
+    fs4::FileExt::try_lock(&held).unwrap();
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &out]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("another fcgrasp batch"), "{err}");
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "");
+    fs4::FileExt::unlock(&held).unwrap();
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &out, "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(result_lines(Path::new(&out)).len(), 2);
+}
+
+/// Endless inputs are refused after a bounded read (they grew past 4 GB).
+#[test]
+fn endless_inputs_are_bounded() {
+    let (code, out, err) = fcgrasp(&["check", "builtin:sphere", "--grasps", "/dev/zero"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(out.is_empty() && err.contains("larger than"), "{err}");
+}
+
 /// Output options of `plan` are refused in a manifest, all alike (`json` was refused while
 /// `plot` and `html` were silently ignored).
 #[test]

@@ -105,6 +105,29 @@ pub struct LoadOptions {
     pub palm_offset: Option<f64>,
 }
 
+/// The largest hand file (TOML or URDF) read: 64 MiB. Real hands are a few hundred
+/// kilobytes (the Allegro URDF is 60 kB); an endless stream or a larger file is refused
+/// once this many bytes were read.
+pub const MAX_HAND_FILE_BYTES: u64 = 64 << 20;
+
+/// The text of a hand file, at most [`MAX_HAND_FILE_BYTES`].
+pub(crate) fn read_hand_text(path: &Path) -> Result<String> {
+    let io = |source| -> crate::KinematicsError {
+        KinematicsErrorKind::Io {
+            path: path.to_owned(),
+            source,
+        }
+        .into()
+    };
+    let bytes = fcgrasp_geometry::io::read_file_bounded(path, MAX_HAND_FILE_BYTES).map_err(io)?;
+    String::from_utf8(bytes).map_err(|e| {
+        io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("the file is not UTF-8 text: {e}"),
+        ))
+    })
+}
+
 impl Hand {
     /// Builds a hand. Errors when there is no finger, two fingers share a name, or the palm
     /// pose is not finite.
@@ -170,10 +193,7 @@ impl Hand {
     /// Reads a hand file (see [`crate::file`]).
     pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Hand> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| KinematicsErrorKind::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = crate::hand::read_hand_text(path)?;
         crate::file::parse(&text, path)
     }
 

@@ -52,7 +52,7 @@ pub use chain::{
 };
 pub use error::{KinematicsError, KinematicsErrorKind};
 pub use filter::{FilterOptions, HandFilter};
-pub use hand::{Hand, LengthUnit, LoadOptions};
+pub use hand::{Hand, LengthUnit, LoadOptions, MAX_HAND_FILE_BYTES};
 pub use ik::{IkMethod, IkOptions};
 pub use summary::{FingerSummary, HandSummary, JointSummary};
 pub use transform::Pose;

@@ -295,10 +295,7 @@ impl Hand {
     /// Reads a hand from a URDF file (see [`crate::urdf`]).
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<Hand> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| KinematicsErrorKind::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        let text = crate::hand::read_hand_text(path)?;
         parse(&text, path, options)
     }
 

@@ -18,6 +18,8 @@ use std::sync::Mutex;
 use clap::Parser;
 use serde_json::{Map, Value};
 
+use fcgrasp::geometry::io::read_file_bounded;
+
 use crate::cmd::plan;
 use crate::exit::{self, bad};
 
@@ -153,10 +155,24 @@ fn plan_entry(entry: &Entry) -> Result<String, String> {
     run().map_err(|e| exit::one_line(&e))
 }
 
+/// The largest manifest read: 256 MiB (millions of entries); an endless stream is refused
+/// once this many bytes were read.
+pub const MAX_MANIFEST_BYTES: u64 = 256 << 20;
+
+/// The largest results file read when resuming: 1 GiB (about half a million plans with
+/// their traces). A larger one is refused before anything is written.
+pub const MAX_RESULTS_BYTES: u64 = 1 << 30;
+
 /// Reads the manifest's entries.
 fn read_manifest(path: &Path) -> anyhow::Result<Vec<Entry>> {
-    let text = std::fs::read_to_string(path)
+    let bytes = read_file_bounded(path, MAX_MANIFEST_BYTES)
         .map_err(|e| bad(format!("cannot read the manifest {}: {e}", path.display())))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        bad(format!(
+            "cannot read the manifest {}: not UTF-8 text: {e}",
+            path.display()
+        ))
+    })?;
     Ok(text
         .lines()
         .enumerate()
@@ -176,23 +192,17 @@ fn read_manifest(path: &Path) -> anyhow::Result<Vec<Entry>> {
 }
 
 /// The entries already in the results file, after cutting off a last line that an
-/// interruption left unfinished.
+/// interruption left unfinished. Nothing is cut unless every complete line is a result line
+/// of `fcgrasp batch` and the unfinished one starts like one: a file that is not a results
+/// file is refused as it is.
 fn done_entries(path: &Path) -> anyhow::Result<HashSet<usize>> {
     let mut done = HashSet::new();
-    let bytes = match std::fs::read(path) {
+    let bytes = match read_file_bounded(path, MAX_RESULTS_BYTES) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(done),
         Err(e) => return Err(bad(format!("cannot read {}: {e}", path.display()))),
     };
     let complete = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    if complete < bytes.len() {
-        let f = OpenOptions::new()
-            .write(true)
-            .open(path)
-            .map_err(|e| bad(format!("cannot repair {}: {e}", path.display())))?;
-        f.set_len(complete as u64)
-            .map_err(|e| bad(format!("cannot repair {}: {e}", path.display())))?;
-    }
     let text = String::from_utf8_lossy(&bytes[..complete]);
     for (i, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
@@ -207,14 +217,45 @@ fn done_entries(path: &Path) -> anyhow::Result<HashSet<usize>> {
             }
             None => {
                 return Err(bad(format!(
-                    "{} line {}: not a result line of fcgrasp batch",
+                    "{} line {}: not a result line of fcgrasp batch (refusing to append to it)",
                     path.display(),
                     i + 1
                 )))
             }
         }
     }
+    if complete < bytes.len() {
+        let tail = &bytes[complete..];
+        if !tail.starts_with(b"{\"entry\":") {
+            return Err(bad(format!(
+                "{}: its last line is not a result line of fcgrasp batch (refusing to change it)",
+                path.display()
+            )));
+        }
+        let f = OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| bad(format!("cannot repair {}: {e}", path.display())))?;
+        f.set_len(complete as u64)
+            .map_err(|e| bad(format!("cannot repair {}: {e}", path.display())))?;
+    }
     Ok(done)
+}
+
+/// True when `a` and `b` name the same file (both exist and resolve to one path, or, on
+/// Unix, one device and inode).
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
 }
 
 /// Set by the SIGINT handler: workers finish their current entry and take no new one.
@@ -230,7 +271,42 @@ const EXIT_INTERRUPTED: u8 = 130;
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     // A second handler cannot be installed in one process; that only matters in tests.
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    if same_file(&a.manifest, &a.out) {
+        return Err(bad(format!(
+            "--out {} is the manifest: results go to a file of their own",
+            a.out.display()
+        )));
+    }
+    // A device or pipe is no results file: `/dev/full` reads endless zeros (23 GB were read
+    // into memory before the run was killed).
+    if let Ok(m) = std::fs::metadata(&a.out) {
+        if !m.is_file() {
+            return Err(bad(format!(
+                "--out {} is not a regular file (results are appended to a file and resumed from it)",
+                a.out.display()
+            )));
+        }
+    }
     let entries = read_manifest(&a.manifest)?;
+    // One writer per results file: an advisory lock, held until this run ends (two runs on
+    // one --out wrote every entry twice).
+    let file = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&a.out)
+        .map_err(|e| bad(format!("cannot open {}: {e}", a.out.display())))?;
+    match fs4::FileExt::try_lock(&file) {
+        Ok(()) => {}
+        Err(fs4::TryLockError::WouldBlock) => {
+            return Err(bad(format!(
+                "{} is being written by another fcgrasp batch; wait for it, or use another --out",
+                a.out.display()
+            )))
+        }
+        Err(fs4::TryLockError::Error(e)) => {
+            return Err(bad(format!("cannot lock {}: {e}", a.out.display())))
+        }
+    }
     let done = done_entries(&a.out)?;
     let shard: Vec<&Entry> = entries
         .iter()
@@ -243,11 +319,6 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
         .copied()
         .filter(|e| !done.contains(&e.line))
         .collect();
-    let file = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&a.out)
-        .map_err(|e| bad(format!("cannot open {}: {e}", a.out.display())))?;
     let out = Mutex::new(file);
     let next = AtomicUsize::new(0);
     let (ok, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
@@ -273,9 +344,9 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
         let mut f = out.lock().unwrap_or_else(|e| e.into_inner());
         if let Err(e) = f.write_all(text.as_bytes()).and_then(|()| f.flush()) {
             let mut slot = write_error.lock().unwrap_or_else(|e| e.into_inner());
-            slot.get_or_insert(
-                anyhow::Error::new(e).context(format!("cannot write {}", a.out.display())),
-            );
+            // A full disk or a closed device is the output's problem, not a bug: exit 2,
+            // and no entry after it is planned.
+            slot.get_or_insert(bad(format!("cannot write {}: {e}", a.out.display())));
             next.store(todo.len(), Ordering::SeqCst);
             break;
         }

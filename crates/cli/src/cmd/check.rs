@@ -86,10 +86,20 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     Ok(exit::ok())
 }
 
+/// The largest `--grasps` file read: 256 MiB (about ten million grasps of seven
+/// fingers); an endless stream is refused once this many bytes were read.
+pub const MAX_GRASPS_FILE_BYTES: u64 = 256 << 20;
+
 /// The grasps of a file with their 1-based line numbers.
 fn read_grasps(path: &Path) -> anyhow::Result<Vec<(usize, Vec<usize>)>> {
-    let text = std::fs::read_to_string(path)
+    let bytes = fcgrasp::geometry::io::read_file_bounded(path, MAX_GRASPS_FILE_BYTES)
         .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        bad(format!(
+            "cannot read {}: not UTF-8 text: {e}",
+            path.display()
+        ))
+    })?;
     let mut grasps = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line_no = i + 1;

@@ -106,12 +106,37 @@ pub struct MeshFile {
     pub dropped_faces: usize,
 }
 
+/// The largest mesh or point file [`read_mesh`] reads: 1 GiB, about 9 million points of
+/// six-column text (the generators' and resampling's cap is 10 million points). An endless
+/// stream (`/dev/zero`) or a larger file is refused once this many bytes were read, so the
+/// memory a read takes is bounded.
+pub const MAX_INPUT_BYTES: u64 = 1 << 30;
+
+/// The whole file at `path`, or an `InvalidData` error naming the limit once more than
+/// `limit` bytes were read: never more than `limit + 1` bytes are held, whatever the file
+/// is (a pipe, a device, a growing log).
+pub fn read_file_bounded(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let file = std::fs::File::open(path)?;
+    let mut bytes = Vec::new();
+    file.take(limit.saturating_add(1)).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("the file is larger than the {limit} bytes this reader accepts"),
+        ));
+    }
+    Ok(bytes)
+}
+
 /// Reads the mesh in the file at `path`, choosing the format by extension or content.
+/// Files larger than [`MAX_INPUT_BYTES`] are refused.
 pub fn read_mesh(path: &Path) -> Result<MeshFile, GeometryError> {
-    let bytes = std::fs::read(path).map_err(|source| GeometryErrorKind::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes =
+        read_file_bounded(path, MAX_INPUT_BYTES).map_err(|source| GeometryErrorKind::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     read_mesh_bytes(&bytes, Format::from_extension(path), path)
 }
 
