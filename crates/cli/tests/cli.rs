@@ -1122,6 +1122,51 @@ fn result_lines(path: &Path) -> Vec<Value> {
         .collect()
 }
 
+/// SIGINT ends a search that has no time limit (`"time_limit": 0`; three SIGINTs were
+/// ignored and only SIGKILL stopped it), exit 130, and the cut entry is not written.
+#[test]
+fn batch_sigint_cancels_an_unlimited_search() {
+    let f = Files::new();
+    // The tree alone on the airfoil at seed 2 searches millions of nodes without an answer.
+    let manifest = f.write(
+        "slow.jsonl",
+        "{\"object\": \"builtin:airfoil\", \"seed\": 2, \"method\": \"tree\", \"time_limit\": 0, \"no_trace\": true}\n",
+    );
+    let out = PathBuf::from(f.path("slow-results.jsonl"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fcgrasp"))
+        .args([
+            "batch",
+            &manifest,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Let it load and start searching.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    // A bound that proves the signal ended it (the search alone runs for minutes).
+    let start = std::time::Instant::now();
+    let code = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s.code();
+        }
+        if start.elapsed().as_secs() > 60 {
+            let _ = child.kill();
+            panic!("SIGINT did not end the search within 60 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(code, Some(130));
+    assert!(result_lines(&out).is_empty(), "the cut entry was written");
+}
+
 /// `batch` never writes into a file that is not its own: `--out` naming the manifest, a
 /// non-result file, a device, or a results file another batch holds are refused with exit 2
 /// and left byte for byte as they were.

@@ -2,6 +2,7 @@
 
 use std::fmt;
 use std::str::FromStr;
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -10,8 +11,8 @@ use fcgrasp_geometry::PointSet;
 use fcgrasp_kinematics::{FilterOptions, Hand, HandFilter};
 use fcgrasp_lp::AnySolver;
 use fcgrasp_search::{
-    multi_start, AllowedSets, FeasibilityFilter, HeuristicKind, Neighborhood, NoFilter, Par,
-    Problem, SearchError, SearchOptions, Status, TraceStep,
+    multi_start, AllowedSets, Cancel, FeasibilityFilter, HeuristicKind, Neighborhood, NoFilter,
+    Par, Problem, SearchError, SearchOptions, Status, TraceStep,
 };
 use fcgrasp_tree::{
     exhaustive, Budget, ExhaustiveOptions, Member, NoSolutionReason, Outcome, Portfolio,
@@ -371,6 +372,7 @@ pub struct Planner {
     torque_scale: TorqueScale,
     record_trace: bool,
     trace_cap: Option<usize>,
+    cancel: Option<Cancel>,
     closure: ClosureOptions,
 }
 
@@ -401,6 +403,7 @@ impl Planner {
             torque_scale: TorqueScale::Auto,
             record_trace: true,
             trace_cap: Some(DEFAULT_TRACE_CAP),
+            cancel: None,
             closure: ClosureOptions::default(),
         }
     }
@@ -540,6 +543,16 @@ impl Planner {
         self
     }
 
+    /// Stop the search, as when its time runs out, once `flag` is set (a `static
+    /// AtomicBool` that a signal handler or another thread sets): the plan then ends
+    /// `budget_exhausted` (`time`). Without a time limit this is the only way to end a
+    /// search early. Polled where the deadline is (every local-search move, start and tree
+    /// node).
+    pub fn cancel(mut self, flag: Option<&'static AtomicBool>) -> Self {
+        self.cancel = flag.map(Cancel);
+        self
+    }
+
     /// The closure test's options (tolerances, fast path).
     pub fn closure_options(mut self, options: ClosureOptions) -> Self {
         self.closure = options;
@@ -629,6 +642,7 @@ impl Planner {
             record_trace: self.record_trace,
             closure: self.closure,
             deadline,
+            cancel: self.cancel,
             ..SearchOptions::default()
         }
     }

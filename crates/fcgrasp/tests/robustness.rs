@@ -314,6 +314,30 @@ fn time_limits_are_honoured() {
     check_time_limit("tree", Planner::new(airfoil).method(Method::Tree).seed(2));
 }
 
+/// A set cancellation flag ends every method's search without a time limit, reported as
+/// the time budget (only a signal's flag could end an unlimited search).
+#[test]
+fn a_set_cancellation_flag_ends_the_search() {
+    static CANCELLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+    let source: ObjectSource = "builtin:airfoil".parse().unwrap();
+    let airfoil = source.load(&LoadOptions::default(), 2).unwrap().set;
+    for method in [Method::Portfolio, Method::Tree, Method::Local] {
+        let plan = Planner::new(airfoil.clone())
+            .method(method)
+            .seed(2)
+            .starts(1000)
+            .cancel(Some(&CANCELLED))
+            .plan()
+            .unwrap();
+        assert_eq!(
+            plan.status,
+            PlanStatus::BudgetExhausted,
+            "{method}: {plan:?}"
+        );
+        assert_eq!(plan.budget, Some(BudgetKind::Time), "{method}");
+    }
+}
+
 /// A limit too far away to add to the clock is no limit (`Duration::MAX` panicked on
 /// `Instant` overflow).
 #[test]

@@ -50,7 +50,7 @@ pub use allowed::{AllowedSets, PointMask};
 pub use filter::{FeasibilityFilter, NoFilter};
 pub use heuristic::{Heuristic, HeuristicKind, Po, PoMinusPq};
 pub use local::{
-    check_grasp, initial_grasp, LocalSearch, Move, Neighborhood, Par, Problem, SearchError,
+    check_grasp, initial_grasp, Cancel, LocalSearch, Move, Neighborhood, Par, Problem, SearchError,
     SearchOptions, SearchResult, Status, TraceStep, DEFAULT_MAX_ITERATIONS,
 };
 pub use multistart::{multi_start, MultiStartResult};

@@ -1,5 +1,6 @@
 //! The local search of thesis section 3.2 (Fig. 3.4).
 
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -119,6 +120,38 @@ pub struct SearchOptions {
     pub closure: ClosureOptions,
     /// Stop with [`Status::TimeLimit`] at the first iteration that starts after this.
     pub deadline: Option<Instant>,
+    /// Stop as at the deadline once this flag is set (polled where the deadline is): how a
+    /// signal handler ends a search without a time limit.
+    pub cancel: Option<Cancel>,
+}
+
+/// A cancellation flag for [`SearchOptions::cancel`]: a `'static` flag (a `static
+/// AtomicBool`, or a leaked one) that another thread or a signal handler sets. Compared by
+/// address.
+#[derive(Debug, Clone, Copy)]
+pub struct Cancel(pub &'static AtomicBool);
+
+impl PartialEq for Cancel {
+    fn eq(&self, other: &Self) -> bool {
+        std::ptr::eq(self.0, other.0)
+    }
+}
+
+impl Cancel {
+    /// Has the flag been set?
+    #[inline]
+    pub fn is_set(&self) -> bool {
+        self.0.load(AtomicOrdering::Relaxed)
+    }
+}
+
+impl SearchOptions {
+    /// True once the deadline has passed or the cancellation flag is set.
+    #[inline]
+    pub fn should_stop(&self) -> bool {
+        self.cancel.is_some_and(|c| c.is_set())
+            || self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
 }
 
 impl Default for SearchOptions {
@@ -133,6 +166,7 @@ impl Default for SearchOptions {
             record_trace: true,
             closure: ClosureOptions::default(),
             deadline: None,
+            cancel: None,
         }
     }
 }
@@ -159,7 +193,7 @@ pub enum Status {
     LocalMinimum,
     /// [`SearchOptions::max_iterations`] moves were made.
     IterationLimit,
-    /// [`SearchOptions::deadline`] passed.
+    /// [`SearchOptions::deadline`] passed (or [`SearchOptions::cancel`] was set).
     TimeLimit,
 }
 
@@ -466,7 +500,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 };
                 return Ok(done!(status));
             }
-            if options.deadline.is_some_and(|d| Instant::now() >= d) {
+            if options.should_stop() {
                 let status = if reached_fc {
                     Status::FormClosure
                 } else {

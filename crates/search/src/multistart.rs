@@ -1,7 +1,5 @@
 //! K seeded starts of the local search.
 
-use std::time::Instant;
-
 use fcgrasp_lp::LpSolver;
 use rayon::prelude::*;
 
@@ -57,7 +55,7 @@ where
     // Start 0 always runs (it stops at the deadline itself); later starts are skipped once
     // the deadline has passed, and the result then says the time ran out.
     let run = |i: usize| -> Option<Result<SearchResult, SearchError>> {
-        if i > 0 && options.deadline.is_some_and(|d| Instant::now() >= d) {
+        if i > 0 && options.should_stop() {
             return None;
         }
         let mut search = LocalSearch::new(solver.clone(), options.closure);

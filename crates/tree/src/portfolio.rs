@@ -424,7 +424,8 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                 Member::Local => true,
                 Member::Tree => false,
             };
-            if read_clock && deadline.is_some_and(|d| Instant::now() >= d) {
+            let cancelled = options.tree.search.cancel.is_some_and(|c| c.is_set());
+            if cancelled || (read_clock && deadline.is_some_and(|d| Instant::now() >= d)) {
                 let outcome = Outcome::BudgetExhausted(Budget::Time);
                 return Ok(finish(run, outcome, None, stats, Vec::new()));
             }

@@ -578,7 +578,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         if options.max_nodes.is_some_and(|m| stats.nodes_expanded >= m) {
             return Ok(Some(Outcome::BudgetExhausted(Budget::Nodes)));
         }
-        if run.deadline.is_some_and(|d| Instant::now() >= d) {
+        if run.search_options.should_stop() {
             return Ok(Some(Outcome::BudgetExhausted(Budget::Time)));
         }
         stats.nodes_expanded += 1;

@@ -149,7 +149,11 @@ fn plan_entry(entry: &Entry) -> Result<String, String> {
     let a = args.plan;
     let run = || -> anyhow::Result<String> {
         let (_, loaded) = a.object.load()?;
-        let p = plan::planner(&a, loaded.set)?.plan()?;
+        // SIGINT ends the search too, even without a time limit (three SIGINTs were
+        // ignored by an entry with `"time_limit": 0`); such a result is not written.
+        let p = plan::planner(&a, loaded.set)?
+            .cancel(Some(&INTERRUPTED))
+            .plan()?;
         Ok(serde_json::to_string(&p)?)
     };
     run().map_err(|e| exit::one_line(&e))
@@ -266,8 +270,10 @@ const EXIT_INTERRUPTED: u8 = 130;
 
 /// Runs the subcommand.
 ///
-/// SIGINT (Ctrl-C) stops the run after the entries in progress: every result line already
-/// written is whole, so a rerun with the same arguments resumes where it stopped.
+/// SIGINT (Ctrl-C) stops the run: the searches in progress end at their next check (every
+/// move, start and node, with or without a time limit) and their entries are not written,
+/// every result line already written is whole, so a rerun with the same arguments resumes
+/// where it stopped.
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     // A second handler cannot be installed in one process; that only matters in tests.
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
@@ -330,7 +336,12 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
         let i = next.fetch_add(1, Ordering::SeqCst);
         let Some(entry) = todo.get(i) else { break };
         let head = format!("{{\"entry\":{},\"object\":{}", entry.line, entry.object());
-        let mut text = match plan_entry(entry) {
+        let planned = plan_entry(entry);
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            // Cut short by the signal: the entry is left for the rerun.
+            break;
+        }
+        let mut text = match planned {
             Ok(p) => {
                 ok.fetch_add(1, Ordering::SeqCst);
                 format!("{head},\"plan\":{p}}}")
