@@ -1122,6 +1122,47 @@ fn result_lines(path: &Path) -> Vec<Value> {
         .collect()
 }
 
+/// Resuming keys results on the entry's content: an edited line is planned again (its stale
+/// result was kept), a reformatted one is not.
+#[test]
+fn batch_resume_notices_edited_entries() {
+    let f = Files::new();
+    let first = "{\"object\": \"builtin:sphere\", \"friction\": 0.5, \"no_trace\": true}\n\
+                 {\"object\": \"builtin:sphere\", \"friction\": 0.5, \"seed\": 1, \"no_trace\": true}\n";
+    let manifest = f.write("m.jsonl", first);
+    let out = f.path("r.jsonl");
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &out, "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    let before = result_lines(Path::new(&out));
+    assert_eq!(before.len(), 2);
+    assert!(before
+        .iter()
+        .all(|l| l["input_hash"].as_str().is_some_and(|h| h.len() == 16)));
+    // Line 1 reformatted (fields reordered, spacing), line 2 edited (another seed).
+    let second = "{\"no_trace\":true,\"friction\":0.5,\"object\":\"builtin:sphere\"}\n\
+                  {\"object\": \"builtin:sphere\", \"friction\": 0.5, \"seed\": 7, \"no_trace\": true}\n";
+    std::fs::write(&manifest, second).unwrap();
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &out]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("1 entries changed"), "{err}");
+    assert!(
+        err.contains("1 planned") && err.contains("1 already done"),
+        "{err}"
+    );
+    let after = result_lines(Path::new(&out));
+    assert_eq!(after.len(), 3);
+    assert_eq!(after[2]["entry"], 2);
+    assert_eq!(after[2]["plan"]["seed"], 7);
+    assert_ne!(after[2]["input_hash"], before[1]["input_hash"]);
+    // Now every entry is done.
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &out]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("0 planned") && !err.contains("changed"),
+        "{err}"
+    );
+}
+
 /// SIGINT ends a search that has no time limit (`"time_limit": 0`; three SIGINTs were
 /// ignored and only SIGKILL stopped it), exit 130, and the cut entry is not written.
 #[test]

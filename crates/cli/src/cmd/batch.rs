@@ -7,7 +7,7 @@
 //! is comma-joined. The entry is parsed by exactly the parser of `plan`, so it accepts the
 //! same values and gives the same errors.
 
-use std::collections::HashSet;
+use std::collections::HashMap;
 use std::fs::OpenOptions;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -78,11 +78,30 @@ struct EntryArgs {
     plan: plan::Args,
 }
 
-/// One manifest entry: its line and its JSON (or why the line is not an object).
+/// One manifest entry: its line, its JSON (or why the line is not an object), and the
+/// hash of its normalised content.
 #[derive(Debug)]
 struct Entry {
     line: usize,
     value: Result<Map<String, Value>, String>,
+    key: String,
+}
+
+/// The content key of a manifest line: FNV-1a (64 bits, hex) of the entry's JSON with its
+/// fields sorted and no white space (so reordering fields or spacing changes nothing), or
+/// of the trimmed line when it is not JSON. A result line carries its entry's key as
+/// `input_hash`; a rerun plans again an entry whose line changed since.
+fn content_key(value: &Result<Map<String, Value>, String>, line: &str) -> String {
+    let text = match value {
+        Ok(m) => serde_json::to_string(m).unwrap_or_else(|_| line.trim().to_owned()),
+        Err(_) => line.trim().to_owned(),
+    };
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 impl Entry {
@@ -184,13 +203,18 @@ fn read_manifest(path: &Path) -> anyhow::Result<Vec<Entry>> {
             let t = l.trim();
             !t.is_empty() && !t.starts_with('#')
         })
-        .map(|(i, l)| Entry {
-            line: i + 1,
-            value: match serde_json::from_str::<Value>(l) {
+        .map(|(i, l)| {
+            let value = match serde_json::from_str::<Value>(l) {
                 Ok(Value::Object(m)) => Ok(m),
                 Ok(_) => Err("the line is not a JSON object".into()),
                 Err(e) => Err(format!("the line is not JSON: {e}")),
-            },
+            };
+            let key = content_key(&value, l);
+            Entry {
+                line: i + 1,
+                value,
+                key,
+            }
         })
         .collect())
 }
@@ -199,8 +223,11 @@ fn read_manifest(path: &Path) -> anyhow::Result<Vec<Entry>> {
 /// interruption left unfinished. Nothing is cut unless every complete line is a result line
 /// of `fcgrasp batch` and the unfinished one starts like one: a file that is not a results
 /// file is refused as it is.
-fn done_entries(path: &Path) -> anyhow::Result<HashSet<usize>> {
-    let mut done = HashSet::new();
+///
+/// Returns, per entry line, the `input_hash` of each of its result lines (`None` for lines
+/// written before results carried one, which count as done, as they did).
+fn done_entries(path: &Path) -> anyhow::Result<HashMap<usize, Vec<Option<String>>>> {
+    let mut done: HashMap<usize, Vec<Option<String>>> = HashMap::new();
     let bytes = match read_file_bounded(path, MAX_RESULTS_BYTES) {
         Ok(b) => b,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(done),
@@ -212,12 +239,17 @@ fn done_entries(path: &Path) -> anyhow::Result<HashSet<usize>> {
         if line.trim().is_empty() {
             continue;
         }
-        let entry = serde_json::from_str::<Value>(line)
-            .ok()
+        let parsed = serde_json::from_str::<Value>(line).ok();
+        let entry = parsed
+            .as_ref()
             .and_then(|v| v.get("entry").and_then(Value::as_u64));
         match entry {
             Some(e) => {
-                done.insert(e as usize);
+                let hash = parsed
+                    .as_ref()
+                    .and_then(|v| v.get("input_hash").and_then(Value::as_str))
+                    .map(str::to_owned);
+                done.entry(e as usize).or_default().push(hash);
             }
             None => {
                 return Err(bad(format!(
@@ -320,11 +352,26 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
         .filter(|(i, _)| a.shard.is_none_or(|(k, n)| i % n == k))
         .map(|(_, e)| e)
         .collect();
-    let todo: Vec<&Entry> = shard
+    // Done: a result line for the entry's line with its content (or from before results
+    // carried one). Stale: result lines for the line, all for other content (the manifest
+    // was edited): planned again, and the new line is appended after the stale ones.
+    let is_done = |e: &Entry| {
+        done.get(&e.line)
+            .is_some_and(|hs| hs.iter().any(|h| h.as_ref().is_none_or(|h| *h == e.key)))
+    };
+    let stale = shard
         .iter()
-        .copied()
-        .filter(|e| !done.contains(&e.line))
-        .collect();
+        .filter(|e| done.contains_key(&e.line) && !is_done(e))
+        .count();
+    let todo: Vec<&Entry> = shard.iter().copied().filter(|e| !is_done(e)).collect();
+    if stale > 0 {
+        // Said even with --quiet: the results file holds lines that no longer match.
+        eprintln!(
+            "{stale} entries changed since their results were written: they are planned again, \
+             and their new result lines follow the stale ones in {} (read the last line of an entry)",
+            a.out.display()
+        );
+    }
     let out = Mutex::new(file);
     let next = AtomicUsize::new(0);
     let (ok, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
@@ -335,7 +382,12 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
         }
         let i = next.fetch_add(1, Ordering::SeqCst);
         let Some(entry) = todo.get(i) else { break };
-        let head = format!("{{\"entry\":{},\"object\":{}", entry.line, entry.object());
+        let head = format!(
+            "{{\"entry\":{},\"object\":{},\"input_hash\":\"{}\"",
+            entry.line,
+            entry.object(),
+            entry.key
+        );
         let planned = plan_entry(entry);
         if INTERRUPTED.load(Ordering::SeqCst) {
             // Cut short by the signal: the entry is left for the rerun.
