@@ -182,7 +182,8 @@ pub struct HandOptions {
     pub fingertips: Vec<String>,
 
     /// Put the palm at the thesis's pose: the object frame's orientation, moved by Z
-    /// along -z (in the hand's units).
+    /// along -z: in the object's unit when --units is given (the hand is converted first),
+    /// else in the hand's own.
     #[arg(long, value_name = "Z", allow_negative_numbers = true)]
     pub palm_offset: Option<f64>,
 

@@ -420,6 +420,23 @@ fn malformed_off_and_text() {
     check_err("a.unknown", b"hello world\n", unknown, "a.unknown");
 }
 
+/// A UTF-8 byte-order mark before a text format is dropped (it gave "expected six numbers
+/// ... found '1 0 0 1 0 0' (6 fields)"), with or without an extension to say the format.
+#[test]
+fn a_byte_order_mark_is_dropped() {
+    let bom = |t: &str| [b"\xEF\xBB\xBF".as_slice(), t.as_bytes()].concat();
+    let text = bom("1 0 0 1 0 0\n0 1 0 0 1 0\n0 0 1 0 0 1\n");
+    for name in ["bom.txt", "bom"] {
+        let m = read(name, &text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(m.mesh.positions.len(), 3, "{name}");
+        assert_eq!(m.format, Format::Text, "{name}");
+    }
+    let obj = bom("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    assert_eq!(read("bom.obj", &obj).unwrap().mesh.faces.len(), 1);
+    let off = bom("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    assert_eq!(read("bom.off", &off).unwrap().mesh.faces.len(), 1);
+}
+
 #[test]
 fn obj_agrees_with_tobj() {
     let bytes = std::fs::read(data("cube.obj")).unwrap();

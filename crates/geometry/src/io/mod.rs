@@ -147,6 +147,12 @@ pub fn read_mesh_bytes(
     format: Option<Format>,
     name: &Path,
 ) -> Result<MeshFile, GeometryError> {
+    // A UTF-8 byte-order mark (which some Windows editors write) starts no format: drop it,
+    // except before what may be a binary STL (whose 80-byte header is arbitrary).
+    let bytes = match bytes.strip_prefix(b"\xEF\xBB\xBF".as_slice()) {
+        Some(rest) if format != Some(Format::Stl) || rest.starts_with(b"solid") => rest,
+        _ => bytes,
+    };
     let format = match format {
         Some(f) => f,
         None => sniff(bytes).ok_or_else(|| GeometryErrorKind::UnknownFormat {
