@@ -1163,6 +1163,15 @@ fn batch_resume_notices_edited_entries() {
     );
 }
 
+/// Sends SIGINT to `child`.
+fn sigint(child: &std::process::Child) {
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
 /// SIGINT ends a search that has no time limit (`"time_limit": 0`; three SIGINTs were
 /// ignored and only SIGKILL stopped it), exit 130, and the cut entry is not written.
 #[test]
@@ -1187,11 +1196,7 @@ fn batch_sigint_cancels_an_unlimited_search() {
         .unwrap();
     // Let it load and start searching.
     std::thread::sleep(std::time::Duration::from_millis(1500));
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    sigint(&child);
     // A bound that proves the signal ended it (the search alone runs for minutes).
     let start = std::time::Instant::now();
     let code = loop {
@@ -1424,11 +1429,7 @@ fn batch_sigint_stops_after_the_current_entry_and_resumes() {
         );
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    sigint(&child);
     let output = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{err}");

@@ -169,6 +169,24 @@ pub struct Plan {
     pub verdict: Option<Verdict>,
 }
 
+/// One trace step as a plan entry.
+fn entry(
+    iteration: usize,
+    step: &TraceStep,
+    node: Option<usize>,
+    local_minimum: Option<bool>,
+) -> TraceEntry {
+    TraceEntry {
+        iteration,
+        grasp: step.grasp.clone(),
+        po: step.po,
+        pq: step.pq.filter(|v| v.is_finite()),
+        form_closure: step.form_closure,
+        node,
+        local_minimum,
+    }
+}
+
 /// The tree's (possibly capped) trace as plan entries: `iteration` is the position in the
 /// whole concatenation, so the kept tail continues after the `omitted` steps.
 fn tree_trace(trace: &[TreeTraceStep], omitted: usize) -> Vec<TraceEntry> {
@@ -181,14 +199,9 @@ fn tree_trace(trace: &[TreeTraceStep], omitted: usize) -> Vec<TraceEntry> {
     trace
         .iter()
         .enumerate()
-        .map(|(i, t)| TraceEntry {
-            iteration: if i < head { i } else { i + omitted },
-            grasp: t.step.grasp.clone(),
-            po: t.step.po,
-            pq: t.step.pq.filter(|v| v.is_finite()),
-            form_closure: t.step.form_closure,
-            node: Some(t.node),
-            local_minimum: Some(t.local_minimum),
+        .map(|(i, t)| {
+            let iteration = if i < head { i } else { i + omitted };
+            entry(iteration, &t.step, Some(t.node), Some(t.local_minimum))
         })
         .collect()
 }
@@ -197,15 +210,7 @@ fn tree_trace(trace: &[TreeTraceStep], omitted: usize) -> Vec<TraceEntry> {
 fn local_trace(trace: &[TraceStep]) -> Vec<TraceEntry> {
     trace
         .iter()
-        .map(|t| TraceEntry {
-            iteration: t.iteration,
-            grasp: t.grasp.clone(),
-            po: t.po,
-            pq: t.pq.filter(|v| v.is_finite()),
-            form_closure: t.form_closure,
-            node: None,
-            local_minimum: None,
-        })
+        .map(|t| entry(t.iteration, t, None, None))
         .collect()
 }
 

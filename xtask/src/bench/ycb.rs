@@ -204,19 +204,24 @@ fn load_object(path: &Path) -> Result<(PointSet, bool, bool), GeometryError> {
     }
 }
 
+/// The objects a mode runs: all, or in quick mode [`QUICK_OBJECTS`] evenly spaced ones.
+fn mode_files(files: Vec<PathBuf>, mode: &Mode) -> Vec<PathBuf> {
+    if !mode.quick {
+        return files;
+    }
+    let step = (files.len() / QUICK_OBJECTS).max(1);
+    files
+        .into_iter()
+        .step_by(step)
+        .take(QUICK_OBJECTS)
+        .collect()
+}
+
 /// The YCB objects as [`run`] loads them, `(name, set)` in name order (quick mode: a few
 /// evenly spaced ones); objects that fail to load are left out.
 pub fn objects(root: &Path, mode: &Mode) -> anyhow::Result<Vec<(String, PointSet)>> {
     let dir = stl_dir(root)?;
-    let mut files = stl_files(&dir)?;
-    if mode.quick {
-        let step = (files.len() / QUICK_OBJECTS).max(1);
-        files = files
-            .into_iter()
-            .step_by(step)
-            .take(QUICK_OBJECTS)
-            .collect();
-    }
+    let files = mode_files(stl_files(&dir)?, mode);
     Ok(files
         .iter()
         .filter_map(|path| {
@@ -448,15 +453,7 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
             return Ok(());
         }
     };
-    let mut files = stl_files(&dir)?;
-    if mode.quick {
-        let step = (files.len() / QUICK_OBJECTS).max(1);
-        files = files
-            .into_iter()
-            .step_by(step)
-            .take(QUICK_OBJECTS)
-            .collect();
-    }
+    let files = mode_files(stl_files(&dir)?, mode);
     let limit = if mode.quick { QUICK_LIMIT } else { FULL_LIMIT };
     let seeds = if mode.quick { 1 } else { FULL_SEEDS };
     let configs = configs()?;
