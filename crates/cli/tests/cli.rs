@@ -1194,8 +1194,17 @@ fn batch_sigint_cancels_an_unlimited_search() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // Let it load and start searching.
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // The results file is opened after the SIGINT handler is installed: once it exists,
+    // the signal reaches the handler (and the search has started or is about to).
+    let start = std::time::Instant::now();
+    while !out.exists() {
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no results file within 120 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
     sigint(&child);
     // A bound that proves the signal ended it (the search alone runs for minutes).
     let start = std::time::Instant::now();
