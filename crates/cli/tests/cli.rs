@@ -1163,6 +1163,15 @@ fn batch_resume_notices_edited_entries() {
     );
 }
 
+/// `fcgrasp batch MANIFEST --out OUT --quiet` running in the background, stderr piped.
+fn spawn_batch(manifest: &str, out: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_fcgrasp"))
+        .args(["batch", manifest, "--out", out.to_str().unwrap(), "--quiet"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 /// Sends SIGINT to `child`.
 fn sigint(child: &std::process::Child) {
     let status = Command::new("kill")
@@ -1183,17 +1192,7 @@ fn batch_sigint_cancels_an_unlimited_search() {
         "{\"object\": \"builtin:airfoil\", \"seed\": 2, \"method\": \"tree\", \"time_limit\": 0, \"no_trace\": true}\n",
     );
     let out = PathBuf::from(f.path("slow-results.jsonl"));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fcgrasp"))
-        .args([
-            "batch",
-            &manifest,
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_batch(&manifest, &out);
     // The results file is opened after the SIGINT handler is installed: once it exists,
     // the signal reaches the handler (and the search has started or is about to).
     let start = std::time::Instant::now();
@@ -1418,17 +1417,7 @@ fn batch_sigint_stops_after_the_current_entry_and_resumes() {
     let line = "{\"object\": \"builtin:airfoil\", \"resample\": 12000, \"friction\": 0.5, \"no_trace\": true}\n";
     let manifest = f.write("slow.jsonl", &line.repeat(entries));
     let out = PathBuf::from(f.path("slow-results.jsonl"));
-    let child = Command::new(env!("CARGO_BIN_EXE_fcgrasp"))
-        .args([
-            "batch",
-            &manifest,
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = spawn_batch(&manifest, &out);
     // Wait for the first result line, then interrupt.
     let start = std::time::Instant::now();
     while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) == 0 {

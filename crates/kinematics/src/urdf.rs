@@ -114,59 +114,28 @@ fn joint_spec(finger: &str, j: &urdf_rs::Joint) -> Result<JointSpec> {
 /// before parsing (200 000 nested elements, 1.4 MB, overflowed the stack).
 pub const MAX_URDF_DEPTH: usize = 64;
 
-/// The deepest element nesting of an XML document, scanned without parsing: `<a>` opens a
-/// level, `</a>` closes one; `<a/>`, comments, processing instructions, CDATA and
-/// declarations do not count. Returns as soon as `limit` is exceeded.
+/// The deepest element nesting of an XML document, read with `quick-xml`'s streaming
+/// reader (which keeps no stack of its own): start tags open a level, end tags close one.
+/// Returns as soon as `limit` is exceeded; malformed XML stops the count and is left to
+/// the URDF parser to report.
 fn xml_depth(text: &str, limit: usize) -> usize {
-    let b = text.as_bytes();
-    let (mut i, mut depth, mut max) = (0usize, 0usize, 0usize);
-    let find = |from: usize, pat: &[u8]| -> usize {
-        b[from.min(b.len())..]
-            .windows(pat.len())
-            .position(|w| w == pat)
-            .map_or(b.len(), |p| from + p + pat.len())
-    };
-    while i < b.len() {
-        if b[i] != b'<' {
-            i += 1;
-            continue;
-        }
-        let rest = &b[i..];
-        if rest.starts_with(b"<!--") {
-            i = find(i + 4, b"-->");
-        } else if rest.starts_with(b"<![CDATA[") {
-            i = find(i + 9, b"]]>");
-        } else if rest.starts_with(b"<?") {
-            i = find(i + 2, b"?>");
-        } else if rest.starts_with(b"<!") {
-            i = find(i + 2, b">");
-        } else if rest.starts_with(b"</") {
-            depth = depth.saturating_sub(1);
-            i = find(i + 2, b">");
-        } else {
-            // An opening tag: to its `>`, outside quoted attribute values.
-            let mut j = i + 1;
-            let mut quote = None;
-            while j < b.len() {
-                match (quote, b[j]) {
-                    (None, b'"' | b'\'') => quote = Some(b[j]),
-                    (Some(q), c) if c == q => quote = None,
-                    (None, b'>') => break,
-                    _ => {}
-                }
-                j += 1;
-            }
-            if j >= b.len() || b[j - 1] != b'/' {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(text);
+    let (mut depth, mut max) = (0usize, 0usize);
+    loop {
+        match reader.read_event() {
+            Ok(Event::Start(_)) => {
                 depth += 1;
                 max = max.max(depth);
                 if max > limit {
                     return max;
                 }
             }
-            i = j + 1;
+            Ok(Event::End(_)) => depth = depth.saturating_sub(1),
+            Ok(Event::Eof) | Err(_) => return max,
+            Ok(_) => {}
         }
     }
-    max
 }
 
 pub(crate) fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Hand> {

@@ -316,7 +316,7 @@ struct Frame {
 #[derive(Debug)]
 pub struct TreeRun {
     started: Instant,
-    deadline: Option<Instant>,
+    /// The node searches' options: the tree's, with the run's deadline.
     search_options: SearchOptions,
     fingers: usize,
     stats: TreeStats,
@@ -358,7 +358,6 @@ impl TreeRun {
         let deadline = options.time_limit.and_then(|t| started.checked_add(t));
         let mut run = TreeRun {
             started,
-            deadline,
             search_options: SearchOptions {
                 deadline,
                 ..options.search
@@ -415,7 +414,7 @@ impl TreeRun {
 
     /// When the time limit runs out.
     pub fn deadline(&self) -> Option<Instant> {
-        self.deadline
+        self.search_options.deadline
     }
 
     /// The counters so far (`elapsed` is filled in by [`finish`](Self::finish)).

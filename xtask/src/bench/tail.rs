@@ -33,7 +33,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::cases::{object, random_grasp};
 use super::scaling::{load_average, source_state};
-use super::{fmt_time, machine, today, Mode, Section, Table};
+use super::{fmt_time, machine, today, Dist, Mode, Section, Table};
 
 /// The section's title in docs/performance.md.
 pub const TITLE: &str = "8. The planner's tail";
@@ -332,11 +332,8 @@ fn time_cell(t: Option<f64>) -> String {
     t.map_or_else(|| format!("> {}", fmt_time(LIMIT.as_secs_f64())), fmt_time)
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len().saturating_sub(1) / 2)
-        .copied()
-        .unwrap_or(f64::NAN)
+fn median(v: Vec<f64>) -> f64 {
+    Dist::of(v).map_or(f64::NAN, |d| d.median)
 }
 
 /// A prism: the polygon `poly` (counter-clockwise, mm) extruded from `z = -h/2` to `h/2`,

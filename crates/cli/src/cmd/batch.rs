@@ -278,22 +278,6 @@ fn done_entries(path: &Path) -> anyhow::Result<HashMap<usize, Vec<Option<String>
     Ok(done)
 }
 
-/// True when `a` and `b` name the same file (both exist and resolve to one path, or, on
-/// Unix, one device and inode).
-fn same_file(a: &Path, b: &Path) -> bool {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
-            return x.dev() == y.dev() && x.ino() == y.ino();
-        }
-    }
-    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
-}
-
 /// Set by the SIGINT handler: workers finish their current entry and take no new one.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
@@ -309,7 +293,7 @@ const EXIT_INTERRUPTED: u8 = 130;
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     // A second handler cannot be installed in one process; that only matters in tests.
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
-    if same_file(&a.manifest, &a.out) {
+    if same_file::is_same_file(&a.manifest, &a.out).unwrap_or(false) {
         return Err(bad(format!(
             "--out {} is the manifest: results go to a file of their own",
             a.out.display()
