@@ -57,15 +57,18 @@ use crate::tree::{
 
 /// The default [`PortfolioOptions::head_start`]. On the 78 YCB objects random sampling
 /// closes a grasp in a median of 45, 9 and 3 tries (7 frictionless, 3 and 4 frictional
-/// fingers, docs/real-objects.md); 64 tries cost about 50 us (7 frictionless) to 0.5 ms
-/// (4 x 20 cone edges) where they find nothing, the price every proof pays.
+/// fingers, docs/real-objects.md, mu 0.5 and 8-sided cones). Every proof pays for the 64
+/// tries: one closure test on the revolved object took 0.66 us with 7 frictionless contacts
+/// and 6.8 us with 3 contacts of 20 cone edges (a throwaway loop over 2000 random grasps),
+/// so 42 us to 0.44 ms.
 pub const HEAD_START: usize = 64;
 
 /// The default [`PortfolioOptions::tree_lead`], in closure-test units: the tree's root node
 /// (its 16 probes and a local search of a few moves, a few dozen units) runs before the
-/// other members join. Measured (`cargo xtask bench tail`): a lead of 64 against 256 cut
-/// the slowest default run from 18.9 to 10.2 ms (built-in) and from 11.9 to 9.9 ms (YCB),
-/// with the proofs' median unchanged (they mostly end at the root's union test).
+/// other members join. Measured with `cargo xtask bench tail`, a run at 4179495 (lead 256)
+/// against one with lead 64 (cc84fa9): the slowest default run went from 18.9 to 10.2 ms
+/// (built-in) and from 11.9 to 9.9 ms (YCB), the proofs' median from 129 to 126 us (they
+/// mostly end at the root's union test).
 pub const TREE_LEAD: u64 = 64;
 
 /// Random draws per finger before a sample is given up (its fingers' allowed points are
