@@ -130,6 +130,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod linalg;
+pub mod screen;
 mod tester;
 mod verify;
 

@@ -351,6 +351,48 @@ impl<S: LpSolver> ClosureTester<S> {
         Ok(summary_of(&prep, ray, &tol))
     }
 
+    /// [`summary`](Self::summary), and where it says form-closure also the certified
+    /// [`Verdict`] that [`test`](Self::test) returns, built from the same LP solve. For a
+    /// search that tests many grasps and needs the certificate only of the one that closes,
+    /// this saves `test`'s second solve. The summary is `summary`'s; the verdict is `test`'s
+    /// (its `form_closure` is false where `test` finds no certificate for the claim).
+    pub fn summary_and_verdict(
+        &mut self,
+        wrenches: &[Wrench],
+    ) -> Result<(Summary, Option<Verdict>), ClosureError> {
+        let tol = self.options.tolerances;
+        let prep = prepare(wrenches, &tol)?;
+        if prep.p == [0.0; 6] {
+            let sum = summary_of(&prep, Ray::AtOrigin, &tol);
+            let verdict = sum
+                .form_closure
+                .then(|| verdict_at_origin(wrenches, &prep, &tol));
+            return Ok((sum, verdict));
+        }
+        let mut fast = None;
+        if self.options.fast_path && prep.k == 7 && prep.rank() == 6 {
+            if let Some((_, _, _, z)) =
+                scaled_cols(wrenches, prep.s).and_then(|c| fast_lambda(&c, prep.max_abs))
+            {
+                let sum = summary_of(&prep, Ray::Optimal { z }, &tol);
+                if !sum.form_closure {
+                    return Ok((sum, None));
+                }
+                if let Some(v) = fast_verdict(wrenches, &prep, &tol) {
+                    return Ok((sum, Some(v)));
+                }
+                fast = Some(sum);
+            }
+        }
+        let ray = self.shoot(wrenches, &prep)?;
+        let sum = fast.unwrap_or_else(|| summary_of(&prep, ray, &tol));
+        if !sum.form_closure {
+            return Ok((sum, None));
+        }
+        let verdict = self.lp_verdict(wrenches, &prep, ray)?;
+        Ok((sum, Some(verdict)))
+    }
+
     /// [`test`](Self::test) on the primitive wrenches of the grasp's points (duplicates
     /// allowed), gathered from `table`.
     pub fn test_grasp(

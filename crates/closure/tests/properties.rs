@@ -29,7 +29,7 @@ mod oracles;
 
 use std::cell::RefCell;
 
-use fcgrasp_closure::{verify, ClosureOptions, ClosureTester, Tolerances, Wrench};
+use fcgrasp_closure::{screen, verify, ClosureOptions, ClosureTester, Tolerances, Wrench};
 use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_lp::{AnySolver, Backend};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
@@ -315,6 +315,8 @@ struct Stats {
     skipped_band: usize,
     exact_decided: usize,
     lp_decided: usize,
+    /// Tester runs on cases the screen rejected.
+    screened: usize,
 }
 
 /// One tester per backend and fast-path setting.
@@ -419,6 +421,25 @@ fn check_case(
             prop_assert_eq!(s.form_closure, v.form_closure, "summary vs test, {}", ctx());
         }
         prop_assert_eq!(s.rank, v.rank, "{}", ctx());
+        // One solve for both: the summary is `summary`'s, the verdict `test`'s.
+        let (s2, v2) = tester
+            .summary_and_verdict(ws)
+            .map_err(|e| TestCaseError::fail(format!("{e} from {}", ctx())))?;
+        prop_assert_eq!(s2, s, "summary_and_verdict's summary, {}", ctx());
+        prop_assert_eq!(v2.is_some(), s.form_closure, "{}", ctx());
+        if let Some(v2) = v2 {
+            prop_assert_eq!(&v2, &v, "summary_and_verdict's verdict, {}", ctx());
+        }
+        // The screen proves only what the closure test finds too.
+        if screen::separated_by_axes(ws) {
+            stats.screened += 1;
+            prop_assert!(!v.form_closure, "screened out but form-closure: {}", ctx());
+            prop_assert!(
+                expect != Some(true),
+                "screened out, oracle says form-closure: {}",
+                ctx()
+            );
+        }
         if case.deficient || (expect == Some(false) && full_rank.is_none()) {
             prop_assert!(v.rank < 6, "rank {} for {}", v.rank, ctx());
         }
@@ -511,6 +532,7 @@ fn run_property(name: &str, kinds: &'static [Kind], cases: u32, seed: u64, min_f
         "{name}: skipped {skipped} of {} cases",
         stats.cases
     );
+    assert!(stats.screened > 0, "{name}: the screen rejected no case");
     assert!(
         stats.form_closure as f64 >= min_fc * stats.decided as f64,
         "{name}: only {} of {} decided cases are form-closure",

@@ -46,15 +46,17 @@ pub mod exhaustive;
 pub mod portfolio;
 pub mod refine;
 pub mod tree;
+pub mod union;
 
 pub use exhaustive::{exhaustive, ExhaustiveOptions, ExhaustiveResult};
 pub use portfolio::{
     Member, Portfolio, PortfolioOptions, PortfolioResult, PortfolioStats, Shares, HEAD_START,
-    TREE_LEAD,
+    TREE_LEAD, UNION_AFTER,
 };
 pub use refine::Side;
 pub use tree::{
     Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome, Started, TreeError,
     TreeOptions, TreeResult, TreeRun, TreeSearch, TreeStats, TreeTraceStep, ROOT_PROBES,
-    SEPARATION_TOLERANCE, UNION_DIRECT, UNION_ROUNDS,
+    SEPARATION_TOLERANCE,
 };
+pub use union::{UNION_DIRECT, UNION_ROUNDS};

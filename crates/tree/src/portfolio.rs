@@ -8,7 +8,8 @@
 //! nothing. The portfolio runs all three in one thread, one step at a time:
 //!
 //! - **sampling**: one grasp of distinct points, each drawn uniformly from the points its
-//!   finger may take, closure-tested (one unit of work);
+//!   finger may take, screened by [`screen::separated_by_axes`] (beyond the 7-wrench fast
+//!   path) and closure-tested (one unit of work either way);
 //! - **local**: one local search from a fresh seeded start (its closure tests, plus its
 //!   cell-neighbourhood scans in closure-test units, [`cell_scan_work`]);
 //! - **tree**: one node of the one tree search ([`TreeSearch::step`]), which is never
@@ -18,13 +19,17 @@
 //! machine, load and thread count:
 //!
 //! 1. sampling runs its first [`PortfolioOptions::head_start`] grasps alone (on objects
-//!    where a random grasp closes within a few dozen tries this is the whole run);
-//! 2. the root's union test (with [`TreeOptions::prune_union`]): when the wrenches of all
-//!    the allowed points do not positively span R^6 the answer is `no_solution` at once;
+//!    where a random grasp closes within a few hundred tries this is the whole run);
+//! 2. after the first [`PortfolioOptions::union_after`] of them, the root's union test
+//!    (with [`TreeOptions::prune_union`]): when the wrenches of all the allowed points do
+//!    not positively span R^6 the answer is `no_solution` at once;
 //! 3. the tree runs alone for its first [`PortfolioOptions::tree_lead`] units of work, so
 //!    its quick proofs and answers are not slowed down;
 //! 4. then each step goes to the member whose work (the tree's less its lead) divided by
 //!    its share ([`Shares`]) is smallest (ties: sampling, tree, local).
+//!
+//! A screened-out grasp is not form-closure (the screen is a proof), so sampling meets the
+//! same first form-closure grasp as plain random sampling with the same seed.
 //!
 //! **Completeness.** The root's union test is the tree's own pruning rule applied to the
 //! root (every grasp draws its wrenches from that union). Every step of every member is finite (a sample is one test, a local
@@ -37,7 +42,7 @@
 
 use std::time::Instant;
 
-use fcgrasp_closure::{ClosureTester, Summary, Verdict};
+use fcgrasp_closure::{screen, ClosureTester, Summary, Verdict};
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::LpSolver;
 use fcgrasp_search::local::LP_WORK;
@@ -46,7 +51,7 @@ use fcgrasp_search::{
     AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, Neighborhood, Problem, SearchError,
     SearchOptions, Status, TraceStep,
 };
-use fcgrasp_wrench::WrenchTable;
+use fcgrasp_wrench::{Wrench, WrenchTable};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -55,13 +60,22 @@ use crate::tree::{
     TreeStats, TreeTraceStep,
 };
 
-/// The default [`PortfolioOptions::head_start`]. On the 78 YCB objects random sampling
-/// closes a grasp in a median of 45, 9 and 3 tries (7 frictionless, 3 and 4 frictional
-/// fingers, docs/real-objects.md, mu 0.5 and 8-sided cones). Every proof pays for the 64
-/// tries: one closure test on the revolved object took 0.66 us with 7 frictionless contacts
-/// and 6.8 us with 3 contacts of 20 cone edges (a throwaway loop over 2000 random grasps),
-/// so 42 us to 0.44 ms.
-pub const HEAD_START: usize = 64;
+/// The default [`PortfolioOptions::head_start`]: random grasps tried before the tree and
+/// the restarts join. Over 3 seeds on each of the 78 YCB objects (`cargo xtask bench
+/// tail`'s configurations, a throwaway count at d135392), random sampling had closed a grasp
+/// within 64, 128 and 256 tries in 63 %, 86 % and 99 % of the runs with 7 frictionless
+/// contacts, and in 49 %, 68 % and 82 % with 3 contacts of 20-sided cones at mu 0.2, whose
+/// median of 68 tries the earlier head start of 64 missed. Proofs do not wait for it: the
+/// root's union test runs after [`UNION_AFTER`] tries.
+pub const HEAD_START: usize = 256;
+
+/// The default [`PortfolioOptions::union_after`]: random grasps tried before the root's
+/// union test, which answers most `no_solution` instances at once. One closure test on the
+/// revolved object took 0.66 us with 7 frictionless contacts and 6.8 us with 3 contacts of
+/// 20 cone edges (a throwaway loop over 2000 random grasps), so a proof waits 42 us to
+/// 0.44 ms; the union test itself, seeded by the table's cached extreme wrenches, is
+/// usually one closure test of 12 wrenches.
+pub const UNION_AFTER: usize = 64;
 
 /// The default [`PortfolioOptions::tree_lead`], in closure-test units: the tree's root node
 /// (its 16 probes and a local search of a few moves, a few dozen units) runs before the
@@ -120,6 +134,9 @@ pub struct PortfolioOptions {
     pub shares: Shares,
     /// Random grasps tested before any other member runs (default [`HEAD_START`]).
     pub head_start: usize,
+    /// Random grasps tested before the root's union test (default [`UNION_AFTER`]; the
+    /// test runs at the end of the head start when that is shorter).
+    pub union_after: usize,
     /// Work the tree does alone after the head start, before the shares apply (default
     /// [`TREE_LEAD`]).
     pub tree_lead: u64,
@@ -131,6 +148,7 @@ impl Default for PortfolioOptions {
             tree: TreeOptions::default(),
             shares: Shares::default(),
             head_start: HEAD_START,
+            union_after: UNION_AFTER,
             tree_lead: TREE_LEAD,
         }
     }
@@ -220,6 +238,8 @@ pub struct Portfolio<S: LpSolver + Clone> {
     tree: TreeSearch<S>,
     local: LocalSearch<S>,
     tester: ClosureTester<S>,
+    /// The sampled grasp's wrenches.
+    wrenches: Vec<Wrench>,
 }
 
 /// Random sampling's state: per finger the points it may take (found lazily), and the
@@ -313,6 +333,7 @@ impl<S: LpSolver + Clone> Portfolio<S> {
             tree: TreeSearch::new(solver.clone(), &options.tree),
             local: LocalSearch::new(solver.clone(), options.tree.search.closure),
             tester: ClosureTester::with_options(solver, options.tree.search.closure),
+            wrenches: Vec::new(),
         }
     }
 
@@ -397,7 +418,24 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                 trace,
             }
         };
+        let mut union_checked = !options.tree.prune_union;
         loop {
+            if !union_checked
+                && (sampler.is_none()
+                    || stats.samples >= options.union_after.min(options.head_start))
+            {
+                // The root's union test, from the table's cached extreme wrenches.
+                union_checked = true;
+                let (spans, tests) =
+                    self.tree
+                        .allowed_union_spans(table, fingers, filter, &options.tree)?;
+                stats.work[2] += tests as u64;
+                stats.root_union_tests = tests;
+                if !spans {
+                    let outcome = Outcome::NoSolution(NoSolutionReason::NoSpanningUnion);
+                    return Ok(finish(run, outcome, Some(Member::Tree), stats, Vec::new()));
+                }
+            }
             // Pick the member: the head start, then the smallest work per share.
             let in_head = sampler.is_some() && stats.samples < options.head_start;
             let member = if in_head {
@@ -447,23 +485,27 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                             continue;
                         }
                     }
-                    let summary = self
+                    table.gather(&s.grasp, &mut self.wrenches);
+                    if screen::worth_screening(self.wrenches.len())
+                        && screen::separated_by_axes(&self.wrenches)
+                    {
+                        continue;
+                    }
+                    let (summary, verdict) = self
                         .tester
-                        .summary_grasp(table, &s.grasp)
+                        .summary_and_verdict(&self.wrenches)
                         .map_err(SearchError::from)?;
-                    if summary.form_closure {
-                        if let Some(found) = self.certified(table, &s.grasp)? {
-                            let trace = if options.tree.search.record_trace {
-                                vec![sample_step(&s.grasp, &found, &summary, heuristic)]
-                            } else {
-                                Vec::new()
-                            };
-                            let outcome = Outcome::FormClosure {
-                                grasp: s.grasp.clone(),
-                                verdict: Box::new(found),
-                            };
-                            return Ok(finish(run, outcome, Some(member), stats, trace));
-                        }
+                    if let Some(found) = verdict.filter(|v| v.form_closure) {
+                        let trace = if options.tree.search.record_trace {
+                            vec![sample_step(&s.grasp, &found, &summary, heuristic)]
+                        } else {
+                            Vec::new()
+                        };
+                        let outcome = Outcome::FormClosure {
+                            grasp: s.grasp.clone(),
+                            verdict: Box::new(found),
+                        };
+                        return Ok(finish(run, outcome, Some(member), stats, trace));
                     }
                 }
                 Member::Local => {
@@ -503,8 +545,7 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                     }
                 }
                 Member::Tree if run.is_none() => {
-                    // The tree's root, its time limit counted from the portfolio's start,
-                    // and the root's union test.
+                    // The tree's root, its time limit counted from the portfolio's start.
                     let tree_options = TreeOptions {
                         time_limit: options
                             .tree
@@ -512,8 +553,8 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                             .map(|t| t.saturating_sub(started.elapsed())),
                         ..options.tree
                     };
-                    let root = match TreeRun::start(set, table, fingers, filter, &tree_options)? {
-                        Started::Running(r) => run.insert(*r),
+                    match TreeRun::start(set, table, fingers, filter, &tree_options)? {
+                        Started::Running(r) => run = Some(*r),
                         Started::Done(result) => {
                             // Unreachable: the arguments were checked above.
                             stats.tree = result.stats;
@@ -525,20 +566,6 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                                 Vec::new(),
                             ));
                         }
-                    };
-                    if !options.tree.prune_union {
-                        continue;
-                    }
-                    let Some((spans, tests)) =
-                        self.tree.root_union_spans(root, table, &options.tree)?
-                    else {
-                        continue;
-                    };
-                    stats.work[2] += tests as u64;
-                    stats.root_union_tests = tests;
-                    if !spans {
-                        let outcome = Outcome::NoSolution(NoSolutionReason::NoSpanningUnion);
-                        return Ok(finish(run, outcome, Some(member), stats, Vec::new()));
                     }
                 }
                 Member::Tree => {
@@ -569,19 +596,6 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                 }
             }
         }
-    }
-
-    /// The full verdict of a grasp whose summary said form-closure, when it agrees.
-    fn certified(
-        &mut self,
-        table: &WrenchTable,
-        grasp: &[usize],
-    ) -> Result<Option<Verdict>, TreeError> {
-        let v = self
-            .tester
-            .test_grasp(table, grasp)
-            .map_err(SearchError::from)?;
-        Ok(v.form_closure.then_some(v))
     }
 }
 

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use fcgrasp_closure::{ClosureTester, Verdict};
+use fcgrasp_closure::Verdict;
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::LpSolver;
 use fcgrasp_search::multistart::start_seed;
@@ -11,9 +11,10 @@ use fcgrasp_search::{
     multi_start, AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, PointMask, Problem,
     SearchError, SearchOptions, SearchResult, Status, TraceStep,
 };
-use fcgrasp_wrench::{Wrench, WrenchTable};
+use fcgrasp_wrench::WrenchTable;
 
 use crate::refine::{balance, compositions, dot6, refine_cell, Part};
+use crate::union::UnionTest;
 
 /// The smallest separation tolerance the tree uses: a point's wrench counts as strictly on
 /// a side of the separating hyperplane only beyond this distance (wrenches are O(1): unit
@@ -21,17 +22,6 @@ use crate::refine::{balance, compositions, dot6, refine_cell, Part};
 /// largest `e.w` of the local-minimum grasp, so that grasp is always excluded (see
 /// `docs/tree.md`); the largest value used is reported in [`TreeStats::max_tolerance`].
 pub const SEPARATION_TOLERANCE: f64 = 1e-9;
-
-/// The union test of [`TreeOptions::prune_union`] tests unions of at most this many
-/// wrenches directly; larger ones first by cutting planes on a small subset (a positively
-/// spanning subset settles it at a fraction of the cost of an LP over thousands of
-/// wrenches), see [`UNION_ROUNDS`].
-pub const UNION_DIRECT: usize = 64;
-
-/// The most cutting-plane rounds of a union test (each one closure test on a subset of at
-/// most `12 + UNION_ROUNDS` wrenches and one pass over the union) before the whole union is
-/// tested.
-pub const UNION_ROUNDS: usize = 24;
 
 /// The default [`TreeOptions::root_probes`]. Measured (`cargo xtask bench ycb`): on the 78
 /// YCB objects random sampling reached a first form-closure grasp in a median of 45, 9 and
@@ -483,21 +473,15 @@ impl CappedTrace {
 #[derive(Debug)]
 pub struct TreeSearch<S: LpSolver + Clone> {
     search: LocalSearch<S>,
-    union_tester: ClosureTester<S>,
-    union_wrenches: Vec<Wrench>,
-    union_points: Vec<usize>,
-    union_chosen: Vec<usize>,
+    union: UnionTest<S>,
 }
 
 impl<S: LpSolver + Clone> TreeSearch<S> {
     /// A tree search whose node searches and closure tests use `solver`.
     pub fn new(solver: S, options: &TreeOptions) -> Self {
         TreeSearch {
-            union_tester: ClosureTester::with_options(solver.clone(), options.search.closure),
+            union: UnionTest::new(solver.clone(), options.search.closure),
             search: LocalSearch::new(solver, options.search.closure),
-            union_wrenches: Vec::new(),
-            union_points: Vec::new(),
-            union_chosen: Vec::new(),
         }
     }
 
@@ -607,7 +591,8 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 None => {
                     stats.union_tests += 1;
                     let (v, tests) =
-                        self.union_spans(&cells, table, n, options.separation_tolerance)?;
+                        self.union
+                            .cells_span(&cells, table, n, options.separation_tolerance)?;
                     stats.fc_tests += tests;
                     if same_union {
                         if let Some(f) = stack.last_mut() {
@@ -710,120 +695,21 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         Ok(None)
     }
 
-    /// Do the wrenches of all the points of `run`'s root (every point some finger may take)
-    /// positively span R^6? Also returns the closure tests run. `None` once the root has
-    /// been searched. Where they do not, no grasp is form-closure (with the tree's
-    /// separation tolerance, as for any pruned node).
-    pub fn root_union_spans(
+    /// Do the wrenches of every point some finger may take (`filter.allows`) positively
+    /// span R^6? Also returns the closure tests run. Where they do not, no grasp is
+    /// form-closure (with the tree's separation tolerance, as for any pruned node), and the
+    /// tree would prune its root; this answers it without a [`TreeRun`], from the table's
+    /// cached extreme wrenches ([`crate::union`]).
+    pub fn allowed_union_spans<F: FeasibilityFilter + ?Sized>(
         &mut self,
-        run: &TreeRun,
         table: &WrenchTable,
+        fingers: usize,
+        filter: &F,
         options: &TreeOptions,
-    ) -> Result<Option<(bool, usize)>, TreeError> {
-        let Some(root) = run.pending.as_ref().filter(|p| p.id == 0) else {
-            return Ok(None);
-        };
-        let n = table.len();
-        self.union_spans(&root.cells, table, n, options.separation_tolerance)
-            .map(Some)
-    }
-
-    /// Do the wrenches of all points of the cells together positively span R^6? Also
-    /// returns the number of closure tests run.
-    ///
-    /// A subset that positively spans proves the union does. Cutting planes: the subset
-    /// starts with, for each of the 12 signed coordinate axes, the extreme wrench of the
-    /// point whose wrench sum is extreme along it; while the subset does not span, its
-    /// separating direction `e` names the wrench of the union with the largest `e.w`, which
-    /// joins the subset. When no wrench of the union has `e.w > tolerance` (the tree's base
-    /// separation tolerance), `e` certifies that the union does not span with that margin.
-    /// When the wrench is already in the subset (the closure test's tolerance is relative)
-    /// or after [`UNION_ROUNDS`] rounds, the whole union is tested.
-    fn union_spans(
-        &mut self,
-        cells: &[Cell],
-        table: &WrenchTable,
-        n: usize,
-        tolerance: f64,
     ) -> Result<(bool, usize), TreeError> {
-        let points = &mut self.union_points;
-        points.clear();
-        if cells.len() == 1 {
-            points.extend(cells[0].mask.points().iter().map(|&p| p as usize));
-        } else {
-            let mut seen = vec![false; n];
-            for c in cells {
-                for &p in c.mask.points() {
-                    if !std::mem::replace(&mut seen[p as usize], true) {
-                        points.push(p as usize);
-                    }
-                }
-            }
-        }
-        let m = table.per_point();
-        let all = table.all();
-        let mut tests = 0;
-        if points.len() * m > UNION_DIRECT {
-            let chosen = &mut self.union_chosen;
-            chosen.clear();
-            // One pass: the points with the largest and smallest wrench sum per axis.
-            let first = points.first().copied().unwrap_or(0);
-            let mut hi = [(first, f64::NEG_INFINITY); 6];
-            let mut lo = [(first, f64::INFINITY); 6];
-            for &p in points.iter() {
-                let s = table.sum(p);
-                for a in 0..6 {
-                    if s[a] > hi[a].1 {
-                        hi[a] = (p, s[a]);
-                    }
-                    if s[a] < lo[a].1 {
-                        lo[a] = (p, s[a]);
-                    }
-                }
-            }
-            for a in 0..6 {
-                for (sign, p) in [(1.0, hi[a].0), (-1.0, lo[a].0)] {
-                    let j = argmax_by(table.point(p), |w| sign * w[a]).0;
-                    let i = p * m + j;
-                    if !chosen.contains(&i) {
-                        chosen.push(i);
-                    }
-                }
-            }
-            for _ in 0..UNION_ROUNDS {
-                self.union_wrenches.clear();
-                self.union_wrenches
-                    .extend(chosen.iter().filter_map(|&i| all.get(i).copied()));
-                tests += 1;
-                let v = self
-                    .union_tester
-                    .test(&self.union_wrenches)
-                    .map_err(SearchError::from)?;
-                if v.form_closure {
-                    return Ok((true, tests));
-                }
-                let e = v.separating_hyperplane;
-                let (i, d) = most_beyond(points, table, &e);
-                if d <= tolerance {
-                    // Every wrench of the union has `e.w <= tolerance`: no grasp drawn from
-                    // it is form-closure with the tree's margin (docs/tree.md).
-                    return Ok((false, tests));
-                }
-                if chosen.contains(&i) {
-                    break;
-                }
-                chosen.push(i);
-            }
-        }
-        self.union_wrenches.clear();
-        for &p in points.iter() {
-            self.union_wrenches.extend_from_slice(table.point(p));
-        }
-        let s = self
-            .union_tester
-            .summary(&self.union_wrenches)
-            .map_err(SearchError::from)?;
-        Ok((s.form_closure, tests + 1))
+        Ok(self
+            .union
+            .allowed_span(table, fingers, filter, options.separation_tolerance)?)
     }
 
     fn node_search<H: Heuristic, F: FeasibilityFilter + ?Sized>(
@@ -865,33 +751,6 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 .run(problem, heuristic, search_options, node_seed)
         }
     }
-}
-
-/// The wrench of the points with the largest `e.w`: its index in
-/// `WrenchTable::all` and the value.
-fn most_beyond(points: &[usize], table: &WrenchTable, e: &Wrench) -> (usize, f64) {
-    let m = table.per_point();
-    let mut best = (0, f64::NEG_INFINITY);
-    for &p in points {
-        let (j, d) = argmax_by(table.point(p), |w| dot6(w, e));
-        if d > best.1 {
-            best = (p * m + j, d);
-        }
-    }
-    best
-}
-
-/// The index and value of the largest `f(w)` over `ws` (the first on ties; `(0, -inf)` when
-/// empty).
-fn argmax_by(ws: &[Wrench], f: impl Fn(&Wrench) -> f64) -> (usize, f64) {
-    let mut best = (0, f64::NEG_INFINITY);
-    for (i, w) in ws.iter().enumerate() {
-        let v = f(w);
-        if v > best.1 {
-            best = (i, v);
-        }
-    }
-    best
 }
 
 /// Refines every cell of a node by the local minimum's separating hyperplane and lists the
@@ -1022,6 +881,7 @@ fn next_child(stack: &mut Vec<Frame>) -> Option<Pending> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fcgrasp_closure::ClosureTester;
     use fcgrasp_geometry::Neighbors;
     use fcgrasp_lp::builtin::Builtin;
     use fcgrasp_wrench::{ContactModel, TorqueScale};
@@ -1095,7 +955,8 @@ mod tests {
                 ]
             };
             let (spans, tests) = tree
-                .union_spans(&cells, &table, n, options.separation_tolerance)
+                .union
+                .cells_span(&cells, &table, n, options.separation_tolerance)
                 .unwrap();
             let mut points: Vec<usize> = cells
                 .iter()
@@ -1115,5 +976,72 @@ mod tests {
             }
         }
         assert!(yes >= 10 && no >= 10, "spanning {yes}, not spanning {no}");
+    }
+
+    /// Finger `f` may take the points `p` with `(p + f) % period != 0`; `shared` makes every
+    /// finger finger 0.
+    struct Stripes {
+        period: usize,
+        shared: bool,
+    }
+
+    impl FeasibilityFilter for Stripes {
+        fn allows(&self, finger: usize, point: usize) -> bool {
+            let f = if self.shared { 0 } else { finger };
+            (point + f) % self.period != 0
+        }
+        fn is_finger_independent(&self) -> bool {
+            self.shared
+        }
+    }
+
+    /// The portfolio's union test over the allowed points (seeded by the table's cached
+    /// extremes) agrees with one closure test on those points, with and without a filter.
+    #[test]
+    fn allowed_union_test_agrees_with_the_full_closure_test() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let options = TreeOptions::default();
+        let mut tree = TreeSearch::new(Builtin, &options);
+        let mut full = ClosureTester::new(Builtin);
+        let (mut yes, mut no) = (0, 0);
+        for case in 0..48 {
+            let frictionless = case % 3 == 0;
+            let n = if frictionless {
+                rng.random_range(70..120)
+            } else {
+                rng.random_range(12..40)
+            };
+            let aperture = [60.0, 95.0, 140.0, 180.0][case % 4];
+            let set = cone_set(n, aperture, &mut rng);
+            let model = if frictionless {
+                ContactModel::Frictionless
+            } else {
+                ContactModel::frictional(0.3, rng.random_range(4..9)).unwrap()
+            };
+            let table = WrenchTable::new(&set, model, TorqueScale::Auto).unwrap();
+            let filter = Stripes {
+                period: [usize::MAX, 2, 3][case % 3],
+                shared: case % 2 == 0,
+            };
+            let fingers = 3;
+            let (spans, tests) = tree
+                .allowed_union_spans(&table, fingers, &filter, &options)
+                .unwrap();
+            let asked = if filter.shared { 1 } else { fingers };
+            let points: Vec<usize> = (0..n)
+                .filter(|&p| (0..asked).any(|f| filter.allows(f, p)))
+                .collect();
+            let mut w = Vec::new();
+            table.gather(&points, &mut w);
+            let expected = full.summary(&w).unwrap().form_closure;
+            assert_eq!(spans, expected, "case {case}: {} wrenches", w.len());
+            assert!(tests >= 1);
+            if spans {
+                yes += 1;
+            } else {
+                no += 1;
+            }
+        }
+        assert!(yes >= 8 && no >= 8, "spanning {yes}, not spanning {no}");
     }
 }

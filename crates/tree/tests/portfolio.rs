@@ -136,3 +136,71 @@ fn too_few_fingers_is_answered_without_search() {
     ));
     assert_eq!(r.stats.fc_tests(), 0);
 }
+
+/// Sampling's screen only drops grasps that are not form-closure: with every point allowed,
+/// the portfolio's sampling member returns the first form-closure grasp of plain random
+/// sampling with the same seed (distinct uniform points, each closure-tested), for
+/// frictional grasps (screened) and frictionless ones (not screened).
+#[test]
+fn sampling_meets_plain_samplings_first_form_closure_grasp() {
+    use fcgrasp_closure::ClosureTester;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    let set = by_name("revolved", 0).unwrap().set;
+    let configs = [
+        (ContactModel::frictional(0.2, 20).unwrap(), 3),
+        (ContactModel::frictional(0.5, 8).unwrap(), 3),
+        (ContactModel::Frictionless, 7),
+    ];
+    let mut screened = 0;
+    for (model, fingers) in configs {
+        let table = WrenchTable::new(&set, model, TorqueScale::Auto).unwrap();
+        let options = PortfolioOptions {
+            head_start: 1_000_000,
+            ..PortfolioOptions::default()
+        };
+        for seed in 0..5 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut tester = ClosureTester::new(Builtin);
+            let mut g = Vec::new();
+            let mut tries = 0usize;
+            let plain = loop {
+                g.clear();
+                while g.len() < fingers {
+                    let i = rng.random_range(0..set.len());
+                    if !g.contains(&i) {
+                        g.push(i);
+                    }
+                }
+                tries += 1;
+                let mut w = Vec::new();
+                table.gather(&g, &mut w);
+                screened += usize::from(fcgrasp_closure::screen::separated_by_axes(&w));
+                if tester.summary(&w).unwrap().form_closure {
+                    break g.clone();
+                }
+            };
+            let p = Portfolio::new(Builtin, &options)
+                .run(
+                    &set,
+                    &table,
+                    fingers,
+                    &NoFilter,
+                    &HeuristicKind::Po,
+                    &options,
+                    seed,
+                )
+                .unwrap();
+            let Outcome::FormClosure { grasp, verdict } = &p.outcome else {
+                panic!("seed {seed}: {:?}", p.outcome);
+            };
+            assert_eq!(p.winner, Some(Member::Sampling));
+            assert_eq!(grasp, &plain, "{model:?}, seed {seed}");
+            assert_eq!(p.stats.samples, tries);
+            let mut w = Vec::new();
+            table.gather(grasp, &mut w);
+            verify(&w, verdict, &options.tree.search.closure.tolerances).unwrap();
+        }
+    }
+    assert!(screened > 0, "the screen never rejected a grasp here");
+}

@@ -214,6 +214,28 @@ pub fn wrench_of(r: Vec3, f: Vec3, rho: f64) -> Wrench {
     [f[0], f[1], f[2], t[0] / rho, t[1] / rho, t[2] / rho]
 }
 
+/// See [`WrenchTable::extremes`].
+fn extremes(wrenches: &[Wrench]) -> [usize; 12] {
+    let mut best = [0usize; 12];
+    let Some(first) = wrenches.first() else {
+        return best;
+    };
+    let mut value: [f64; 12] = std::array::from_fn(|k| first[k / 2]);
+    for (i, w) in wrenches.iter().enumerate().skip(1) {
+        for a in 0..6 {
+            if w[a] > value[2 * a] {
+                value[2 * a] = w[a];
+                best[2 * a] = i;
+            }
+            if w[a] < value[2 * a + 1] {
+                value[2 * a + 1] = w[a];
+                best[2 * a + 1] = i;
+            }
+        }
+    }
+    best
+}
+
 /// Every point's primitive wrenches, computed once per object and contact model.
 ///
 /// Layout: the `m` wrenches of point `i` are `wrenches[i m .. (i + 1) m]`, contiguous; the
@@ -226,6 +248,7 @@ pub struct WrenchTable {
     per_point: usize,
     wrenches: Vec<Wrench>,
     sums: Vec<Wrench>,
+    extremes: [usize; 12],
 }
 
 impl WrenchTable {
@@ -268,13 +291,26 @@ impl WrenchTable {
             }
             sums.push(sum);
         }
+        let extremes = extremes(&wrenches);
         Ok(WrenchTable {
             model,
             rho,
             per_point: m,
             wrenches,
             sums,
+            extremes,
         })
+    }
+
+    /// Per coordinate axis `a` of the wrench frame, the indices into [`all`](Self::all) of a
+    /// wrench with the largest and of one with the smallest `w[a]` (the first on ties):
+    /// `[max_0, min_0, max_1, min_1, .., max_5, min_5]`. All zero for an empty table.
+    ///
+    /// They seed the portfolio's union test (`fcgrasp-tree`): when these 12 wrenches
+    /// positively span R^6 so does the whole table, which one closure test of at most 12
+    /// wrenches shows without a pass over the points.
+    pub fn extremes(&self) -> &[usize; 12] {
+        &self.extremes
     }
 
     /// The contact model the table was built for.
@@ -357,6 +393,21 @@ mod tests {
         assert!(TorqueScale::Fixed(0.0)
             .resolve(&one_point([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]))
             .is_err());
+    }
+
+    #[test]
+    fn extremes_are_the_first_largest_and_smallest_per_axis() {
+        let ws: Vec<Wrench> = vec![
+            [1.0, 0.0, -2.0, 0.5, 0.0, 0.0],
+            [3.0, -1.0, -2.0, 0.5, 0.0, 0.0],
+            [-4.0, 2.0, 5.0, -0.5, 0.0, 0.0],
+        ];
+        assert_eq!(
+            extremes(&ws),
+            [1, 2, 2, 1, 2, 0, 0, 2, 0, 0, 0, 0],
+            "ties keep the first index"
+        );
+        assert_eq!(extremes(&[]), [0; 12]);
     }
 
     #[test]

@@ -1,0 +1,216 @@
+//! The union test of [`TreeOptions::prune_union`](crate::TreeOptions::prune_union): do the
+//! wrenches of a set of points together positively span R^6?
+//!
+//! Where they do not, no grasp drawn from those points is form-closure, and the tree prunes
+//! the node (docs/tree.md). The portfolio asks it once of every point some finger may take,
+//! which proves `no_solution` before any search.
+//!
+//! A subset that positively spans proves the union does. Cutting planes: a small seed
+//! subset (below), and while the subset does not span, its separating direction `e` names
+//! the wrench of the union with the largest `e.w`, which joins the subset. When no wrench of
+//! the union has `e.w > tolerance` (the tree's base separation tolerance), `e` certifies
+//! that the union does not span with that margin. When the wrench is already in the subset
+//! (the closure test's tolerance is relative) or after [`UNION_ROUNDS`] rounds, the whole
+//! union is tested. Unions of at most [`UNION_DIRECT`] wrenches are tested directly.
+//!
+//! Seeds: for a node's cells, per signed coordinate axis the extreme wrench of the point
+//! whose wrench sum is extreme along it (one pass over the cells' points); for the
+//! portfolio's question about all allowed points, the table's cached
+//! [`WrenchTable::extremes`] that belong to the union (no pass at all).
+
+use fcgrasp_closure::{ClosureOptions, ClosureTester};
+use fcgrasp_lp::LpSolver;
+use fcgrasp_search::{FeasibilityFilter, SearchError};
+use fcgrasp_wrench::{Wrench, WrenchTable};
+
+use crate::refine::dot6;
+use crate::tree::Cell;
+
+/// Unions of at most this many wrenches are tested directly; larger ones first by cutting
+/// planes on a small subset (a positively spanning subset settles it at a fraction of the
+/// cost of an LP over thousands of wrenches), see [`UNION_ROUNDS`].
+pub const UNION_DIRECT: usize = 64;
+
+/// The most cutting-plane rounds of a union test (each one closure test on a subset of at
+/// most `12 + UNION_ROUNDS` wrenches and one pass over the union) before the whole union is
+/// tested.
+pub const UNION_ROUNDS: usize = 24;
+
+/// The union test's closure tester and buffers (reused across tests).
+#[derive(Debug)]
+pub(crate) struct UnionTest<S: LpSolver> {
+    tester: ClosureTester<S>,
+    wrenches: Vec<Wrench>,
+    points: Vec<usize>,
+    chosen: Vec<usize>,
+}
+
+impl<S: LpSolver> UnionTest<S> {
+    pub(crate) fn new(solver: S, closure: ClosureOptions) -> Self {
+        UnionTest {
+            tester: ClosureTester::with_options(solver, closure),
+            wrenches: Vec::new(),
+            points: Vec::new(),
+            chosen: Vec::new(),
+        }
+    }
+
+    /// Do the wrenches of all points of the cells (of an `n`-point object) together
+    /// positively span R^6? Also returns the number of closure tests run.
+    pub(crate) fn cells_span(
+        &mut self,
+        cells: &[Cell],
+        table: &WrenchTable,
+        n: usize,
+        tolerance: f64,
+    ) -> Result<(bool, usize), SearchError> {
+        self.points.clear();
+        if cells.len() == 1 {
+            self.points
+                .extend(cells[0].mask.points().iter().map(|&p| p as usize));
+        } else {
+            let mut seen = vec![false; n];
+            for c in cells {
+                for &p in c.mask.points() {
+                    if !std::mem::replace(&mut seen[p as usize], true) {
+                        self.points.push(p as usize);
+                    }
+                }
+            }
+        }
+        if self.points.len() * table.per_point() <= UNION_DIRECT {
+            return self.whole(table, 0);
+        }
+        // One pass: the points with the largest and smallest wrench sum per axis.
+        let first = self.points.first().copied().unwrap_or(0);
+        let mut hi = [(first, f64::NEG_INFINITY); 6];
+        let mut lo = [(first, f64::INFINITY); 6];
+        for &p in &self.points {
+            let s = table.sum(p);
+            for a in 0..6 {
+                if s[a] > hi[a].1 {
+                    hi[a] = (p, s[a]);
+                }
+                if s[a] < lo[a].1 {
+                    lo[a] = (p, s[a]);
+                }
+            }
+        }
+        let m = table.per_point();
+        self.chosen.clear();
+        for a in 0..6 {
+            for (sign, p) in [(1.0, hi[a].0), (-1.0, lo[a].0)] {
+                let j = argmax_by(table.point(p), |w| sign * w[a]).0;
+                let i = p * m + j;
+                if !self.chosen.contains(&i) {
+                    self.chosen.push(i);
+                }
+            }
+        }
+        self.rounds(table, tolerance)
+    }
+
+    /// Do the wrenches of every point some finger may take (`filter.allows`) positively span
+    /// R^6? Also returns the number of closure tests run. Every grasp of `fingers` fingers
+    /// that `filter` allows draws its wrenches from this union.
+    pub(crate) fn allowed_span<F: FeasibilityFilter + ?Sized>(
+        &mut self,
+        table: &WrenchTable,
+        fingers: usize,
+        filter: &F,
+        tolerance: f64,
+    ) -> Result<(bool, usize), SearchError> {
+        let n = table.len();
+        let asked = if filter.is_finger_independent() {
+            1
+        } else {
+            fingers
+        };
+        self.points.clear();
+        self.points
+            .extend((0..n).filter(|&p| (0..asked).any(|f| filter.allows(f, p))));
+        let m = table.per_point();
+        if self.points.len() * m <= UNION_DIRECT {
+            return self.whole(table, 0);
+        }
+        self.chosen.clear();
+        let all = self.points.len() == n;
+        for &i in table.extremes() {
+            let in_union = all || self.points.binary_search(&(i / m)).is_ok();
+            if in_union && !self.chosen.contains(&i) {
+                self.chosen.push(i);
+            }
+        }
+        self.rounds(table, tolerance)
+    }
+
+    /// The cutting-plane rounds from the seed subset `self.chosen` (indices into
+    /// `table.all()`) over the union `self.points`.
+    fn rounds(
+        &mut self,
+        table: &WrenchTable,
+        tolerance: f64,
+    ) -> Result<(bool, usize), SearchError> {
+        let all = table.all();
+        let mut tests = 0;
+        for _ in 0..UNION_ROUNDS {
+            self.wrenches.clear();
+            self.wrenches
+                .extend(self.chosen.iter().filter_map(|&i| all.get(i).copied()));
+            tests += 1;
+            let v = self.tester.test(&self.wrenches)?;
+            if v.form_closure {
+                return Ok((true, tests));
+            }
+            let e = v.separating_hyperplane;
+            let (i, d) = most_beyond(&self.points, table, &e);
+            if d <= tolerance {
+                // Every wrench of the union has `e.w <= tolerance`: no grasp drawn from it
+                // is form-closure with the tree's margin (docs/tree.md).
+                return Ok((false, tests));
+            }
+            if self.chosen.contains(&i) {
+                break;
+            }
+            self.chosen.push(i);
+        }
+        self.whole(table, tests)
+    }
+
+    /// One closure test on the whole union, after `tests` others.
+    fn whole(&mut self, table: &WrenchTable, tests: usize) -> Result<(bool, usize), SearchError> {
+        self.wrenches.clear();
+        for &p in &self.points {
+            self.wrenches.extend_from_slice(table.point(p));
+        }
+        let s = self.tester.summary(&self.wrenches)?;
+        Ok((s.form_closure, tests + 1))
+    }
+}
+
+/// The wrench of `points` (an index into `table.all()`) with the largest `e.w`, and that
+/// value.
+fn most_beyond(points: &[usize], table: &WrenchTable, e: &Wrench) -> (usize, f64) {
+    let m = table.per_point();
+    let mut best = (0, f64::NEG_INFINITY);
+    for &p in points {
+        let (j, d) = argmax_by(table.point(p), |w| dot6(w, e));
+        if d > best.1 {
+            best = (p * m + j, d);
+        }
+    }
+    best
+}
+
+/// The index and value of the largest `f(w)` over `ws` (the first on ties; `(0, -inf)` when
+/// empty).
+fn argmax_by(ws: &[Wrench], f: impl Fn(&Wrench) -> f64) -> (usize, f64) {
+    let mut best = (0, f64::NEG_INFINITY);
+    for (i, w) in ws.iter().enumerate() {
+        let v = f(w);
+        if v > best.1 {
+            best = (i, v);
+        }
+    }
+    best
+}
