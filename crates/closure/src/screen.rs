@@ -1,4 +1,5 @@
-//! A cheap necessary condition for form-closure, to skip the LP on grasps that plainly fail.
+//! Cheap necessary conditions for form-closure, to skip the closure test on grasps that
+//! plainly fail. [`rejects`] picks the one that fits the grasp's size.
 //!
 //! Wrenches `w_1 .. w_k` are form-closure only if they positively span R^6: every direction
 //! `d` has some `d.w_i > 0`. A direction with `d.w_i <= 0` for every `i` therefore proves
@@ -10,9 +11,9 @@
 //! asks the origin to lie inside the wrenches' hull by a margin) rejects it too; a grasp it
 //! passes says nothing. On the 78 YCB objects, over random grasps, it rejected 64 % of the
 //! grasps of 3 contacts with 20-sided cones (mu 0.2), at about a ninth of the LP's cost,
-//! and 15 % of the 7-contact frictionless grasps, where the LP's 7-wrench fast path costs
-//! only about five times as much: random sampling in the planner screens only grasps
-//! beyond that fast path ([`worth_screening`]).
+//! but only 15 % of the 7-contact frictionless grasps, whose test (the 7-wrench fast path)
+//! costs only about five times as much. Those [`rejects`] screens by the fast path's own
+//! factorisation instead, without the Gram matrix and rank the closure test computes first.
 
 use fcgrasp_wrench::Wrench;
 
@@ -46,10 +47,18 @@ pub fn separated_by_axes(wrenches: &[Wrench]) -> bool {
             .any(|w| (0..6).map(|a| sum[a] * w[a]).sum::<f64>() < 0.0)
 }
 
-/// Whether [`separated_by_axes`] is worth running before a closure test of `k` wrenches:
-/// not for exactly 7, where the closure test's factorisation fast path is about as cheap.
-pub fn worth_screening(k: usize) -> bool {
-    k != 7
+/// True when the wrenches are plainly not form-closure: for exactly 7 wrenches, when the
+/// origin lies outside their simplex by the closure test's own 7-wrench factorisation (its
+/// barycentric coordinates have one below -1e-9; a singular factorisation proves nothing);
+/// otherwise [`separated_by_axes`]. A rejected grasp is not form-closure by the closure test
+/// either (its 7-wrench fast path decides on the same coordinates, and asks the smallest to
+/// be positive); false says nothing.
+pub fn rejects(wrenches: &[Wrench]) -> bool {
+    if wrenches.len() == 7 {
+        crate::tester::seven_outside(wrenches)
+    } else {
+        separated_by_axes(wrenches)
+    }
 }
 
 #[cfg(test)]
@@ -102,5 +111,31 @@ mod tests {
     #[test]
     fn nothing_is_proved_for_no_wrenches() {
         assert!(!separated_by_axes(&[]));
+        assert!(!rejects(&[]));
+    }
+
+    #[test]
+    fn seven_wrenches_are_screened_by_their_simplex() {
+        // e_1 .. e_6 and -(1, .., 1): the origin is inside the simplex (lambda = 1/7 each).
+        let mut ws: Vec<Wrench> = E.to_vec();
+        ws.push([-1.0; 6]);
+        assert!(!rejects(&ws));
+        // With +(1, .., 1) instead the origin is outside: e_1 .. e_6 all lie in x_1 + .. +
+        // x_6 > 0, a half-space the mean direction also finds.
+        ws[6] = [1.0; 6];
+        assert!(rejects(&ws));
+        // The same 7 wrenches with -(1, .., 1) turned into (-1, .., -1, 1), mapped by the
+        // invertible M = I - 0.3 (1 1^T), which keeps (not) positively spanning: the null
+        // vector has mixed signs, yet every axis is two-signed and -mean has a wrench on its
+        // positive side. Only the factorisation finds it.
+        let mut outside: Vec<Wrench> = E.iter().map(|e| e.map(|x| x - 0.3)).collect();
+        outside.push([0.2, 0.2, 0.2, 0.2, 0.2, 2.2]);
+        assert!(!separated_by_axes(&outside));
+        assert!(rejects(&outside));
+        // Rank 5 (a repeated wrench): the factorisation is singular and proves nothing.
+        let mut flat: Vec<Wrench> = E[..5].to_vec();
+        flat.push([-1.0, -1.0, -1.0, -1.0, -1.0, 0.0]);
+        flat.push(E[0]);
+        assert!(!rejects(&flat));
     }
 }

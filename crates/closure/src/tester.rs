@@ -14,6 +14,10 @@ use crate::{Certificate, ClosureError, ClosureOptions, Summary, Tolerances, Verd
 /// dependent: `O` is nearly off their affine hull, and `z` is huge or undefined).
 const FAST_LU_PIVOT: f64 = 1e-9;
 
+/// [`seven_outside`] rejects only where the smallest barycentric coordinate is below minus
+/// this (form-closure needs it above `boundary / 7`, about +1.4e-10 by default).
+const SCREEN_LAMBDA_MARGIN: f64 = 1e-9;
+
 /// The 6 x 6 systems of the duals on 6 active rows count as singular when a pivot falls
 /// below this fraction of their largest entry.
 const DUAL_PIVOT_TOL: f64 = 1e-12;
@@ -273,6 +277,32 @@ fn fast_lambda(cols: &[Wrench; 7], max_abs: f64) -> Option<(Lu7, [f64; 7], usize
     }
     let z = (1.0 - 7.0 * lambda[j]).max(0.0);
     Some((lu, lambda, j, z))
+}
+
+/// True when 7 wrenches are plainly not form-closure by the fast path's own factorisation:
+/// the barycentric coordinates `lambda` of the origin in the 7-wrench simplex (`sum lambda =
+/// 1`, `sum lambda_i w_i = 0`) have a negative entry below `-SCREEN_LAMBDA_MARGIN`, so the
+/// origin lies outside the simplex, which is then not positively spanning. It factors the
+/// same scaled columns with the same pivot rule as [`ClosureTester::summary`]'s fast path,
+/// without the Gram matrix and rank that `prepare` computes first; a singular or
+/// ill-conditioned factorisation proves nothing (false).
+pub(crate) fn seven_outside(wrenches: &[Wrench]) -> bool {
+    let Ok(w) = <&[Wrench; 7]>::try_from(wrenches) else {
+        return false;
+    };
+    let max_abs = w
+        .iter()
+        .flat_map(|v| v.iter())
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    if !max_abs.is_finite() {
+        return false;
+    }
+    let s = scale_for(max_abs);
+    let cols = w.map(|v| v.map(|x| x * s));
+    match fast_lambda(&cols, max_abs * s) {
+        Some((_, lambda, j, _)) => lambda[j] < -SCREEN_LAMBDA_MARGIN,
+        None => false,
+    }
 }
 
 #[inline]

@@ -431,7 +431,7 @@ fn check_case(
             prop_assert_eq!(&v2, &v, "summary_and_verdict's verdict, {}", ctx());
         }
         // The screen proves only what the closure test finds too.
-        if screen::separated_by_axes(ws) {
+        if screen::rejects(ws) || screen::separated_by_axes(ws) {
             stats.screened += 1;
             prop_assert!(!v.form_closure, "screened out but form-closure: {}", ctx());
             prop_assert!(

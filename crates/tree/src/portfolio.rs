@@ -8,8 +8,8 @@
 //! nothing. The portfolio runs all three in one thread, one step at a time:
 //!
 //! - **sampling**: one grasp of distinct points, each drawn uniformly from the points its
-//!   finger may take, screened by [`screen::separated_by_axes`] (beyond the 7-wrench fast
-//!   path) and closure-tested (one unit of work either way);
+//!   finger may take, screened by [`screen::rejects`] (a cheap proof that it is not
+//!   form-closure) and closure-tested (one unit of work either way);
 //! - **local**: one local search from a fresh seeded start (its closure tests, plus its
 //!   cell-neighbourhood scans in closure-test units, [`cell_scan_work`]);
 //! - **tree**: one node of the one tree search ([`TreeSearch::step`]), which is never
@@ -486,9 +486,7 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                         }
                     }
                     table.gather(&s.grasp, &mut self.wrenches);
-                    if screen::worth_screening(self.wrenches.len())
-                        && screen::separated_by_axes(&self.wrenches)
-                    {
+                    if screen::rejects(&self.wrenches) {
                         continue;
                     }
                     let (summary, verdict) = self
