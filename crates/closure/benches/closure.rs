@@ -20,7 +20,6 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use fcgrasp_closure::{ClosureOptions, ClosureTester, Wrench};
-use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_lp::LpSolver;
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use rand::{Rng, SeedableRng};
@@ -30,7 +29,7 @@ use rand_chacha::ChaCha8Rng;
 const POOL: usize = 256;
 
 /// Points on the ellipsoid `x^2/a^2 + y^2/b^2 + z^2/c^2 = 1`, with outward normals.
-fn ellipsoid(n: usize, rng: &mut ChaCha8Rng) -> PointSet {
+fn ellipsoid(n: usize, rng: &mut ChaCha8Rng) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
     let (a, b, c) = (1.0, 0.7, 0.5);
     let mut positions = Vec::with_capacity(n);
     let mut normals = Vec::with_capacity(n);
@@ -42,7 +41,7 @@ fn ellipsoid(n: usize, rng: &mut ChaCha8Rng) -> PointSet {
         positions.push([x, y, z]);
         normals.push([x / (a * a), y / (b * b), z / (c * c)]);
     }
-    PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap()
+    (positions, normals)
 }
 
 /// `POOL` grasps of `fingers` distinct random points, gathered into wrench lists.
@@ -65,15 +64,11 @@ fn pool(table: &WrenchTable, fingers: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<Wr
 
 fn cases() -> Vec<(&'static str, Vec<Vec<Wrench>>)> {
     let mut rng = ChaCha8Rng::seed_from_u64(0x00c1_05e5);
-    let set = ellipsoid(400, &mut rng);
-    let frictionless =
-        WrenchTable::new(&set, ContactModel::Frictionless, TorqueScale::Auto).unwrap();
-    let frictional = WrenchTable::new(
-        &set,
-        ContactModel::frictional(0.5, 20).unwrap(),
-        TorqueScale::Auto,
-    )
-    .unwrap();
+    let (positions, normals) = ellipsoid(400, &mut rng);
+    let table =
+        |model| WrenchTable::from_contacts(&positions, &normals, model, TorqueScale::Auto).unwrap();
+    let frictionless = table(ContactModel::Frictionless);
+    let frictional = table(ContactModel::frictional(0.5, 20).unwrap());
     vec![
         ("a_7x1", pool(&frictionless, 7, &mut rng)),
         ("b_4x20", pool(&frictional, 4, &mut rng)),

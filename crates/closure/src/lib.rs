@@ -130,6 +130,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod linalg;
+mod prepare;
 pub mod screen;
 mod tester;
 mod verify;
@@ -180,6 +181,11 @@ pub const DEFAULT_CERTIFICATE_TOLERANCE: f64 = 1e-9;
 /// `(w_i - P).x >= 1 - 1e-6` (used only when the backend returns no duals).
 pub const DEFAULT_ACTIVE_TOLERANCE: f64 = 1e-6;
 
+/// Default [`Tolerances::recompute`]: quantities that [`verify`] recomputes by the same
+/// formula as the tester (`||PO||`, `||PQ|| = ||PO|| / z`, `||e|| = 1`) agree to rounding,
+/// within a relative `1e-9`.
+pub const DEFAULT_RECOMPUTE_TOLERANCE: f64 = 1e-9;
+
 /// Every tolerance of the test, all relative (see the crate docs, *Numerics*).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerances {
@@ -201,6 +207,10 @@ pub struct Tolerances {
     /// `(w_i - P).e <= 1 + active max(1, ||w_i - P|| ||e||)`.
     /// Default [`DEFAULT_ACTIVE_TOLERANCE`].
     pub active: f64,
+    /// Recomputation: [`verify`] accepts a reported `||PO||`, `||PQ||` or unit direction
+    /// that its own recomputation matches within this (relative; absolute for unit
+    /// lengths). Default [`DEFAULT_RECOMPUTE_TOLERANCE`].
+    pub recompute: f64,
 }
 
 impl Default for Tolerances {
@@ -211,6 +221,7 @@ impl Default for Tolerances {
             separation: DEFAULT_SEPARATION_TOLERANCE,
             certificate: DEFAULT_CERTIFICATE_TOLERANCE,
             active: DEFAULT_ACTIVE_TOLERANCE,
+            recompute: DEFAULT_RECOMPUTE_TOLERANCE,
         }
     }
 }

@@ -15,17 +15,7 @@ use crate::Wrench;
 /// A 6 x 6 matrix, row-major.
 pub(crate) type Mat6 = [[f64; 6]; 6];
 
-/// `a . b` in R^6.
-#[inline]
-pub(crate) fn dot(a: &Wrench, b: &Wrench) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
-}
-
-/// `||a||` in R^6.
-#[inline]
-pub(crate) fn norm(a: &Wrench) -> f64 {
-    dot(a, a).sqrt()
-}
+pub(crate) use fcgrasp_math::vec6::{dot, norm};
 
 /// Adds `v v^T` to `g` (all 36 entries: the full rows vectorise better than a triangle).
 #[inline]

@@ -1,12 +1,8 @@
 //! [`verify`]: checks a [`Verdict`] against its wrenches without any LP.
 
 use crate::linalg::{dot, norm};
-use crate::tester::prepare;
+use crate::prepare::prepare;
 use crate::{Certificate, ClosureError, Tolerances, Verdict, Wrench};
-
-/// Relative tolerance for quantities that [`verify`] recomputes by the same formula as the
-/// tester (`||PO||`, `||PQ|| = ||PO|| / z`, `||e|| = 1`): they agree to rounding.
-pub const RECOMPUTE_TOLERANCE: f64 = 1e-9;
 
 /// Why a [`Verdict`] does not check out against its wrenches.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -138,7 +134,7 @@ pub fn verify(
         });
     }
     let po = norm(&prep.p) / s;
-    if !((verdict.po - po).abs() <= RECOMPUTE_TOLERANCE * po) {
+    if !((verdict.po - po).abs() <= tolerances.recompute * po) {
         return Err(VerifyError::Po {
             reported: verdict.po,
             computed: po,
@@ -192,7 +188,7 @@ pub fn verify(
                 return Err(VerifyError::Inconsistent { form_closure: true });
             }
             let n = norm(direction);
-            if !((n - 1.0).abs() <= RECOMPUTE_TOLERANCE) {
+            if !((n - 1.0).abs() <= tolerances.recompute) {
                 return Err(VerifyError::NotUnit { norm: n });
             }
             let limit = tolerances.separation * frob;
@@ -217,13 +213,13 @@ pub fn verify(
             }
             let diff: Wrench =
                 std::array::from_fn(|j| verdict.separating_hyperplane[j] - direction[j]);
-            if !(norm(&diff) <= RECOMPUTE_TOLERANCE) {
+            if !(norm(&diff) <= tolerances.recompute) {
                 return Err(VerifyError::SeparatingHyperplane);
             }
         }
     }
     let n = norm(&verdict.separating_hyperplane);
-    if !((n - 1.0).abs() <= RECOMPUTE_TOLERANCE) {
+    if !((n - 1.0).abs() <= tolerances.recompute) {
         return Err(VerifyError::NotUnit { norm: n });
     }
     if let Some(e) = &verdict.facet {
@@ -240,7 +236,7 @@ pub fn verify(
         }
         let z = -dot(&prep.p, &e);
         let pq_ok = match verdict.pq {
-            Some(pq) if z > 0.0 => (pq - po / z).abs() <= RECOMPUTE_TOLERANCE * pq,
+            Some(pq) if z > 0.0 => (pq - po / z).abs() <= tolerances.recompute * pq,
             _ => false,
         };
         // Form-closure needs z < 1 - boundary; the converse need not hold (a backend's z

@@ -6,7 +6,6 @@
 use fcgrasp_closure::{
     verify, Certificate, ClosureError, ClosureOptions, ClosureTester, Verdict, Wrench,
 };
-use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 
@@ -250,13 +249,9 @@ fn duplicated_contacts() {
 }
 
 fn table(points: &[([f64; 3], [f64; 3])], model: ContactModel) -> WrenchTable {
-    let set = PointSet::new(
-        points.iter().map(|p| p.0).collect(),
-        points.iter().map(|p| p.1).collect(),
-        Neighbors::empty(points.len()).unwrap(),
-    )
-    .unwrap();
-    WrenchTable::new(&set, model, TorqueScale::Auto).unwrap()
+    let positions: Vec<_> = points.iter().map(|p| p.0).collect();
+    let normals: Vec<_> = points.iter().map(|p| p.1).collect();
+    WrenchTable::from_contacts(&positions, &normals, model, TorqueScale::Auto).unwrap()
 }
 
 /// Points on the cube `[-1, 1]^3` with outward normals: two per face, `(1, 0.5, 0)` and

@@ -30,7 +30,6 @@ mod oracles;
 use std::cell::RefCell;
 
 use fcgrasp_closure::{screen, verify, ClosureOptions, ClosureTester, Tolerances, Wrench};
-use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_lp::{AnySolver, Backend};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use oracles::{exact_seven, lp_margin, sigma_ratio};
@@ -157,13 +156,9 @@ fn contacts(count: usize, rng: &mut ChaCha8Rng) -> Vec<([f64; 3], [f64; 3])> {
 }
 
 fn table_wrenches(points: &[([f64; 3], [f64; 3])], model: ContactModel) -> Vec<Wrench> {
-    let set = PointSet::new(
-        points.iter().map(|p| p.0).collect(),
-        points.iter().map(|p| p.1).collect(),
-        Neighbors::empty(points.len()).unwrap(),
-    )
-    .unwrap();
-    let table = WrenchTable::new(&set, model, TorqueScale::Auto).unwrap();
+    let positions: Vec<_> = points.iter().map(|p| p.0).collect();
+    let normals: Vec<_> = points.iter().map(|p| p.1).collect();
+    let table = WrenchTable::from_contacts(&positions, &normals, model, TorqueScale::Auto).unwrap();
     table.all().to_vec()
 }
 
@@ -430,15 +425,19 @@ fn check_case(
         if let Some(v2) = v2 {
             prop_assert_eq!(&v2, &v, "summary_and_verdict's verdict, {}", ctx());
         }
-        // The screen proves only what the closure test finds too.
+        // The screen proves only what the closure test finds too, wherever the oracle
+        // decides (in its tolerance band an inexact backend may call a grasp whose origin
+        // lies on the hull's boundary form-closure; the exact screen does not).
         if screen::rejects(ws) || screen::separated_by_axes(ws) {
             stats.screened += 1;
-            prop_assert!(!v.form_closure, "screened out but form-closure: {}", ctx());
             prop_assert!(
                 expect != Some(true),
                 "screened out, oracle says form-closure: {}",
                 ctx()
             );
+            if expect.is_some() {
+                prop_assert!(!v.form_closure, "screened out but form-closure: {}", ctx());
+            }
         }
         if case.deficient || (expect == Some(false) && full_rank.is_none()) {
             prop_assert!(v.rank < 6, "rank {} for {}", v.rank, ctx());

@@ -48,7 +48,8 @@
 //! ```
 //!
 //! Architecture invariant: this crate adds no algorithm of its own; it wires the crates
-//! together and owns the serialisable reports (serde appears here and in the CLI only).
+//! together and owns the serialisable reports (below it, only kinematics uses serde, to read
+//! hand files).
 #![deny(missing_docs)]
 
 pub use fcgrasp_closure as closure;

@@ -18,8 +18,8 @@
 use std::time::Instant;
 
 use fcgrasp_geometry::generators::{bulb, BulbParams};
+use fcgrasp_geometry::FeasibilityFilter;
 use fcgrasp_kinematics::{FilterOptions, Finger, Hand, HandFilter, IkMethod, IkOptions, Pose};
-use fcgrasp_search::FeasibilityFilter;
 
 fn with_radius(hand: &Hand, radius: f64) -> Hand {
     let fingers = hand

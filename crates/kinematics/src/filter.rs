@@ -10,8 +10,8 @@
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use fcgrasp_geometry::math::{self, Vec3};
+use fcgrasp_geometry::FeasibilityFilter;
 use fcgrasp_geometry::PointSet;
-use fcgrasp_search::FeasibilityFilter;
 
 use crate::error::{KinematicsErrorKind, Result};
 use crate::hand::Hand;

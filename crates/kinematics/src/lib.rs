@@ -8,7 +8,7 @@
 //!   ([`ik`]).
 //! - [`Hand`]: the palm's pose in the object frame plus fingers; the built-in
 //!   [`Hand::yaskawa`], hand files ([`mod@file`], TOML), URDF hands ([`urdf`]).
-//! - [`HandFilter`]: the search's [`FeasibilityFilter`](fcgrasp_search::FeasibilityFilter),
+//! - [`HandFilter`]: the search's [`FeasibilityFilter`](fcgrasp_geometry::FeasibilityFilter),
 //!   cached per finger and point, and the joint angles of a grasp.
 //! - Reachable workspaces ([`workspace`]) and a printable [`HandSummary`].
 //!

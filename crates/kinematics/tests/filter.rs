@@ -2,11 +2,11 @@
 //! The hand as the search's feasibility filter.
 
 use fcgrasp_geometry::math::{self, Vec3};
+use fcgrasp_geometry::FeasibilityFilter;
 use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_kinematics::{
     FilterOptions, Hand, HandFilter, IkMethod, IkOptions, KinematicsErrorKind,
 };
-use fcgrasp_search::FeasibilityFilter;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -642,8 +642,11 @@ mod suite {
     }
 }
 
+/// The suite for one backend; `$reference` are the backends `ray_shooting_sizes` compares
+/// it with, never itself (the built-in ones against the other built-in method, since the
+/// default build has no other backend).
 macro_rules! backend_suite {
-    ($name:ident, $feature:literal, $solver:expr, $tol:expr) => {
+    ($name:ident, $feature:literal, $solver:expr, $tol:expr, [$($reference:expr),+]) => {
         #[cfg(feature = $feature)]
         mod $name {
             use super::*;
@@ -680,13 +683,13 @@ macro_rules! backend_suite {
                 suite::random_small(&$solver, TOL);
             }
 
-            /// Same statuses and values as the built-in solver.
+            /// Same statuses and values as the reference backends.
             #[test]
             fn ray_shooting_sizes() {
                 let ours = suite::ray_shooting_sizes(&$solver, TOL);
                 #[cfg(feature = "builtin")]
-                {
-                    let reference = suite::ray_shooting_sizes(&fcgrasp_lp::Builtin, 1e-9);
+                for reference in [$(suite::ray_shooting_sizes(&$reference, 1e-9)),+] {
+                    assert_eq!(ours.len(), reference.len());
                     for (i, (a, b)) in ours.iter().zip(&reference).enumerate() {
                         assert_eq!(a.status, b.status, "case {i}");
                         if a.status == LpStatus::Optimal {
@@ -706,18 +709,63 @@ macro_rules! backend_suite {
     };
 }
 
-backend_suite!(builtin, "builtin", fcgrasp_lp::Builtin, 1e-9);
-backend_suite!(builtin_primal, "builtin", fcgrasp_lp::BuiltinPrimal, 1e-9);
-backend_suite!(builtin_dual, "builtin", fcgrasp_lp::BuiltinDual, 1e-9);
-backend_suite!(minilp, "minilp", fcgrasp_lp::Minilp, 1e-7);
-backend_suite!(microlp, "good_lp", fcgrasp_lp::GoodLpMicrolp, 1e-7);
-backend_suite!(clarabel, "good_lp", fcgrasp_lp::GoodLpClarabel, 1e-6);
-backend_suite!(highs, "highs", fcgrasp_lp::GoodLpHighs, 1e-7);
+// `Builtin` picks the primal or the dual simplex by size: against both, each case meets
+// the other method at least once.
+backend_suite!(
+    builtin,
+    "builtin",
+    fcgrasp_lp::Builtin,
+    1e-9,
+    [fcgrasp_lp::BuiltinPrimal, fcgrasp_lp::BuiltinDual]
+);
+backend_suite!(
+    builtin_primal,
+    "builtin",
+    fcgrasp_lp::BuiltinPrimal,
+    1e-9,
+    [fcgrasp_lp::BuiltinDual]
+);
+backend_suite!(
+    builtin_dual,
+    "builtin",
+    fcgrasp_lp::BuiltinDual,
+    1e-9,
+    [fcgrasp_lp::BuiltinPrimal]
+);
+backend_suite!(
+    minilp,
+    "minilp",
+    fcgrasp_lp::Minilp,
+    1e-7,
+    [fcgrasp_lp::Builtin]
+);
+backend_suite!(
+    microlp,
+    "good_lp",
+    fcgrasp_lp::GoodLpMicrolp,
+    1e-7,
+    [fcgrasp_lp::Builtin]
+);
+backend_suite!(
+    clarabel,
+    "good_lp",
+    fcgrasp_lp::GoodLpClarabel,
+    1e-6,
+    [fcgrasp_lp::Builtin]
+);
+backend_suite!(
+    highs,
+    "highs",
+    fcgrasp_lp::GoodLpHighs,
+    1e-7,
+    [fcgrasp_lp::Builtin]
+);
 backend_suite!(
     any_default,
     "builtin",
     fcgrasp_lp::AnySolver::new(fcgrasp_lp::default_backend()).unwrap(),
-    1e-9
+    1e-9,
+    [fcgrasp_lp::BuiltinPrimal, fcgrasp_lp::BuiltinDual]
 );
 
 /// The built-in solver against minilp on random ray-shooting LPs, with row scales from

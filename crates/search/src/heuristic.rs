@@ -1,6 +1,7 @@
 //! The performance indices the local search minimises (thesis section 3.2).
 
 use fcgrasp_closure::Summary;
+use fcgrasp_math::vec6::dot;
 use fcgrasp_wrench::Wrench;
 
 /// A performance index: smaller means closer to form-closure.
@@ -34,23 +35,19 @@ pub trait Heuristic: Sync + Send {
     /// `directions` unit vectors the bound may use (the search passes the facet normals of
     /// its recent grasps, which nearby candidates' rays tend to exit through). A search
     /// with closure tests uses it to skip the tests of candidates that cannot win (branch
-    /// and bound). It must never exceed [`index`](Self::index) of the same candidate. The
-    /// default, `-inf`, skips nothing.
+    /// and bound). It must never exceed [`index`](Self::index) of the same candidate
+    /// (`-inf` is always allowed). The default, `None`, says the heuristic has no bound:
+    /// the search then tests every candidate. A heuristic returns `None` for every
+    /// candidate or for none.
     fn lower_bound(
         &self,
         po: f64,
         centroid: &Wrench,
         wrenches: &[Wrench],
         directions: &[Wrench],
-    ) -> f64 {
+    ) -> Option<f64> {
         let _ = (po, centroid, wrenches, directions);
-        f64::NEG_INFINITY
-    }
-
-    /// True when [`lower_bound`](Self::lower_bound) is implemented (the search then
-    /// computes it per candidate). Default `false`.
-    fn has_lower_bound(&self) -> bool {
-        false
+        None
     }
 }
 
@@ -111,23 +108,18 @@ impl Heuristic for PoMinusPq {
         centroid: &Wrench,
         wrenches: &[Wrench],
         directions: &[Wrench],
-    ) -> f64 {
+    ) -> Option<f64> {
         if po.is_nan() || po <= 0.0 || po.is_infinite() || wrenches.is_empty() {
-            return f64::NEG_INFINITY;
+            return Some(f64::NEG_INFINITY);
         }
         let u = centroid.map(|v| -v / po);
         let support = |a: &Wrench| {
             let mut h = f64::NEG_INFINITY;
             for w in wrenches {
-                let mut d = 0.0;
-                for i in 0..6 {
-                    d += a[i] * w[i];
-                }
-                h = h.max(d);
+                h = h.max(dot(a, w));
             }
             h
         };
-        let dot = |a: &Wrench, b: &Wrench| (0..6).map(|i| a[i] * b[i]).sum::<f64>();
         let mut reach = support(&u) + po;
         for a in directions {
             let au = dot(a, &u);
@@ -135,10 +127,7 @@ impl Heuristic for PoMinusPq {
                 reach = reach.min((support(a) - dot(a, centroid)) / au);
             }
         }
-        po - reach - BOUND_SLACK * (1.0 + reach.abs() + po)
-    }
-    fn has_lower_bound(&self) -> bool {
-        true
+        Some(po - reach - BOUND_SLACK * (1.0 + reach.abs() + po))
     }
 }
 
@@ -183,16 +172,10 @@ impl Heuristic for HeuristicKind {
         centroid: &Wrench,
         wrenches: &[Wrench],
         directions: &[Wrench],
-    ) -> f64 {
+    ) -> Option<f64> {
         match self {
             HeuristicKind::Po => Po.lower_bound(po, centroid, wrenches, directions),
             HeuristicKind::PoMinusPq => PoMinusPq.lower_bound(po, centroid, wrenches, directions),
-        }
-    }
-    fn has_lower_bound(&self) -> bool {
-        match self {
-            HeuristicKind::Po => Po.has_lower_bound(),
-            HeuristicKind::PoMinusPq => PoMinusPq.has_lower_bound(),
         }
     }
     fn index(&self, po: f64, summary: Option<&Summary>) -> f64 {

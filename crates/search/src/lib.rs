@@ -41,13 +41,14 @@
 #![deny(missing_docs)]
 
 pub mod allowed;
-pub mod filter;
 pub mod heuristic;
 pub mod local;
 pub mod multistart;
+mod seed;
 
 pub use allowed::{AllowedSets, PointMask};
-pub use filter::{FeasibilityFilter, NoFilter};
+/// The feasibility filter, defined with the point sets in `fcgrasp-geometry`.
+pub use fcgrasp_geometry::filter::{self, FeasibilityFilter, NoFilter};
 pub use heuristic::{Heuristic, HeuristicKind, Po, PoMinusPq};
 pub use local::{
     check_grasp, initial_grasp, Cancel, LocalSearch, Move, Neighborhood, Par, Problem, SearchError,

@@ -15,7 +15,8 @@ use rayon::prelude::*;
 use crate::allowed::AllowedSets;
 use crate::filter::FeasibilityFilter;
 use crate::heuristic::Heuristic;
-use crate::multistart::start_seed;
+use crate::seed::start_seed;
+use fcgrasp_math::vec6::{add_into, squared_norm_paired, sub_into};
 
 /// Which points a finger may move to in one iteration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -331,17 +332,7 @@ fn pick(a: Option<Scored>, b: Option<Scored>) -> Option<Scored> {
 /// `||(1/k) s||` for a wrench sum `s` over `k` primitive wrenches.
 #[inline]
 fn centroid_norm(sum: &Wrench, k: f64) -> f64 {
-    squared_norm(sum).sqrt() / k
-}
-
-/// `||v||^2` summed as `((v0^2 + v2^2) + v4^2) + ((v1^2 + v3^2) + v5^2)`: two independent
-/// chains (a 2-wide vector sum), in one fixed order everywhere, so a candidate's index and
-/// the index of the grasp it becomes are bit-identical.
-#[inline]
-fn squared_norm(v: &Wrench) -> f64 {
-    let even = (v[0] * v[0] + v[2] * v[2]) + v[4] * v[4];
-    let odd = (v[1] * v[1] + v[3] * v[3]) + v[5] * v[5];
-    even + odd
+    squared_norm_paired(sum).sqrt() / k
 }
 
 impl<S: LpSolver + Clone> LocalSearch<S> {
@@ -453,12 +444,11 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         loop {
             let verdict = self.verdict(table, &grasp)?;
             fc_tests += 1;
-            if heuristic.has_lower_bound() {
-                if self.hints.len() >= BOUND_DIRECTIONS {
-                    self.hints.remove(0);
-                }
-                self.hints.push(verdict.separating_hyperplane);
+            // The bound's directions (read only by heuristics with a lower bound).
+            if self.hints.len() >= BOUND_DIRECTIONS {
+                self.hints.remove(0);
             }
+            self.hints.push(verdict.separating_hyperplane);
             reached_fc |= verdict.form_closure;
             if options.record_trace {
                 trace.push(TraceStep {
@@ -680,19 +670,13 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 Ok(best)
             }
         };
-        let bounded = needs_lp && heuristic.has_lower_bound();
-        if !bounded {
-            let best = run(&self.candidates)?;
-            if needs_lp {
-                *fc_tests += self.candidates.len();
-            }
-            return Ok(best);
-        }
-        // Branch and bound: each candidate's bound from its wrenches, without a test.
-        let mut ranked: Vec<(f64, u32, u32)> = Vec::with_capacity(self.candidates.len());
-        {
+        // Branch and bound: each candidate's bound from its wrenches, without a test (None
+        // when the heuristic has no bound, or none is needed).
+        let ranked: Option<Vec<(f64, u32, u32)>> = if needs_lp {
+            let mut ranked = Vec::with_capacity(self.candidates.len());
             let mut trial = grasp.to_vec();
             let mut wrenches = Vec::new();
+            let mut bounded = true;
             for &(f, p) in &self.candidates {
                 let (fu, pu) = (f as usize, p as usize);
                 let mut s = *sum;
@@ -703,12 +687,25 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 table.gather(&trial, &mut wrenches);
                 trial[fu] = grasp[fu];
                 let po = centroid_norm(&s, k);
-                let lb = heuristic.lower_bound(po, &centroid, &wrenches, &self.hints);
+                let Some(lb) = heuristic.lower_bound(po, &centroid, &wrenches, &self.hints) else {
+                    bounded = false;
+                    break;
+                };
                 if lb < cutoff {
                     ranked.push((lb, f, p));
                 }
             }
-        }
+            bounded.then_some(ranked)
+        } else {
+            None
+        };
+        let Some(mut ranked) = ranked else {
+            let best = run(&self.candidates)?;
+            if needs_lp {
+                *fc_tests += self.candidates.len();
+            }
+            return Ok(best);
+        };
         ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
         let mut best: Option<Scored> = None;
         let mut start = 0;
@@ -856,7 +853,7 @@ fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
             for i in 0..6 {
                 v[i] = base[i] + sp[i];
             }
-            let acc = squared_norm(&v);
+            let acc = squared_norm_paired(&v);
             let key = if squared {
                 acc
             } else {
@@ -929,20 +926,6 @@ fn po_after_move(
     sub_into(&mut s, table.sum(grasp[f]));
     add_into(&mut s, table.sum(p));
     centroid_norm(&s, k)
-}
-
-#[inline]
-fn add_into(acc: &mut Wrench, w: &Wrench) {
-    for i in 0..6 {
-        acc[i] += w[i];
-    }
-}
-
-#[inline]
-fn sub_into(acc: &mut Wrench, w: &Wrench) {
-    for i in 0..6 {
-        acc[i] -= w[i];
-    }
 }
 
 fn check_problem<F: FeasibilityFilter + ?Sized>(

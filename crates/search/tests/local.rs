@@ -127,13 +127,16 @@ fn local_optimal_mode_never_leaves_form_closure() {
             7,
         );
         let first = r.trace.iter().position(|s| s.form_closure);
-        if let Some(first) = first {
-            assert!(
-                r.trace[first..].iter().all(|s| s.form_closure),
-                "left form-closure"
-            );
-            assert_eq!(r.status, Status::FormClosure);
-        }
+        let first = first.unwrap_or_else(|| panic!("{heuristic:?}: never reached form-closure"));
+        assert!(
+            r.trace.len() > first + 1,
+            "{heuristic:?}: local-optimal mode stopped at the first form-closure grasp"
+        );
+        assert!(
+            r.trace[first..].iter().all(|s| s.form_closure),
+            "{heuristic:?}: left form-closure"
+        );
+        assert_eq!(r.status, Status::FormClosure);
     }
 }
 
@@ -347,8 +350,9 @@ proptest! {
             })
             .collect();
         dirs.push(tester.test(&w).unwrap().separating_hyperplane);
-        let plain = PoMinusPq.lower_bound(po, &centroid, &w, &[]);
-        let bound = PoMinusPq.lower_bound(po, &centroid, &w, &dirs);
+        let plain = PoMinusPq.lower_bound(po, &centroid, &w, &[]).unwrap();
+        let bound = PoMinusPq.lower_bound(po, &centroid, &w, &dirs).unwrap();
+        prop_assert!(Po.lower_bound(po, &centroid, &w, &dirs).is_none());
         prop_assert!(bound >= plain - 1e-12, "directions made the bound weaker");
         prop_assert!(bound <= index, "bound {bound} above index {index}");
     }

@@ -57,6 +57,6 @@ pub use refine::Side;
 pub use tree::{
     Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome, Started, TreeError,
     TreeOptions, TreeResult, TreeRun, TreeSearch, TreeStats, TreeTraceStep, ROOT_PROBES,
-    SEPARATION_TOLERANCE,
+    SIDE_TOLERANCE,
 };
 pub use union::{UNION_DIRECT, UNION_ROUNDS};

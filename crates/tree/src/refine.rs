@@ -3,8 +3,11 @@
 
 use std::sync::Arc;
 
-use fcgrasp_search::PointMask;
+use fcgrasp_math::vec6::dot;
+use fcgrasp_search::{PointMask, SearchResult};
 use fcgrasp_wrench::{Wrench, WrenchTable};
+
+use crate::tree::{Cell, TreeStats};
 
 /// Where a point's primitive wrenches lie relative to the separating hyperplane
 /// `Y = {w : e.w = 0}` of a local minimum, with tolerance `tau`.
@@ -38,7 +41,7 @@ impl Side {
     pub fn classify(ws: &[Wrench], e: &Wrench, tau: f64) -> Side {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for w in ws {
-            let d = dot6(w, e);
+            let d = dot(w, e);
             lo = lo.min(d);
             hi = hi.max(d);
         }
@@ -51,23 +54,22 @@ impl Side {
     }
 }
 
-/// `a . b` in R^6.
-#[inline]
-pub fn dot6(a: &Wrench, b: &Wrench) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
 /// A part of a refined cell: the points of one class.
 #[derive(Debug, Clone)]
-pub struct Part {
+pub(crate) struct Part {
     /// The points (shared by every child that draws from this part).
-    pub mask: Arc<PointMask>,
+    pub(crate) mask: Arc<PointMask>,
     /// Their class.
-    pub side: Side,
+    pub(crate) side: Side,
 }
 
 /// Splits `cell` into its non-empty classes, in the order Minus, Plus, Both, On.
-pub fn refine_cell(cell: &PointMask, table: &WrenchTable, e: &Wrench, tau: f64) -> Vec<Part> {
+pub(crate) fn refine_cell(
+    cell: &PointMask,
+    table: &WrenchTable,
+    e: &Wrench,
+    tau: f64,
+) -> Vec<Part> {
     // Two passes: classify and count, then fill lists of the exact sizes. The cell's
     // points are ascending, so each class's list is too (no sort).
     let sides: Vec<Side> = cell
@@ -98,7 +100,7 @@ pub fn refine_cell(cell: &PointMask, table: &WrenchTable, e: &Wrench, tau: f64) 
 /// All ways to put `count` fingers into parts with the given capacities (each part at
 /// most its capacity), in lexicographic order of the count vectors, largest first part
 /// first.
-pub fn compositions(count: usize, capacities: &[usize]) -> Vec<Vec<usize>> {
+pub(crate) fn compositions(count: usize, capacities: &[usize]) -> Vec<Vec<usize>> {
     fn go(rest: usize, caps: &[usize], cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
         match caps.split_first() {
             None => {
@@ -125,7 +127,7 @@ pub fn compositions(count: usize, capacities: &[usize]) -> Vec<Vec<usize>> {
 
 /// The heuristic `h = sum_i (n / c - a_i)^2` of eq. 4.3 over the child's `c` parts with
 /// `a_i` fingers each (zeros included), `n = sum a_i`.
-pub fn balance(counts: impl IntoIterator<Item = usize> + Clone) -> f64 {
+pub(crate) fn balance(counts: impl IntoIterator<Item = usize> + Clone) -> f64 {
     let c = counts.clone().into_iter().count();
     let n: usize = counts.clone().into_iter().sum();
     if c == 0 {
@@ -133,6 +135,168 @@ pub fn balance(counts: impl IntoIterator<Item = usize> + Clone) -> f64 {
     }
     let mean = n as f64 / c as f64;
     counts.into_iter().map(|a| (mean - a as f64).powi(2)).sum()
+}
+
+/// A node about to be searched.
+#[derive(Debug)]
+pub(crate) struct Pending {
+    pub(crate) cells: Vec<Cell>,
+    pub(crate) id: usize,
+    pub(crate) depth: usize,
+    pub(crate) h: f64,
+    pub(crate) parent: Option<usize>,
+    /// Every part of the parent's refined cells has a finger here, so the union of this
+    /// node's points is the parent's.
+    pub(crate) same_union: bool,
+}
+
+/// A pending child: one composition index per parent cell.
+#[derive(Debug)]
+pub(crate) struct ChildSpec {
+    pub(crate) h: f64,
+    pub(crate) choice: Vec<u32>,
+    pub(crate) id: usize,
+}
+
+/// An expanded node on the DFS stack: its refined cells and its children, best first.
+#[derive(Debug)]
+pub(crate) struct Frame {
+    pub(crate) id: usize,
+    pub(crate) depth: usize,
+    /// Per parent cell: its parts and the fingers to share out.
+    pub(crate) parts: Vec<(Vec<Part>, Vec<usize>)>,
+    /// Per parent cell: the admissible compositions.
+    pub(crate) splits: Vec<Vec<Vec<usize>>>,
+    pub(crate) children: Vec<ChildSpec>,
+    pub(crate) next: usize,
+    /// Whether the wrenches of all this node's points positively span R^6, once known
+    /// (tested at this node, or by its first child with the same union).
+    pub(crate) union_spans: Option<bool>,
+}
+
+/// Refines every cell of a node by the local minimum's separating hyperplane and lists the
+/// children that satisfy the existence condition, best (smallest `h`) first.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn refine(
+    cells: Vec<Cell>,
+    result: &SearchResult,
+    table: &WrenchTable,
+    base_tolerance: f64,
+    id: usize,
+    depth: usize,
+    next_id: &mut usize,
+    stats: &mut TreeStats,
+) -> Frame {
+    let e = result.verdict.separating_hyperplane;
+    // Every wrench of the local-minimum grasp has e.w <= its certificate's tolerance;
+    // raising tau to the largest of them puts every point of that grasp off the positive
+    // side, so no child contains it (termination).
+    let mut tau = base_tolerance;
+    for &g in &result.grasp {
+        for w in table.point(g) {
+            tau = tau.max(dot(w, &e));
+        }
+    }
+    stats.max_tolerance = stats.max_tolerance.max(tau);
+    let parts: Vec<(Vec<Part>, Vec<usize>)> = cells
+        .into_iter()
+        .map(|c| (refine_cell(&c.mask, table, &e, tau), c.fingers))
+        .collect();
+    let splits: Vec<Vec<Vec<usize>>> = parts
+        .iter()
+        .map(|(ps, fs)| {
+            compositions(
+                fs.len(),
+                &ps.iter().map(|p| p.mask.len()).collect::<Vec<_>>(),
+            )
+        })
+        .collect();
+    let mut children = Vec::new();
+    if splits.iter().all(|s| !s.is_empty()) {
+        let mut choice = vec![0u32; splits.len()];
+        'product: loop {
+            // The existence condition: some finger supplies a wrench strictly on each side.
+            let (mut plus, mut minus) = (false, false);
+            let mut counts = Vec::new();
+            for (c, (ps, _)) in parts.iter().enumerate() {
+                let split = &splits[c][choice[c] as usize];
+                for (part, &a) in ps.iter().zip(split) {
+                    counts.push(a);
+                    if a > 0 {
+                        plus |= part.side.has_plus();
+                        minus |= part.side.has_minus();
+                    }
+                }
+            }
+            if plus && minus {
+                children.push(ChildSpec {
+                    h: balance(counts.iter().copied()),
+                    choice: choice.clone(),
+                    id: 0,
+                });
+            }
+            // Next element of the product (odometer, last cell fastest).
+            for c in (0..choice.len()).rev() {
+                choice[c] += 1;
+                if (choice[c] as usize) < splits[c].len() {
+                    continue 'product;
+                }
+                choice[c] = 0;
+            }
+            break;
+        }
+    }
+    // Best first: smallest h; ties keep enumeration order (stable sort).
+    children.sort_by(|a, b| a.h.total_cmp(&b.h));
+    for c in &mut children {
+        c.id = *next_id;
+        *next_id += 1;
+    }
+    Frame {
+        id,
+        depth,
+        parts,
+        splits,
+        children,
+        next: 0,
+        union_spans: None,
+    }
+}
+
+/// Pops the next child to visit (depth first), building its cells.
+pub(crate) fn next_child(stack: &mut Vec<Frame>) -> Option<Pending> {
+    loop {
+        let frame = stack.last_mut()?;
+        if frame.next >= frame.children.len() {
+            stack.pop();
+            continue;
+        }
+        let spec = &frame.children[frame.next];
+        frame.next += 1;
+        let mut cells = Vec::new();
+        let mut same_union = true;
+        for (c, (ps, fingers)) in frame.parts.iter().enumerate() {
+            let split = &frame.splits[c][spec.choice[c] as usize];
+            let mut it = fingers.iter().copied();
+            for (part, &a) in ps.iter().zip(split) {
+                same_union &= a > 0;
+                if a > 0 {
+                    cells.push(Cell {
+                        mask: part.mask.clone(),
+                        fingers: it.by_ref().take(a).collect(),
+                    });
+                }
+            }
+        }
+        return Some(Pending {
+            cells,
+            id: spec.id,
+            depth: frame.depth + 1,
+            h: spec.h,
+            parent: Some(frame.id),
+            same_union,
+        });
+    }
 }
 
 #[cfg(test)]

@@ -13,15 +13,16 @@ use fcgrasp_search::{
 };
 use fcgrasp_wrench::WrenchTable;
 
-use crate::refine::{balance, compositions, dot6, refine_cell, Part};
+use crate::refine::{next_child, refine, Frame, Pending};
 use crate::union::UnionTest;
 
-/// The smallest separation tolerance the tree uses: a point's wrench counts as strictly on
-/// a side of the separating hyperplane only beyond this distance (wrenches are O(1): unit
-/// forces, torques divided by the object's radius). The tree raises it per node to the
+/// The smallest side tolerance the tree uses: a point's wrench counts as strictly on a side
+/// of the separating hyperplane only beyond this distance, absolute (wrenches are O(1):
+/// unit forces, torques divided by the object's radius; not to be confused with the closure
+/// test's relative `fcgrasp_closure::Tolerances::separation`). The tree raises it per node to the
 /// largest `e.w` of the local-minimum grasp, so that grasp is always excluded (see
 /// `docs/tree.md`); the largest value used is reported in [`TreeStats::max_tolerance`].
-pub const SEPARATION_TOLERANCE: f64 = 1e-9;
+pub const SIDE_TOLERANCE: f64 = 1e-9;
 
 /// The default [`TreeOptions::root_probes`]. Measured (`cargo xtask bench ycb`): on the 78
 /// YCB objects random sampling reached a first form-closure grasp in a median of 45, 9 and
@@ -49,8 +50,8 @@ pub struct TreeOptions {
     pub time_limit: Option<Duration>,
     /// Keep a [`NodeRecord`] per node.
     pub record_tree: bool,
-    /// The base separation tolerance (at least [`SEPARATION_TOLERANCE`] is sensible).
-    pub separation_tolerance: f64,
+    /// The base side tolerance, absolute (at least [`SIDE_TOLERANCE`] is sensible).
+    pub side_tolerance: f64,
     /// Keep at most this many steps of the concatenated trace (when the node searches record
     /// traces): the first half and the last half, counting the steps left out in
     /// [`TreeResult::trace_omitted`], so a long search's memory does not grow with its
@@ -73,7 +74,7 @@ impl Default for TreeOptions {
             time_limit: None,
             record_tree: false,
             trace_cap: None,
-            separation_tolerance: SEPARATION_TOLERANCE,
+            side_tolerance: SIDE_TOLERANCE,
             prune_union: true,
         }
     }
@@ -160,7 +161,7 @@ pub struct TreeStats {
     pub iterations: usize,
     /// Closure tests over all nodes (local searches and union tests).
     pub fc_tests: usize,
-    /// The largest separation tolerance used (see [`SEPARATION_TOLERANCE`]).
+    /// The largest separation tolerance used (see [`SIDE_TOLERANCE`]).
     pub max_tolerance: f64,
     /// Wall time.
     pub elapsed: Duration,
@@ -262,43 +263,6 @@ pub enum TreeError {
     Search(#[from] SearchError),
 }
 
-/// A node about to be searched.
-#[derive(Debug)]
-struct Pending {
-    cells: Vec<Cell>,
-    id: usize,
-    depth: usize,
-    h: f64,
-    parent: Option<usize>,
-    /// Every part of the parent's refined cells has a finger here, so the union of this
-    /// node's points is the parent's.
-    same_union: bool,
-}
-
-/// A pending child: one composition index per parent cell.
-#[derive(Debug)]
-struct ChildSpec {
-    h: f64,
-    choice: Vec<u32>,
-    id: usize,
-}
-
-/// An expanded node on the DFS stack: its refined cells and its children, best first.
-#[derive(Debug)]
-struct Frame {
-    id: usize,
-    depth: usize,
-    /// Per parent cell: its parts and the fingers to share out.
-    parts: Vec<(Vec<Part>, Vec<usize>)>,
-    /// Per parent cell: the admissible compositions.
-    splits: Vec<Vec<Vec<usize>>>,
-    children: Vec<ChildSpec>,
-    next: usize,
-    /// Whether the wrenches of all this node's points positively span R^6, once known
-    /// (tested at this node, or by its first child with the same union).
-    union_spans: Option<bool>,
-}
-
 /// A tree search in progress: the depth-first stack of refined nodes, the next node to
 /// search, and the counters so far. Made by [`TreeRun::start`], advanced by
 /// [`TreeSearch::step`]; its memory is the stack (one frame per level of the current path)
@@ -354,7 +318,7 @@ impl TreeRun {
             },
             fingers,
             stats: TreeStats {
-                max_tolerance: options.separation_tolerance,
+                max_tolerance: options.side_tolerance,
                 ..TreeStats::default()
             },
             nodes: Vec::new(),
@@ -592,7 +556,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                     stats.union_tests += 1;
                     let (v, tests) =
                         self.union
-                            .cells_span(&cells, table, n, options.separation_tolerance)?;
+                            .cells_span(&cells, table, n, options.side_tolerance)?;
                     stats.fc_tests += tests;
                     if same_union {
                         if let Some(f) = stack.last_mut() {
@@ -677,7 +641,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             cells,
             &result,
             table,
-            options.separation_tolerance,
+            options.side_tolerance,
             id,
             depth,
             &mut run.next_id,
@@ -709,7 +673,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
     ) -> Result<(bool, usize), TreeError> {
         Ok(self
             .union
-            .allowed_span(table, fingers, filter, options.separation_tolerance)?)
+            .allowed_span(table, fingers, filter, options.side_tolerance)?)
     }
 
     fn node_search<H: Heuristic, F: FeasibilityFilter + ?Sized>(
@@ -750,131 +714,6 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             self.search
                 .run(problem, heuristic, search_options, node_seed)
         }
-    }
-}
-
-/// Refines every cell of a node by the local minimum's separating hyperplane and lists the
-/// children that satisfy the existence condition, best (smallest `h`) first.
-#[allow(clippy::too_many_arguments)]
-fn refine(
-    cells: Vec<Cell>,
-    result: &SearchResult,
-    table: &WrenchTable,
-    base_tolerance: f64,
-    id: usize,
-    depth: usize,
-    next_id: &mut usize,
-    stats: &mut TreeStats,
-) -> Frame {
-    let e = result.verdict.separating_hyperplane;
-    // Every wrench of the local-minimum grasp has e.w <= its certificate's tolerance;
-    // raising tau to the largest of them puts every point of that grasp off the positive
-    // side, so no child contains it (termination).
-    let mut tau = base_tolerance;
-    for &g in &result.grasp {
-        for w in table.point(g) {
-            tau = tau.max(dot6(w, &e));
-        }
-    }
-    stats.max_tolerance = stats.max_tolerance.max(tau);
-    let parts: Vec<(Vec<Part>, Vec<usize>)> = cells
-        .into_iter()
-        .map(|c| (refine_cell(&c.mask, table, &e, tau), c.fingers))
-        .collect();
-    let splits: Vec<Vec<Vec<usize>>> = parts
-        .iter()
-        .map(|(ps, fs)| {
-            compositions(
-                fs.len(),
-                &ps.iter().map(|p| p.mask.len()).collect::<Vec<_>>(),
-            )
-        })
-        .collect();
-    let mut children = Vec::new();
-    if splits.iter().all(|s| !s.is_empty()) {
-        let mut choice = vec![0u32; splits.len()];
-        'product: loop {
-            // The existence condition: some finger supplies a wrench strictly on each side.
-            let (mut plus, mut minus) = (false, false);
-            let mut counts = Vec::new();
-            for (c, (ps, _)) in parts.iter().enumerate() {
-                let split = &splits[c][choice[c] as usize];
-                for (part, &a) in ps.iter().zip(split) {
-                    counts.push(a);
-                    if a > 0 {
-                        plus |= part.side.has_plus();
-                        minus |= part.side.has_minus();
-                    }
-                }
-            }
-            if plus && minus {
-                children.push(ChildSpec {
-                    h: balance(counts.iter().copied()),
-                    choice: choice.clone(),
-                    id: 0,
-                });
-            }
-            // Next element of the product (odometer, last cell fastest).
-            for c in (0..choice.len()).rev() {
-                choice[c] += 1;
-                if (choice[c] as usize) < splits[c].len() {
-                    continue 'product;
-                }
-                choice[c] = 0;
-            }
-            break;
-        }
-    }
-    // Best first: smallest h; ties keep enumeration order (stable sort).
-    children.sort_by(|a, b| a.h.total_cmp(&b.h));
-    for c in &mut children {
-        c.id = *next_id;
-        *next_id += 1;
-    }
-    Frame {
-        id,
-        depth,
-        parts,
-        splits,
-        children,
-        next: 0,
-        union_spans: None,
-    }
-}
-
-/// Pops the next child to visit (depth first), building its cells.
-fn next_child(stack: &mut Vec<Frame>) -> Option<Pending> {
-    loop {
-        let frame = stack.last_mut()?;
-        if frame.next >= frame.children.len() {
-            stack.pop();
-            continue;
-        }
-        let spec = &frame.children[frame.next];
-        frame.next += 1;
-        let mut cells = Vec::new();
-        let mut same_union = true;
-        for (c, (ps, fingers)) in frame.parts.iter().enumerate() {
-            let split = &frame.splits[c][spec.choice[c] as usize];
-            let mut it = fingers.iter().copied();
-            for (part, &a) in ps.iter().zip(split) {
-                same_union &= a > 0;
-                if a > 0 {
-                    cells.push(Cell {
-                        mask: part.mask.clone(),
-                        fingers: it.by_ref().take(a).collect(),
-                    });
-                }
-            }
-        }
-        return Some(Pending {
-            cells,
-            id: spec.id,
-            depth: frame.depth + 1,
-            h: spec.h,
-            parent: Some(frame.id),
-            same_union,
-        });
     }
 }
 
@@ -956,7 +795,7 @@ mod tests {
             };
             let (spans, tests) = tree
                 .union
-                .cells_span(&cells, &table, n, options.separation_tolerance)
+                .cells_span(&cells, &table, n, options.side_tolerance)
                 .unwrap();
             let mut points: Vec<usize> = cells
                 .iter()

@@ -23,8 +23,8 @@ use fcgrasp_lp::LpSolver;
 use fcgrasp_search::{FeasibilityFilter, SearchError};
 use fcgrasp_wrench::{Wrench, WrenchTable};
 
-use crate::refine::dot6;
 use crate::tree::Cell;
+use fcgrasp_math::vec6::dot;
 
 /// Unions of at most this many wrenches are tested directly; larger ones first by cutting
 /// planes on a small subset (a positively spanning subset settles it at a fraction of the
@@ -194,7 +194,7 @@ fn most_beyond(points: &[usize], table: &WrenchTable, e: &Wrench) -> (usize, f64
     let m = table.per_point();
     let mut best = (0, f64::NEG_INFINITY);
     for &p in points {
-        let (j, d) = argmax_by(table.point(p), |w| dot6(w, e));
+        let (j, d) = argmax_by(table.point(p), |w| dot(w, e));
         if d > best.1 {
             best = (p * m + j, d);
         }

@@ -240,27 +240,25 @@ fn frictionless_with_too_few_fingers_is_no_solution_at_once() {
 
 #[test]
 fn budgets_are_reported() {
-    // A no-solution instance large enough to need more than one node.
-    let set = instance(40, 85.0, 3);
-    let table = WrenchTable::new(
-        &set,
-        ContactModel::frictional(0.3, 6).unwrap(),
-        TorqueScale::Auto,
-    )
-    .unwrap();
-    let options = TreeOptions {
-        max_nodes: Some(1),
-        ..TreeOptions::default()
-    };
-    let r = TreeSearch::new(Builtin, &options)
-        .run(&set, &table, 3, &NoFilter, &HeuristicKind::Po, &options, 0)
-        .unwrap();
-    assert!(
-        matches!(
+    // The airfoil at seed 2 sends the tree into thousands of nodes without an answer
+    // (crates/tree/tests/portfolio.rs checks 2000), so a node budget is what stops it.
+    let set = fcgrasp_geometry::generators::by_name("airfoil", 2)
+        .unwrap()
+        .set;
+    let table = WrenchTable::new(&set, ContactModel::Frictionless, TorqueScale::Auto).unwrap();
+    for budget in [1, 3, 10] {
+        let options = TreeOptions {
+            max_nodes: Some(budget),
+            ..TreeOptions::default()
+        };
+        let r = TreeSearch::new(Builtin, &options)
+            .run(&set, &table, 7, &NoFilter, &HeuristicKind::Po, &options, 2)
+            .unwrap();
+        assert_eq!(
             r.outcome,
-            Outcome::BudgetExhausted(Budget::Nodes) | Outcome::NoSolution(_)
-        ),
-        "{:?}",
-        r.outcome
-    );
+            Outcome::BudgetExhausted(Budget::Nodes),
+            "budget {budget}"
+        );
+        assert_eq!(r.stats.nodes_expanded, budget);
+    }
 }

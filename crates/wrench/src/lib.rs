@@ -35,27 +35,30 @@
 //!
 //! # Example
 //! ```
-//! use fcgrasp_geometry::{Neighbors, PointSet};
 //! use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
-//! let set = PointSet::new(
-//!     vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]],
-//!     vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]],
-//!     Neighbors::empty(2).unwrap(),
-//! ).unwrap();
+//! let positions = [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+//! let normals = [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
 //! let model = ContactModel::frictional(0.5, 8).unwrap();
-//! let table = WrenchTable::new(&set, model, TorqueScale::Auto).unwrap();
+//! let table = WrenchTable::from_contacts(&positions, &normals, model, TorqueScale::Auto).unwrap();
 //! assert_eq!(table.per_point(), 8);
 //! assert_eq!(table.point(1).len(), 8);
 //! ```
 //!
+//! # Features
+//!
+//! - `point-set` (default): [`WrenchTable::new`] and [`TorqueScale::resolve`] from a
+//!   `fcgrasp_geometry::PointSet`. Without it the crate depends on `fcgrasp-math` and
+//!   `thiserror` only, which is how `fcgrasp-closure` uses it.
+//!
 //! Architecture invariant: this crate knows nothing about linear programming, search or rayon.
 #![deny(missing_docs)]
 
-use fcgrasp_geometry::math::{self, Vec3};
+#[cfg(feature = "point-set")]
 use fcgrasp_geometry::PointSet;
+use fcgrasp_math::vec3::{self as math, Vec3};
 
 /// A 6-D wrench `(f_x, f_y, f_z, tau_x / rho, tau_y / rho, tau_z / rho)`.
-pub type Wrench = [f64; 6];
+pub type Wrench = fcgrasp_math::vec6::Vec6;
 
 /// The smallest number of friction-cone sides accepted.
 pub const MIN_CONE_SIDES: usize = 3;
@@ -139,10 +142,17 @@ pub enum TorqueScale {
 
 impl TorqueScale {
     /// The value of `rho` for `set`.
+    #[cfg(feature = "point-set")]
     pub fn resolve(&self, set: &PointSet) -> Result<f64, WrenchError> {
+        self.resolve_for(set.positions())
+    }
+
+    /// The value of `rho` for contacts at `positions` (object frame, about the centre of
+    /// mass): `Auto` is `max_i ||r_i||`.
+    pub fn resolve_for(&self, positions: &[Vec3]) -> Result<f64, WrenchError> {
         match *self {
             TorqueScale::Auto => {
-                let r = set.radius();
+                let r = positions.iter().map(|&p| math::norm(p)).fold(0.0, f64::max);
                 Ok(if r > 0.0 && r.is_finite() { r } else { 1.0 })
             }
             TorqueScale::Fixed(rho) if rho.is_finite() && rho > 0.0 => Ok(rho),
@@ -164,6 +174,25 @@ pub enum WrenchError {
     /// The torque scale is not a finite positive number.
     #[error("torque scale must be finite and > 0, got {0}")]
     BadTorqueScale(f64),
+    /// Positions and normals differ in number.
+    #[error("{positions} positions but {normals} normals")]
+    LengthMismatch {
+        /// The number of positions.
+        positions: usize,
+        /// The number of normals.
+        normals: usize,
+    },
+    /// A position is not finite, or a normal is not finite or too short to have a
+    /// direction.
+    #[error("contact {index}: {what} {value:?} is not usable")]
+    BadContact {
+        /// The contact's index.
+        index: usize,
+        /// `"position"` or `"normal"`.
+        what: &'static str,
+        /// The value given.
+        value: Vec3,
+    },
     /// The table would not fit in memory.
     #[error("{points} points x {per_point} wrenches is too large a table")]
     TooLarge {
@@ -253,6 +282,7 @@ pub struct WrenchTable {
 
 impl WrenchTable {
     /// Computes the table for `set` under `model` and torque scale `scale`.
+    #[cfg(feature = "point-set")]
     pub fn new(
         set: &PointSet,
         model: ContactModel,
@@ -260,17 +290,68 @@ impl WrenchTable {
     ) -> Result<Self, WrenchError> {
         model.validate()?;
         let rho = scale.resolve(set)?;
+        Self::build(set.positions(), set.normals(), model, rho)
+    }
+
+    /// Computes the table for contacts at `positions` (object frame, about the centre of
+    /// mass) with outward `normals` (normalised here; a zero or non-finite one is refused),
+    /// under `model` and torque scale `scale`. From the positions and normals of a point
+    /// set it is the same table as [`new`](Self::new)'s.
+    pub fn from_contacts(
+        positions: &[Vec3],
+        normals: &[Vec3],
+        model: ContactModel,
+        scale: TorqueScale,
+    ) -> Result<Self, WrenchError> {
+        model.validate()?;
+        if positions.len() != normals.len() {
+            return Err(WrenchError::LengthMismatch {
+                positions: positions.len(),
+                normals: normals.len(),
+            });
+        }
+        if let Some(index) = positions.iter().position(|&p| !math::is_finite(p)) {
+            return Err(WrenchError::BadContact {
+                index,
+                what: "position",
+                value: positions[index],
+            });
+        }
+        let unit = normals
+            .iter()
+            .enumerate()
+            .map(|(index, &n)| {
+                math::normalize(n).ok_or(WrenchError::BadContact {
+                    index,
+                    what: "normal",
+                    value: n,
+                })
+            })
+            .collect::<Result<Vec<Vec3>, _>>()?;
+        let rho = scale.resolve_for(positions)?;
+        Self::build(positions, &unit, model, rho)
+    }
+
+    /// The table from checked positions, unit normals and a valid model.
+    fn build(
+        positions: &[Vec3],
+        normals: &[Vec3],
+        model: ContactModel,
+        rho: f64,
+    ) -> Result<Self, WrenchError> {
         let m = model.wrenches_per_contact();
-        let total = set.len().checked_mul(m).filter(|&t| t <= (1usize << 34));
+        let total = positions
+            .len()
+            .checked_mul(m)
+            .filter(|&t| t <= (1usize << 34));
         let total = total.ok_or(WrenchError::TooLarge {
-            points: set.len(),
+            points: positions.len(),
             per_point: m,
         })?;
         let mut wrenches = Vec::with_capacity(total);
-        let mut sums = Vec::with_capacity(set.len());
-        for i in 0..set.len() {
-            let r = set.position(i);
-            let v = math::scale(set.normal(i), -1.0);
+        let mut sums = Vec::with_capacity(positions.len());
+        for (&r, &n) in positions.iter().zip(normals) {
+            let v = math::scale(n, -1.0);
             let start = wrenches.len();
             match model {
                 ContactModel::Frictionless => wrenches.push(wrench_of(r, v, rho)),
@@ -444,6 +525,59 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// From a point set's raw positions and normals, `from_contacts` builds `new`'s table
+    /// bit for bit; bad contacts are refused with their index.
+    #[test]
+    fn from_contacts_is_new_without_a_point_set() {
+        let positions = vec![[0.1, 0.2, 0.3], [-1.0, 0.5, 2.0], [0.0, -3.0, 0.25]];
+        let normals = vec![[0.0, 2.0, 0.0], [0.3, -0.4, 1.2], [-1.0, -1.0, 0.5]];
+        let set = PointSet::new(
+            positions.clone(),
+            normals.clone(),
+            Neighbors::empty(3).unwrap(),
+        )
+        .unwrap();
+        for model in [
+            ContactModel::Frictionless,
+            ContactModel::frictional(0.4, 6).unwrap(),
+        ] {
+            for scale in [TorqueScale::Auto, TorqueScale::Fixed(0.7)] {
+                let a = WrenchTable::new(&set, model, scale).unwrap();
+                let b = WrenchTable::from_contacts(&positions, &normals, model, scale).unwrap();
+                assert_eq!(a, b);
+            }
+        }
+        let m = ContactModel::Frictionless;
+        let auto = TorqueScale::Auto;
+        assert!(matches!(
+            WrenchTable::from_contacts(&positions, &normals[..2], m, auto),
+            Err(WrenchError::LengthMismatch {
+                positions: 3,
+                normals: 2
+            })
+        ));
+        let mut zero = normals.clone();
+        zero[1] = [0.0; 3];
+        assert!(matches!(
+            WrenchTable::from_contacts(&positions, &zero, m, auto),
+            Err(WrenchError::BadContact {
+                index: 1,
+                what: "normal",
+                ..
+            })
+        ));
+        let mut nan = positions.clone();
+        nan[2][0] = f64::NAN;
+        assert!(matches!(
+            WrenchTable::from_contacts(&nan, &normals, m, auto),
+            Err(WrenchError::BadContact {
+                index: 2,
+                what: "position",
+                ..
+            })
+        ));
     }
 
     #[test]

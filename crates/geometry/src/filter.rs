@@ -1,8 +1,10 @@
 //! The feasibility filter: which finger may touch which point (thesis section 3.3).
 //!
-//! The search never knows *why* a point is infeasible for a finger; kinematics (the
-//! `fcgrasp-kinematics` crate) implements this trait with inverse kinematics, tests with
-//! random masks, and users with whatever constraint they have.
+//! The search (`fcgrasp-search`, which re-exports it) never knows *why* a point is
+//! infeasible for a finger; kinematics (the `fcgrasp-kinematics` crate) implements this
+//! trait with inverse kinematics, tests with random masks, and users with whatever
+//! constraint they have. It lives here, with the point sets it indexes, so that kinematics
+//! needs no search, LP or rayon.
 
 /// Decides which contacts a grasp may use.
 ///
