@@ -214,3 +214,170 @@ fn argmax_by(ws: &[Wrench], f: impl Fn(&Wrench) -> f64) -> (usize, f64) {
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::{TreeOptions, TreeSearch};
+    use fcgrasp_geometry::{Neighbors, PointSet};
+    use fcgrasp_lp::builtin::Builtin;
+    use fcgrasp_search::PointMask;
+    use fcgrasp_wrench::{ContactModel, TorqueScale};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// `n` random points whose outward normals lie within `aperture_deg` of +z.
+    fn cone_set(n: usize, aperture_deg: f64, rng: &mut ChaCha8Rng) -> PointSet {
+        let cos_max = aperture_deg.to_radians().cos();
+        let mut positions = Vec::new();
+        let mut normals = Vec::new();
+        for _ in 0..n {
+            positions.push([
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            ]);
+            let z: f64 = rng.random_range(cos_max..1.0);
+            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+            let s = (1.0 - z * z).max(0.0).sqrt();
+            normals.push([s * phi.cos(), s * phi.sin(), z]);
+        }
+        PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap()
+    }
+
+    /// Case `case`'s table: a third frictionless (70 to 120 points), the rest frictional
+    /// (12 to 40 points, 4 to 8 cone sides), normals within 60 to 180 degrees of +z, so
+    /// that some unions span and some do not.
+    fn case_table(case: usize, rng: &mut ChaCha8Rng) -> WrenchTable {
+        let frictionless = case % 3 == 0;
+        let n = if frictionless {
+            rng.random_range(70..120)
+        } else {
+            rng.random_range(12..40)
+        };
+        let aperture = [60.0, 95.0, 140.0, 180.0][case % 4];
+        let set = cone_set(n, aperture, rng);
+        let model = if frictionless {
+            ContactModel::Frictionless
+        } else {
+            ContactModel::frictional(0.3, rng.random_range(4..9)).unwrap()
+        };
+        WrenchTable::new(&set, model, TorqueScale::Auto).unwrap()
+    }
+
+    /// One closure test on the wrenches of `points`.
+    fn full_test(table: &WrenchTable, points: &[usize]) -> bool {
+        let mut w = Vec::new();
+        table.gather(points, &mut w);
+        ClosureTester::new(Builtin)
+            .summary(&w)
+            .unwrap()
+            .form_closure
+    }
+
+    /// The cutting-plane union test agrees with one closure test on the whole union, on
+    /// unions that span and unions that do not, one cell or two overlapping ones.
+    #[test]
+    fn union_test_agrees_with_the_full_closure_test() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let options = TreeOptions::default();
+        let mut union = UnionTest::new(Builtin, options.search.closure);
+        let (mut yes, mut no) = (0, 0);
+        for case in 0..60 {
+            let table = case_table(case, &mut rng);
+            let n = table.len();
+            let mut pick = |keep: f64| {
+                Arc::new(PointMask::from_points(
+                    n,
+                    (0..n).filter(|_| rng.random_bool(keep)),
+                ))
+            };
+            let cells = if case % 2 == 0 {
+                vec![Cell {
+                    mask: pick(0.8),
+                    fingers: vec![0],
+                }]
+            } else {
+                vec![
+                    Cell {
+                        mask: pick(0.5),
+                        fingers: vec![0],
+                    },
+                    Cell {
+                        mask: pick(0.5),
+                        fingers: vec![1],
+                    },
+                ]
+            };
+            let (spans, tests) = union
+                .cells_span(&cells, &table, n, options.side_tolerance)
+                .unwrap();
+            let mut points: Vec<usize> = cells
+                .iter()
+                .flat_map(|c| c.mask.points().iter().map(|&p| p as usize))
+                .collect();
+            points.sort_unstable();
+            points.dedup();
+            assert_eq!(spans, full_test(&table, &points), "case {case}");
+            assert!(tests >= 1);
+            if spans {
+                yes += 1;
+            } else {
+                no += 1;
+            }
+        }
+        assert!(yes >= 10 && no >= 10, "spanning {yes}, not spanning {no}");
+    }
+
+    /// Finger `f` may take the points `p` with `(p + f) % period != 0`; `shared` makes every
+    /// finger finger 0.
+    struct Stripes {
+        period: usize,
+        shared: bool,
+    }
+
+    impl FeasibilityFilter for Stripes {
+        fn allows(&self, finger: usize, point: usize) -> bool {
+            let f = if self.shared { 0 } else { finger };
+            (point + f) % self.period != 0
+        }
+        fn is_finger_independent(&self) -> bool {
+            self.shared
+        }
+    }
+
+    /// The portfolio's union test over the allowed points (seeded by the table's cached
+    /// extremes) agrees with one closure test on those points, with and without a filter.
+    #[test]
+    fn allowed_union_test_agrees_with_the_full_closure_test() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let options = TreeOptions::default();
+        let mut tree = TreeSearch::new(Builtin, &options);
+        let (mut yes, mut no) = (0, 0);
+        for case in 0..48 {
+            let table = case_table(case, &mut rng);
+            let filter = Stripes {
+                period: [usize::MAX, 2, 3][case % 3],
+                shared: case % 2 == 0,
+            };
+            let fingers = 3;
+            let (spans, tests) = tree
+                .allowed_union_spans(&table, fingers, &filter, &options)
+                .unwrap();
+            let asked = if filter.shared { 1 } else { fingers };
+            let points: Vec<usize> = (0..table.len())
+                .filter(|&p| (0..asked).any(|f| filter.allows(f, p)))
+                .collect();
+            assert_eq!(spans, full_test(&table, &points), "case {case}");
+            assert!(tests >= 1);
+            if spans {
+                yes += 1;
+            } else {
+                no += 1;
+            }
+        }
+        assert!(yes >= 8 && no >= 8, "spanning {yes}, not spanning {no}");
+    }
+}
