@@ -221,31 +221,13 @@ mod tests {
 
     use super::*;
     use crate::{TreeOptions, TreeSearch};
+    use fcgrasp_geometry::generators::random::cone_cloud;
     use fcgrasp_geometry::{Neighbors, PointSet};
     use fcgrasp_lp::builtin::Builtin;
     use fcgrasp_search::PointMask;
     use fcgrasp_wrench::{ContactModel, TorqueScale};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-
-    /// `n` random points whose outward normals lie within `aperture_deg` of +z.
-    fn cone_set(n: usize, aperture_deg: f64, rng: &mut ChaCha8Rng) -> PointSet {
-        let cos_max = aperture_deg.to_radians().cos();
-        let mut positions = Vec::new();
-        let mut normals = Vec::new();
-        for _ in 0..n {
-            positions.push([
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            ]);
-            let z: f64 = rng.random_range(cos_max..1.0);
-            let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-            let s = (1.0 - z * z).max(0.0).sqrt();
-            normals.push([s * phi.cos(), s * phi.sin(), z]);
-        }
-        PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap()
-    }
 
     /// Case `case`'s table: a third frictionless (70 to 120 points), the rest frictional
     /// (12 to 40 points, 4 to 8 cone sides), normals within 60 to 180 degrees of +z, so
@@ -258,7 +240,8 @@ mod tests {
             rng.random_range(12..40)
         };
         let aperture = [60.0, 95.0, 140.0, 180.0][case % 4];
-        let set = cone_set(n, aperture, rng);
+        let (positions, normals) = cone_cloud(n, aperture, rng);
+        let set = PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap();
         let model = if frictionless {
             ContactModel::Frictionless
         } else {

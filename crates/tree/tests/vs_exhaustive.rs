@@ -4,6 +4,7 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use fcgrasp_closure::verify;
+use fcgrasp_geometry::generators::random::cone_cloud;
 use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_search::{
@@ -21,20 +22,7 @@ use rand_chacha::ChaCha8Rng;
 /// random sparse graph.
 fn instance(n: usize, aperture_deg: f64, seed: u64) -> PointSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let cos_max = aperture_deg.to_radians().cos();
-    let mut positions = Vec::new();
-    let mut normals = Vec::new();
-    for _ in 0..n {
-        positions.push([
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-        ]);
-        let z: f64 = rng.random_range(cos_max..1.0);
-        let phi: f64 = rng.random_range(0.0..std::f64::consts::TAU);
-        let s = (1.0 - z * z).max(0.0).sqrt();
-        normals.push([s * phi.cos(), s * phi.sin(), z]);
-    }
+    let (positions, normals) = cone_cloud(n, aperture_deg, &mut rng);
     let edges: Vec<(usize, usize)> = (0..n)
         .map(|i| (i, (i + 1) % n))
         .filter(|(a, b)| a != b)

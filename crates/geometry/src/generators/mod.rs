@@ -63,6 +63,7 @@
 mod airfoil;
 mod bulb;
 mod quadrature;
+pub mod random;
 mod revolved;
 mod sphere;
 mod spline;
