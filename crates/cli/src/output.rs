@@ -4,7 +4,7 @@ use std::io::{self, IsTerminal, Write};
 use std::time::Duration;
 
 use anyhow::Context;
-use fcgrasp::CertificateReport;
+use fcgrasp::closure::Certificate;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
@@ -66,9 +66,9 @@ pub fn grasp(g: &[usize]) -> String {
 }
 
 /// One line describing a certificate.
-pub fn certificate(c: &CertificateReport) -> String {
+pub fn certificate(c: &Certificate) -> String {
     match c {
-        CertificateReport::FormClosure { alpha, residual } => {
+        Certificate::FormClosure { alpha, residual } => {
             let min = alpha.iter().copied().fold(f64::INFINITY, f64::min);
             format!(
                 "form-closure: {} coefficients alpha > 0 (smallest {}) with ||W alpha|| = {}",
@@ -77,7 +77,7 @@ pub fn certificate(c: &CertificateReport) -> String {
                 num(*residual)
             )
         }
-        CertificateReport::NotFormClosure { direction, max_dot } => format!(
+        Certificate::NotFormClosure { direction, max_dot } => format!(
             "not form-closure: every wrench w has e.w <= {} for e = ({})",
             num(*max_dot),
             nums(direction)

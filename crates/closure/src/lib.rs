@@ -246,7 +246,16 @@ impl Default for ClosureOptions {
 }
 
 /// A witness for a [`Verdict`] that [`verify`] checks without any LP.
+///
+/// With the `serde` feature it (de)serialises as `{"kind": "form_closure", "alpha": [...],
+/// "residual": r}` or `{"kind": "not_form_closure", "direction": [6 numbers], "max_dot":
+/// d}`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(tag = "kind", rename_all = "snake_case")
+)]
 pub enum Certificate {
     /// `rank W = 6` and `alpha_i > 0` with `W alpha = 0` (up to `residual`): `O` is a
     /// strictly positive combination of the wrenches, so they positively span R^6.
@@ -270,7 +279,11 @@ pub enum Certificate {
 ///
 /// Frames: every vector is in wrench space R^6 in the caller's units
 /// (`(f, tau / rho)` for `fcgrasp_wrench` wrenches).
+///
+/// With the `serde` feature it (de)serialises field by field; JSON has no infinity, so a
+/// `pq` of `+inf` (`P = O` with rank 6) is written as `null` and reads back as `None`.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Verdict {
     /// Whether the wrenches positively span R^6 (`O` strictly inside their hull).
     pub form_closure: bool,

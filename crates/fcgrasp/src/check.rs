@@ -23,8 +23,8 @@ use crate::report::CheckReport;
 /// )?;
 /// // Frictionless contacts on a sphere cannot resist a torque about any axis.
 /// let report = checker.check(&[0, 100, 200, 300, 400, 500, 600])?;
-/// assert!(!report.form_closure);
-/// assert!(report.rank < 6);
+/// assert!(!report.verdict.form_closure);
+/// assert!(report.verdict.rank < 6);
 /// // Indices are checked.
 /// assert!(checker.check(&[0, 0, 1]).unwrap_err().is_input_error());
 /// # Ok::<(), Box<dyn std::error::Error>>(())

@@ -70,10 +70,13 @@ pub use check::Checker;
 pub use error::{Error, ErrorKind};
 pub use object::{builtin_mesh, ObjectSource, BUILTIN_PREFIX};
 pub use planner::{
-    BudgetKind, ExhaustiveReport, ExhaustiveSettings, Method, Plan, PlanStatus, Planner,
-    DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS, DEFAULT_TRACE_CAP,
+    ExhaustiveSettings, Method, Planner, DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS,
+    DEFAULT_TRACE_CAP,
 };
-pub use report::{CertificateReport, CheckReport, ContactReport, InspectReport, TraceEntry};
+pub use report::{
+    BudgetKind, CheckReport, ContactReport, ExhaustiveReport, InspectReport, Plan, PlanStatus,
+    TraceEntry,
+};
 
 /// The examples of `docs/library.md`, run as doctests so the page stays true.
 #[cfg(doctest)]

@@ -1,72 +1,29 @@
-//! The serialisable reports behind the CLI's JSON: inspect, check, contacts, traces,
-//! certificates. Every field is documented here; `docs/cli.md` shows them in use.
+//! The serialisable reports behind the CLI's JSON: plans, exhaustive runs, inspect, check,
+//! contacts, traces.
+//! Verdicts and certificates serialise themselves (`fcgrasp-closure`'s `serde` feature).
+//! Every field is documented here or on those types; `docs/cli.md` shows them in use.
 
 use fcgrasp_closure::{Certificate, Verdict};
+use fcgrasp_search::TraceStep;
+use fcgrasp_tree::TreeTraceStep;
+
+use crate::planner::Method;
+#[cfg(doc)]
+use crate::planner::{ExhaustiveSettings, Planner};
 use fcgrasp_geometry::{Loaded, PointSet};
-use fcgrasp_wrench::Wrench;
 use serde::Serialize;
 
-/// A closure verdict's certificate, as JSON: `{"kind": "form_closure", "alpha": [...],
-/// "residual": r}` or `{"kind": "not_form_closure", "direction": [6 numbers], "max_dot": d}`
-/// (see [`fcgrasp_closure::Certificate`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum CertificateReport {
-    /// `alpha_i > 0`, `sum alpha_i = 1`, `||W alpha|| = residual`: one coefficient per
-    /// primitive wrench, in grasp order (finger 0's wrenches first).
-    FormClosure {
-        /// The coefficients.
-        alpha: Vec<f64>,
-        /// `||W alpha||`.
-        residual: f64,
-    },
-    /// A unit `e` in wrench space with `e.w_i <= max_dot` for every primitive wrench.
-    NotFormClosure {
-        /// The direction `e`.
-        direction: Wrench,
-        /// `max_i e.w_i`.
-        max_dot: f64,
-    },
-}
-
-impl From<&Certificate> for CertificateReport {
-    fn from(c: &Certificate) -> Self {
-        match c {
-            Certificate::FormClosure { alpha, residual } => CertificateReport::FormClosure {
-                alpha: alpha.clone(),
-                residual: *residual,
-            },
-            Certificate::NotFormClosure { direction, max_dot } => {
-                CertificateReport::NotFormClosure {
-                    direction: *direction,
-                    max_dot: *max_dot,
-                }
-            }
-        }
-    }
-}
-
-/// The answer of `fcgrasp check` for one grasp.
+/// The answer of `fcgrasp check` for one grasp: the grasp and its verdict, whose fields
+/// (`form_closure`, `po`, `pq`, `rank`, `facet`, `separating_hyperplane`, `certificate`)
+/// sit beside `grasp` in the JSON (see [`Verdict`] and [`fcgrasp_closure::Certificate`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckReport {
     /// The grasp tested: finger `f` at point `grasp[f]`.
     pub grasp: Vec<usize>,
-    /// Whether the grasp is form-closure.
-    pub form_closure: bool,
-    /// `||PO||`, the distance from the centroid of the primitive wrenches to the origin.
-    pub po: f64,
-    /// `||PQ||`, the distance from the centroid to the hull's boundary along the ray
-    /// towards the origin; `null` when the ray never leaves the hull (and when it is
-    /// infinite, which JSON cannot hold: the centroid at the origin with rank 6).
-    pub pq: Option<f64>,
-    /// The rank of the primitive wrenches (6 is needed for form-closure).
-    pub rank: usize,
-    /// The facet normal `e` of eq. 3.4 (`e.(w - P) = 1`), or `null` when there is none.
-    pub facet: Option<Wrench>,
-    /// The unit normal of the separating hyperplane through the origin (eq. 4.1).
-    pub separating_hyperplane: Wrench,
-    /// The verdict's witness, checkable without an LP.
-    pub certificate: CertificateReport,
+    /// The closure test's verdict, with its certificate (checkable without an LP). `pq` is
+    /// `null` in the JSON when the ray never leaves the hull or is infinite.
+    #[serde(flatten)]
+    pub verdict: Verdict,
 }
 
 impl CheckReport {
@@ -74,13 +31,7 @@ impl CheckReport {
     pub fn new(grasp: &[usize], verdict: &Verdict) -> Self {
         CheckReport {
             grasp: grasp.to_vec(),
-            form_closure: verdict.form_closure,
-            po: verdict.po,
-            pq: verdict.pq.filter(|v| v.is_finite()),
-            rank: verdict.rank,
-            facet: verdict.facet,
-            separating_hyperplane: verdict.separating_hyperplane,
-            certificate: (&verdict.certificate).into(),
+            verdict: verdict.clone(),
         }
     }
 }
@@ -202,4 +153,195 @@ impl InspectReport {
             normals: points.then(|| set.normals().to_vec()),
         }
     }
+}
+
+/// How a plan ended. Every status is an answer, not an error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanStatus {
+    /// The grasp is form-closure (and its certificate says why).
+    FormClosure,
+    /// The local search stopped where no move improves the index (`--method local`).
+    LocalMinimum,
+    /// There is no form-closure grasp: the tree was explored completely, or the contact
+    /// model can never be form-closure with this many fingers, or no grasp is feasible.
+    NoSolution,
+    /// A budget (iterations, nodes or time) ran out first.
+    BudgetExhausted,
+}
+
+/// Which budget ran out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BudgetKind {
+    /// [`Planner::max_iterations`] (local method).
+    Iterations,
+    /// [`Planner::max_nodes`] (tree).
+    Nodes,
+    /// [`Planner::time_limit`].
+    Time,
+}
+
+/// The result of [`Planner::plan`]: exactly the JSON `fcgrasp plan --json` prints.
+///
+/// Frames: `contacts[i].position` is relative to `center_of_mass` (the object frame);
+/// `center_of_mass` is in the input's coordinates.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Plan {
+    /// How it ended.
+    pub status: PlanStatus,
+    /// Why, for `no_solution` and `budget_exhausted`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// Which budget ran out, for `budget_exhausted`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub budget: Option<BudgetKind>,
+    /// The search that ran.
+    pub method: Method,
+    /// Portfolio only: the member that found the grasp or gave the proof (`sampling`,
+    /// `local` or `tree`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub found_by: Option<&'static str>,
+    /// The number of fingers.
+    pub fingers: usize,
+    /// The number of points of the object.
+    pub points: usize,
+    /// The seed.
+    pub seed: u64,
+    /// The torque scale `rho` used (the wrenches are `(f, (r x f) / rho)`).
+    pub torque_scale: f64,
+    /// The grasp, finger `f` at point `grasp[f]`: the form-closure grasp, the local
+    /// minimum, or (local method, budget exhausted) the last grasp; `null` otherwise.
+    pub grasp: Option<Vec<usize>>,
+    /// The grasp's contacts, in finger order (empty without a grasp).
+    pub contacts: Vec<ContactReport>,
+    /// The centre of mass used, in the input's coordinates.
+    pub center_of_mass: [f64; 3],
+    /// Local-search moves, over all starts and (tree) all nodes.
+    pub iterations: usize,
+    /// Closure tests run.
+    pub fc_tests: usize,
+    /// Node searches (tree) or searches (local) that ended in a local minimum.
+    pub local_minima: usize,
+    /// Tree nodes whose local search ran (0 for the local method).
+    pub nodes_expanded: usize,
+    /// The deepest tree node searched (the root is 0).
+    pub max_depth: usize,
+    /// The search trace (empty when not recorded). Local method: the chosen start's
+    /// iterations. Tree: every node search's steps, concatenated. Portfolio: the tree's,
+    /// or the winning local search's (or the one step of the winning random grasp). Cut to
+    /// its first and last steps by [`Planner::trace_cap`].
+    pub trace: Vec<TraceEntry>,
+    /// Trace steps left out by [`Planner::trace_cap`] (between the kept first and last
+    /// steps; absent when none were).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub trace_omitted: usize,
+    /// The grasp's certificate (`null` without a grasp).
+    pub certificate: Option<Certificate>,
+    /// With a hand: one array per finger of its actuated joint angles (radians, chain
+    /// order) that put the fingertip on its contact.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_angles: Option<Vec<Vec<f64>>>,
+    /// Wall time of the search, in seconds (the only field that varies between runs).
+    pub elapsed_seconds: f64,
+    /// The grasp's full verdict, for library users (not serialised).
+    #[serde(skip)]
+    pub verdict: Option<Verdict>,
+}
+
+/// The result of [`Planner::exhaustive`]: the JSON of `fcgrasp exhaustive --json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExhaustiveReport {
+    /// `form_closure` or `no_solution`.
+    pub status: PlanStatus,
+    /// The number of fingers.
+    pub fingers: usize,
+    /// The number of points of the object.
+    pub points: usize,
+    /// The size of the search space: `C(N, n)` grasps with interchangeable fingers; with a
+    /// hand, the product of every finger's reachable point count (an upper bound on the
+    /// ordered assignments).
+    pub search_space: u64,
+    /// The lexicographically first form-closure grasp, or `null`.
+    pub grasp: Option<Vec<usize>>,
+    /// Its contacts.
+    pub contacts: Vec<ContactReport>,
+    /// The centre of mass used, in the input's coordinates.
+    pub center_of_mass: [f64; 3],
+    /// Grasps tested in enumeration order up to the first form-closure one (all of them
+    /// when there is none, or with `count_all`).
+    pub grasps_tested: u64,
+    /// With `count_all`: the number of form-closure grasps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub form_closure_count: Option<u64>,
+    /// The grasp's certificate.
+    pub certificate: Option<Certificate>,
+    /// With a hand: the grasp's joint angles.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_angles: Option<Vec<Vec<f64>>>,
+    /// Wall time, in seconds.
+    pub elapsed_seconds: f64,
+}
+
+/// One trace step as a plan entry.
+pub(crate) fn entry(
+    iteration: usize,
+    step: &TraceStep,
+    node: Option<usize>,
+    local_minimum: Option<bool>,
+) -> TraceEntry {
+    TraceEntry {
+        iteration,
+        grasp: step.grasp.clone(),
+        po: step.po,
+        pq: step.pq.filter(|v| v.is_finite()),
+        form_closure: step.form_closure,
+        node,
+        local_minimum,
+    }
+}
+
+/// The tree's (possibly capped) trace as plan entries: `iteration` is the position in the
+/// whole concatenation, so the kept tail continues after the `omitted` steps.
+pub(crate) fn tree_trace(trace: &[TreeTraceStep], omitted: usize) -> Vec<TraceEntry> {
+    // A cut trace is full: its first half is the head, its second half the tail.
+    let head = if omitted > 0 {
+        trace.len() / 2
+    } else {
+        trace.len()
+    };
+    trace
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let iteration = if i < head { i } else { i + omitted };
+            entry(iteration, &t.step, Some(t.node), Some(t.local_minimum))
+        })
+        .collect()
+}
+
+/// A local search's trace as plan entries.
+pub(crate) fn local_trace(trace: &[TraceStep]) -> Vec<TraceEntry> {
+    trace
+        .iter()
+        .map(|t| entry(t.iteration, t, None, None))
+        .collect()
+}
+
+/// Keeps the first `cap / 2` and the last `cap - cap / 2` entries; also returns how many
+/// were left out.
+pub(crate) fn cap(mut trace: Vec<TraceEntry>, cap: Option<usize>) -> (Vec<TraceEntry>, usize) {
+    let Some(cap) = cap else {
+        return (trace, 0);
+    };
+    if trace.len() <= cap {
+        return (trace, 0);
+    }
+    let omitted = trace.len() - cap;
+    trace.drain(cap / 2..cap / 2 + omitted);
+    (trace, omitted)
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }

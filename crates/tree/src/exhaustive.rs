@@ -43,6 +43,38 @@ struct Branch {
     count: u64,
 }
 
+/// The number of grasps [`exhaustive`] enumerates before any whole-grasp filter, saturating
+/// at `u64::MAX`: `C(a, fingers)` with interchangeable fingers (a finger-independent filter
+/// allowing `a` of the `n` points), else the product over fingers of each finger's allowed
+/// point count (an upper bound on the ordered assignments of distinct points).
+pub fn search_space<F: FeasibilityFilter + ?Sized>(n: usize, fingers: usize, filter: &F) -> u64 {
+    if filter.is_finger_independent() {
+        let allowed = (0..n).filter(|&q| filter.allows(0, q)).count();
+        binomial(allowed as u64, fingers as u64)
+    } else {
+        (0..fingers)
+            .map(|f| (0..n).filter(|&q| filter.allows(f, q)).count() as u64)
+            .fold(1u64, u64::saturating_mul)
+    }
+}
+
+/// `C(n, k)`, saturating at `u64::MAX`.
+pub fn binomial(n: u64, k: u64) -> u64 {
+    if k > n {
+        return 0;
+    }
+    let k = k.min(n - k);
+    let mut acc: u128 = 1;
+    for i in 0..k {
+        // acc = C(n, i); C(n, i) (n - i) is divisible by i + 1, and the product fits u128.
+        acc = acc * u128::from(n - i) / u128::from(i + 1);
+        if acc > u128::from(u64::MAX) {
+            return u64::MAX;
+        }
+    }
+    u64::try_from(acc).unwrap_or(u64::MAX)
+}
+
 /// Tests every grasp of `fingers` distinct points of a `table.len()`-point object that the
 /// filter allows (see the module docs for the order).
 pub fn exhaustive<S, F>(
@@ -191,4 +223,25 @@ fn enumerate<F: FeasibilityFilter + ?Sized>(
         }
     }
     Ok(false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fcgrasp_search::NoFilter;
+
+    #[test]
+    fn binomials_and_search_spaces() {
+        for (n, k, want) in [
+            (5, 0, 1),
+            (5, 2, 10),
+            (14, 7, 3432),
+            (3, 4, 0),
+            (800, 7, 40_529_210_272_690_400),
+        ] {
+            assert_eq!(binomial(n, k), want, "C({n}, {k})");
+        }
+        assert_eq!(binomial(10_000, 100), u64::MAX);
+        assert_eq!(search_space(14, 7, &NoFilter), 3432);
+    }
 }

@@ -48,15 +48,15 @@ pub mod refine;
 pub mod tree;
 pub mod union;
 
-pub use exhaustive::{exhaustive, ExhaustiveOptions, ExhaustiveResult};
+pub use exhaustive::{exhaustive, search_space, ExhaustiveOptions, ExhaustiveResult};
 pub use portfolio::{
     Member, Portfolio, PortfolioOptions, PortfolioResult, PortfolioStats, Shares, HEAD_START,
     TREE_LEAD, UNION_AFTER,
 };
 pub use refine::Side;
 pub use tree::{
-    Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome, Started, TreeError,
-    TreeOptions, TreeResult, TreeRun, TreeSearch, TreeStats, TreeTraceStep, ROOT_PROBES,
-    SIDE_TOLERANCE,
+    answer_without_search, Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome,
+    Started, TreeError, TreeOptions, TreeResult, TreeRun, TreeSearch, TreeStats, TreeTraceStep,
+    ROOT_PROBES, SIDE_TOLERANCE,
 };
 pub use union::{UNION_DIRECT, UNION_ROUNDS};

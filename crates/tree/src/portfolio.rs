@@ -56,8 +56,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::tree::{
-    Budget, NoSolutionReason, Outcome, Started, TreeError, TreeOptions, TreeRun, TreeSearch,
-    TreeStats, TreeTraceStep,
+    answer_without_search, Budget, NoSolutionReason, Outcome, Started, TreeError, TreeOptions,
+    TreeRun, TreeSearch, TreeStats, TreeTraceStep,
 };
 
 /// The default [`PortfolioOptions::head_start`]: random grasps tried before the tree and
@@ -355,8 +355,12 @@ impl<S: LpSolver + Clone> Portfolio<S> {
         // Bad arguments and the answers without a search come from the tree at once; else
         // its root is built when the tree first runs (most runs on objects where grasps
         // are common end in the head start).
-        let required = table.model().min_contacts();
-        if table.len() != set.len() || fingers < required || set.len() < fingers {
+        if table.len() != set.len()
+            || !matches!(
+                answer_without_search(table.model(), set.len(), fingers),
+                Ok(None)
+            )
+        {
             if let Started::Done(result) =
                 TreeRun::start(set, table, fingers, filter, &options.tree)?
             {

@@ -11,7 +11,7 @@ use fcgrasp_search::{
     multi_start, AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, PointMask, Problem,
     SearchError, SearchOptions, SearchResult, Status, TraceStep,
 };
-use fcgrasp_wrench::WrenchTable;
+use fcgrasp_wrench::{ContactModel, WrenchTable};
 
 use crate::refine::{next_child, refine, Frame, Pending};
 use crate::union::UnionTest;
@@ -238,12 +238,32 @@ pub struct TreeResult {
     pub trace_omitted: usize,
 }
 
+/// The answers that need no search, in this order: fewer fingers than the contact model's
+/// minimum ([`ContactModel::min_contacts`]) is `no_solution`
+/// ([`NoSolutionReason::TooFewFingers`]); fewer points than fingers is an error
+/// ([`TreeError::TooFewPoints`]). `Ok(None)`: a search is needed. The tree, the portfolio
+/// and the umbrella's planner (for every method) ask this one function.
+pub fn answer_without_search(
+    model: ContactModel,
+    points: usize,
+    fingers: usize,
+) -> Result<Option<NoSolutionReason>, TreeError> {
+    let required = model.min_contacts();
+    if fingers < required {
+        return Ok(Some(NoSolutionReason::TooFewFingers { fingers, required }));
+    }
+    if points < fingers {
+        return Err(TreeError::TooFewPoints { points, fingers });
+    }
+    Ok(None)
+}
+
 /// A tree-search failure (no solution and budget exhaustion are outcomes, not errors).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum TreeError {
     /// Fewer points than fingers.
-    #[error("{points} points cannot hold {fingers} distinct fingers")]
+    #[error("{points} points cannot hold {fingers} fingers on distinct points")]
     TooFewPoints {
         /// Points.
         points: usize,
@@ -328,16 +348,8 @@ impl TreeRun {
             next_id: 1,
             root_empty: false,
         };
-        let required = table.model().min_contacts();
-        if fingers < required {
-            let reason = NoSolutionReason::TooFewFingers { fingers, required };
+        if let Some(reason) = answer_without_search(table.model(), set.len(), fingers)? {
             return Ok(Started::Done(run.finish(Outcome::NoSolution(reason))));
-        }
-        if set.len() < fingers {
-            return Err(TreeError::TooFewPoints {
-                points: set.len(),
-                fingers,
-            });
         }
         let n = set.len();
         let root: Vec<Cell> = if filter.is_finger_independent() {

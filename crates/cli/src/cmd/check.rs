@@ -124,30 +124,31 @@ fn read_grasps(path: &Path) -> anyhow::Result<Vec<(usize, Vec<usize>)>> {
 }
 
 fn text(r: &CheckReport) -> String {
+    let v = &r.verdict;
     let mut s = String::new();
     let _ = writeln!(s, "grasp                  {}", output::grasp(&r.grasp));
-    let _ = writeln!(s, "form_closure           {}", r.form_closure);
-    let _ = writeln!(s, "po                     {}", num(r.po));
+    let _ = writeln!(s, "form_closure           {}", v.form_closure);
+    let _ = writeln!(s, "po                     {}", num(v.po));
     let _ = writeln!(
         s,
         "pq                     {}",
-        r.pq.map_or("null (unbounded)".into(), num)
+        v.pq.filter(|x| x.is_finite()).map_or("null (unbounded)".into(), num)
     );
-    let _ = writeln!(s, "rank                   {}", r.rank);
+    let _ = writeln!(s, "rank                   {}", v.rank);
     let _ = writeln!(
         s,
         "facet                  {}",
-        r.facet.map_or("null".into(), |f| format!("({})", nums(&f)))
+        v.facet.map_or("null".into(), |f| format!("({})", nums(&f)))
     );
     let _ = writeln!(
         s,
         "separating_hyperplane  ({})",
-        nums(&r.separating_hyperplane)
+        nums(&v.separating_hyperplane)
     );
     let _ = writeln!(
         s,
         "certificate            {}",
-        output::certificate(&r.certificate)
+        output::certificate(&v.certificate)
     );
     s
 }
