@@ -43,7 +43,7 @@
 
 use fcgrasp_geometry::math::{self, Vec3};
 
-use crate::chain::{Finger, Limits, MovingAxis};
+use crate::joint::{Limits, MovingAxis};
 
 /// `|omega_1 . omega_2|` and `|omega_2 x omega_3|` at most this count as perpendicular and
 /// parallel.
@@ -104,15 +104,18 @@ pub struct AbductionFlexion {
 }
 
 impl AbductionFlexion {
-    /// The closed-form solver for `finger`, or `None` when it is not of this type.
-    pub fn detect(finger: &Finger) -> Option<AbductionFlexion> {
-        if finger.dof() != 3 {
-            return None;
-        }
-        let zero = [0.0; 3];
-        let mut axes: Vec<MovingAxis> = Vec::new();
-        let tip0 = finger.moving_axes(&zero, &mut axes);
-        let [a1, a2, a3] = axes.as_slice() else {
+    /// The closed-form solver for a finger whose moving joints at the zero configuration
+    /// are `axes` (palm frame) with the fingertip at `tip0`, of reach `scale`, effective
+    /// `limits` and `rest` configuration; `None` when it is not of this type.
+    /// [`AbductionFlexion::detect`] reads these off a [`Finger`](crate::chain::Finger).
+    pub(crate) fn from_zero_pose(
+        axes: &[MovingAxis],
+        tip0: Vec3,
+        scale: f64,
+        limits: &[Limits],
+        rest: &[f64],
+    ) -> Option<AbductionFlexion> {
+        let [a1, a2, a3] = axes else {
             return None;
         };
         if a1.multiplier != 1.0 || a2.multiplier != 1.0 || a3.multiplier != 1.0 {
@@ -143,21 +146,12 @@ impl AbductionFlexion {
         let ct = plane(tip0);
         let v3 = c3.sub(c2);
         let v4 = ct.sub(c3);
-        let scale = finger.reach();
         let min_len = MIN_LINK_FRACTION * scale;
         if v3.abs() <= min_len || v4.abs() <= min_len {
             return None;
         }
-        let limits = [
-            *finger.limits().first()?,
-            *finger.limits().get(1)?,
-            *finger.limits().get(2)?,
-        ];
-        let rest = [
-            *finger.rest().first()?,
-            *finger.rest().get(1)?,
-            *finger.rest().get(2)?,
-        ];
+        let limits = [*limits.first()?, *limits.get(1)?, *limits.get(2)?];
+        let rest = [*rest.first()?, *rest.get(1)?, *rest.get(2)?];
         Some(AbductionFlexion {
             origin,
             axes: [x, y, z],
@@ -176,13 +170,11 @@ impl AbductionFlexion {
         })
     }
 
-    /// Every configuration within the limits that puts the fingertip within `tolerance`
-    /// (absolute length) of `target` (palm frame), verified with `finger`'s forward
-    /// kinematics. At most four; duplicates (closer than `distinct` radians in every
-    /// joint) are merged.
-    pub fn solve(
+    /// [`AbductionFlexion::solve`] with the forward kinematics `fingertip` (configuration
+    /// to fingertip, palm frame) that verifies each candidate.
+    pub(crate) fn solve_with(
         &self,
-        finger: &Finger,
+        fingertip: impl Fn(&[f64; 3]) -> Vec3,
         target: Vec3,
         tolerance: f64,
         distinct: f64,
@@ -237,7 +229,7 @@ impl AbductionFlexion {
                     continue;
                 };
                 let q = [q1, q2, q3];
-                let tip = finger.fingertip_unchecked(&q);
+                let tip = fingertip(&q);
                 if math::norm(math::sub(tip, target)) > tolerance {
                     continue;
                 }

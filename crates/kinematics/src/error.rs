@@ -187,3 +187,28 @@ pub enum KinematicsErrorKind {
 
 /// Shorthand for `Result<T, KinematicsError>`.
 pub type Result<T> = std::result::Result<T, KinematicsError>;
+
+/// A [`KinematicsErrorKind::InvalidJoint`] error naming the finger, joint and field.
+pub(crate) fn joint_err(
+    finger: &str,
+    joint: &str,
+    field: &str,
+    message: impl Into<String>,
+) -> KinematicsError {
+    KinematicsErrorKind::InvalidJoint {
+        finger: finger.to_owned(),
+        joint: joint.to_owned(),
+        field: field.to_owned(),
+        message: message.into(),
+    }
+    .into()
+}
+
+/// A [`KinematicsErrorKind::InvalidHand`] error naming the hand-level field.
+pub(crate) fn invalid_hand(field: &str, message: impl Into<String>) -> KinematicsError {
+    KinematicsErrorKind::InvalidHand {
+        field: field.to_owned(),
+        message: message.into(),
+    }
+    .into()
+}

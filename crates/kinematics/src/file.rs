@@ -43,9 +43,10 @@ use std::path::Path;
 use fcgrasp_geometry::math::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::chain::{Finger, JointSpec, JointSpecKind, Limits};
-use crate::error::{KinematicsErrorKind, Result};
-use crate::hand::{invalid_hand, Hand, LengthUnit};
+use crate::chain::Finger;
+use crate::error::{invalid_hand, joint_err, KinematicsErrorKind, Result};
+use crate::hand::{read_hand_text, Hand, LengthUnit};
+use crate::joint::{JointSpec, JointSpecKind, Limits};
 use crate::transform::Pose;
 
 /// The only file version.
@@ -141,30 +142,15 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-fn joint_error(
-    finger: &str,
-    joint: &str,
-    field: &str,
-    message: impl Into<String>,
-) -> crate::KinematicsError {
-    KinematicsErrorKind::InvalidJoint {
-        finger: finger.to_owned(),
-        joint: joint.to_owned(),
-        field: field.to_owned(),
-        message: message.into(),
-    }
-    .into()
-}
-
 fn limits(finger: &str, j: &JointFile, required: bool) -> Result<Limits> {
     let (lo, hi) = match (j.lower, j.upper) {
         (Some(lo), Some(hi)) => (lo, hi),
         (None, None) if !required => return Ok(Limits::UNLIMITED),
-        (None, _) => return Err(joint_error(finger, &j.name, "lower", "is missing")),
-        (_, None) => return Err(joint_error(finger, &j.name, "upper", "is missing")),
+        (None, _) => return Err(joint_err(finger, &j.name, "lower", "is missing")),
+        (_, None) => return Err(joint_err(finger, &j.name, "upper", "is missing")),
     };
     Limits::new(lo, hi).ok_or_else(|| {
-        joint_error(
+        joint_err(
             finger,
             &j.name,
             "lower",
@@ -176,11 +162,11 @@ fn limits(finger: &str, j: &JointFile, required: bool) -> Result<Limits> {
 fn joint_spec(finger: &str, j: &JointFile) -> Result<JointSpec> {
     let axis = || {
         j.axis
-            .ok_or_else(|| joint_error(finger, &j.name, "axis", "is missing"))
+            .ok_or_else(|| joint_err(finger, &j.name, "axis", "is missing"))
     };
     let no_limits = |what: &str| -> Result<()> {
         if j.lower.is_some() || j.upper.is_some() {
-            return Err(joint_error(
+            return Err(joint_err(
                 finger,
                 &j.name,
                 "lower",
@@ -193,7 +179,7 @@ fn joint_spec(finger: &str, j: &JointFile) -> Result<JointSpec> {
         "fixed" => {
             no_limits("fixed")?;
             if j.axis.is_some() || j.mimic.is_some() {
-                return Err(joint_error(
+                return Err(joint_err(
                     finger,
                     &j.name,
                     "axis",
@@ -239,7 +225,7 @@ fn joint_spec(finger: &str, j: &JointFile) -> Result<JointSpec> {
             .into())
         }
         other => {
-            return Err(joint_error(
+            return Err(joint_err(
                 finger,
                 &j.name,
                 "type",
@@ -254,8 +240,27 @@ fn joint_spec(finger: &str, j: &JointFile) -> Result<JointSpec> {
     })
 }
 
+impl Hand {
+    /// Reads a hand file (see [`crate::file`]).
+    pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Hand> {
+        let path = path.as_ref();
+        let text = read_hand_text(path)?;
+        parse(&text, path)
+    }
+
+    /// Parses a hand file held in memory.
+    pub fn from_toml_str(text: &str) -> Result<Hand> {
+        parse(text, Path::new("<memory>"))
+    }
+
+    /// The hand as a hand file (round-trips through [`Hand::from_toml_str`]).
+    pub fn to_toml_string(&self) -> Result<String> {
+        write(self)
+    }
+}
+
 /// Parses a hand file; `path` names it in errors.
-pub(crate) fn parse(text: &str, path: &Path) -> Result<Hand> {
+fn parse(text: &str, path: &Path) -> Result<Hand> {
     let file: HandFile = toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
         KinematicsErrorKind::Parse {
@@ -300,7 +305,7 @@ pub(crate) fn parse(text: &str, path: &Path) -> Result<Hand> {
 }
 
 /// Writes a hand as a version-1 hand file.
-pub(crate) fn write(hand: &Hand) -> Result<String> {
+fn write(hand: &Hand) -> Result<String> {
     let file = HandFile {
         version: VERSION,
         name: hand.name().to_owned(),

@@ -18,7 +18,7 @@ use fcgrasp_geometry::math::Vec3;
 use serde::{Deserialize, Serialize};
 
 use crate::chain::Finger;
-use crate::error::{KinematicsError, KinematicsErrorKind, Result};
+use crate::error::{invalid_hand, KinematicsError, KinematicsErrorKind, Result};
 use crate::ik::IkOptions;
 use crate::transform::{self, Pose};
 
@@ -112,7 +112,7 @@ pub const MAX_HAND_FILE_BYTES: u64 = 64 << 20;
 
 /// The text of a hand file, at most [`MAX_HAND_FILE_BYTES`].
 pub(crate) fn read_hand_text(path: &Path) -> Result<String> {
-    let io = |source| -> crate::KinematicsError {
+    let io = |source| -> KinematicsError {
         KinematicsErrorKind::Io {
             path: path.to_owned(),
             source,
@@ -160,51 +160,6 @@ impl Hand {
             palm,
             fingers,
         })
-    }
-
-    /// Loads a hand from `spec`: `yaskawa` or `builtin:yaskawa` (the built-in
-    /// [`Hand::yaskawa`]), a `.toml` hand file, or a `.urdf` file (with
-    /// `options.fingertips`). Then converts to `options.units` and applies
-    /// `options.palm_offset` (in the converted units).
-    pub fn load(spec: &str, options: &LoadOptions) -> Result<Hand> {
-        let lower = spec.to_ascii_lowercase();
-        let mut hand = if spec == "yaskawa" || spec == "builtin:yaskawa" {
-            Hand::yaskawa()
-        } else if lower.ends_with(".toml") {
-            Hand::from_toml_file(spec)?
-        } else if lower.ends_with(".urdf") {
-            Hand::from_urdf_file(spec, &crate::urdf::UrdfOptions::from(options))?
-        } else {
-            return Err(KinematicsErrorKind::InvalidOption {
-                name: "hand",
-                message: format!("`{spec}` is neither `yaskawa` nor a .toml or .urdf file"),
-            }
-            .into());
-        };
-        if let Some(u) = options.units {
-            hand = hand.in_units(u);
-        }
-        if let Some(z) = options.palm_offset {
-            hand = hand.with_palm_offset(z)?;
-        }
-        Ok(hand)
-    }
-
-    /// Reads a hand file (see [`crate::file`]).
-    pub fn from_toml_file(path: impl AsRef<Path>) -> Result<Hand> {
-        let path = path.as_ref();
-        let text = crate::hand::read_hand_text(path)?;
-        crate::file::parse(&text, path)
-    }
-
-    /// Parses a hand file held in memory.
-    pub fn from_toml_str(text: &str) -> Result<Hand> {
-        crate::file::parse(text, Path::new("<memory>"))
-    }
-
-    /// The hand as a hand file (round-trips through [`Hand::from_toml_str`]).
-    pub fn to_toml_string(&self) -> Result<String> {
-        crate::file::write(self)
     }
 
     /// Its name.
@@ -296,12 +251,4 @@ impl Hand {
     pub fn palm_rpy(&self) -> Vec3 {
         transform::to_rpy(&self.palm.rotation)
     }
-}
-
-pub(crate) fn invalid_hand(field: &str, message: impl Into<String>) -> KinematicsError {
-    KinematicsErrorKind::InvalidHand {
-        field: field.to_owned(),
-        message: message.into(),
-    }
-    .into()
 }

@@ -28,7 +28,8 @@ use fcgrasp_geometry::math::{self, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::chain::{Finger, MovingAxis};
+use crate::chain::Finger;
+use crate::joint::MovingAxis;
 
 /// The initial damping `lambda`, as a fraction of the finger's reach.
 pub const INITIAL_DAMPING: f64 = 1e-2;

@@ -41,6 +41,8 @@ pub mod file;
 pub mod filter;
 pub mod hand;
 pub mod ik;
+mod joint;
+mod load;
 pub mod summary;
 pub mod transform;
 pub mod urdf;

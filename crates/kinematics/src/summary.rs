@@ -6,9 +6,9 @@ use std::fmt;
 use fcgrasp_geometry::math::Vec3;
 use serde::Serialize;
 
-use crate::chain::{Limits, Motion};
 use crate::error::Result;
 use crate::hand::Hand;
+use crate::joint::{Limits, Motion};
 use crate::workspace::{Sampling, WorkspaceSummary};
 
 /// One joint.

@@ -18,9 +18,10 @@ use std::path::Path;
 use fcgrasp_geometry::math::Vec3;
 use urdf_rs::JointType;
 
-use crate::chain::{Finger, JointSpec, JointSpecKind, Limits};
-use crate::error::{KinematicsErrorKind, Result};
-use crate::hand::{Hand, LengthUnit, LoadOptions};
+use crate::chain::Finger;
+use crate::error::{joint_err, KinematicsError, KinematicsErrorKind, Result};
+use crate::hand::{read_hand_text, Hand, LengthUnit};
+use crate::joint::{JointSpec, JointSpecKind, Limits};
 use crate::transform::Pose;
 
 /// How to cut fingers out of a URDF.
@@ -34,17 +35,7 @@ pub struct UrdfOptions {
     pub palm_link: Option<String>,
 }
 
-impl From<&LoadOptions> for UrdfOptions {
-    fn from(o: &LoadOptions) -> Self {
-        UrdfOptions {
-            fingertips: o.fingertips.clone(),
-            tip_offset: o.tip_offset,
-            palm_link: o.palm_link.clone(),
-        }
-    }
-}
-
-fn urdf_error(path: &Path, message: impl Into<String>) -> crate::KinematicsError {
+fn urdf_error(path: &Path, message: impl Into<String>) -> KinematicsError {
     KinematicsErrorKind::Urdf {
         path: path.to_owned(),
         message: message.into(),
@@ -69,12 +60,12 @@ fn joint_spec(finger: &str, j: &urdf_rs::Joint) -> Result<JointSpec> {
     let origin = Pose::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
     let limits = match j.joint_type {
         JointType::Revolute => Limits::new(j.limit.lower, j.limit.upper).ok_or_else(|| {
-            KinematicsErrorKind::InvalidJoint {
-                finger: finger.to_owned(),
-                joint: j.name.clone(),
-                field: "limit".into(),
-                message: format!("[{}, {}] is not an interval", j.limit.lower, j.limit.upper),
-            }
+            joint_err(
+                finger,
+                &j.name,
+                "limit",
+                format!("[{}, {}] is not an interval", j.limit.lower, j.limit.upper),
+            )
         })?,
         JointType::Continuous => Limits::UNLIMITED,
         JointType::Fixed => {
@@ -138,7 +129,7 @@ fn xml_depth(text: &str, limit: usize) -> usize {
     }
 }
 
-pub(crate) fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Hand> {
+fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Hand> {
     if xml_depth(text, MAX_URDF_DEPTH) > MAX_URDF_DEPTH {
         return Err(urdf_error(
             path,
@@ -264,7 +255,7 @@ impl Hand {
     /// Reads a hand from a URDF file (see [`crate::urdf`]).
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &UrdfOptions) -> Result<Hand> {
         let path = path.as_ref();
-        let text = crate::hand::read_hand_text(path)?;
+        let text = read_hand_text(path)?;
         parse(&text, path, options)
     }
 

@@ -8,9 +8,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use crate::chain::{Finger, Limits};
+use crate::chain::Finger;
 use crate::error::{KinematicsErrorKind, Result};
 use crate::hand::Hand;
+use crate::joint::Limits;
 
 /// The most samples one call may ask for.
 pub const MAX_SAMPLES: usize = 10_000_000;

@@ -17,8 +17,9 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-use crate::chain::{Finger, JointSpec, JointSpecKind, Limits};
+use crate::chain::Finger;
 use crate::hand::{Hand, LengthUnit};
+use crate::joint::{JointSpec, JointSpecKind, Limits};
 use crate::transform::Pose;
 
 /// Height of joint 1 above the finger base (mm).
