@@ -41,9 +41,12 @@
 #![deny(missing_docs)]
 
 pub mod allowed;
+mod cell;
 pub mod heuristic;
+mod initial;
 pub mod local;
 pub mod multistart;
+mod options;
 mod seed;
 
 pub use allowed::{AllowedSets, PointMask};
