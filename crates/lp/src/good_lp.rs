@@ -61,10 +61,7 @@ enum Pre {
 
 /// Resets `out` and answers the LPs good_lp need not see.
 fn pre_check(lp: &DenseLp<'_>, out: &mut Solution) -> Pre {
-    out.x.clear();
-    out.duals.clear();
-    out.value = 0.0;
-    out.status = LpStatus::Optimal;
+    out.reset();
     if crate::has_infeasible_zero_row(lp) {
         out.status = LpStatus::Infeasible;
         return Pre::Done;
@@ -127,8 +124,8 @@ fn write_optimal(
     out.x.extend(vars.iter().map(|&v| values(v)));
     out.value = lp.objective().iter().zip(&out.x).map(|(c, x)| c * x).sum();
     if !out.value.is_finite() || out.x.iter().any(|v| !v.is_finite()) {
-        out.x.clear();
-        out.value = 0.0;
+        // `duals` is still empty here (`write_duals` comes after).
+        out.reset();
         out.status = LpStatus::Unbounded;
     }
 }

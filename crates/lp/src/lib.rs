@@ -172,6 +172,21 @@ pub struct Solution {
     pub duals: Vec<f64>,
 }
 
+impl Solution {
+    /// Clears the solution for reuse: afterwards it equals [`Solution::default()`]
+    /// (`status` [`LpStatus::Optimal`], `value = 0`, `x` and `duals` empty), but `x` and
+    /// `duals` keep their capacity, so a solution reused across solves of LPs no larger
+    /// than before allocates nothing. Every backend calls it first thing in
+    /// [`LpSolver::solve`], then writes what it found.
+    #[inline]
+    pub fn reset(&mut self) {
+        self.status = LpStatus::Optimal;
+        self.value = 0.0;
+        self.x.clear();
+        self.duals.clear();
+    }
+}
+
 /// A backend that solves [`DenseLp`]s.
 ///
 /// Required: [`name`](Self::name) and [`solve`](Self::solve). Implementations are cheap to

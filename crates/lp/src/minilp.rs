@@ -24,10 +24,7 @@ impl LpSolver for Minilp {
     }
 
     fn solve(&self, lp: &DenseLp<'_>, _ws: &mut (), out: &mut Solution) -> Result<(), LpError> {
-        out.x.clear();
-        out.duals.clear();
-        out.value = 0.0;
-        out.status = LpStatus::Optimal;
+        out.reset();
         if crate::has_infeasible_zero_row(lp) {
             out.status = LpStatus::Infeasible;
             return Ok(());
@@ -54,8 +51,7 @@ impl LpSolver for Minilp {
                 out.x.extend(vars.iter().map(|&v| solution[v]));
                 out.value = solution.objective();
                 if !out.value.is_finite() || out.x.iter().any(|v| !v.is_finite()) {
-                    out.x.clear();
-                    out.value = 0.0;
+                    out.reset();
                     out.status = LpStatus::Unbounded;
                 }
             }
