@@ -396,3 +396,16 @@ pub enum ClosureError {
     #[error("could not certify the verdict: {0}")]
     Uncertified(#[from] VerifyError),
 }
+
+impl ClosureError {
+    /// True when the caller's input is at fault (no wrenches, a non-finite one, a point the
+    /// table does not have); false for failures of the LP backend or of the certificate.
+    pub fn is_input_error(&self) -> bool {
+        matches!(
+            self,
+            ClosureError::Empty
+                | ClosureError::NonFinite { .. }
+                | ClosureError::PointOutOfRange { .. }
+        )
+    }
+}

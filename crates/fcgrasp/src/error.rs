@@ -45,30 +45,11 @@ impl Error {
             | ErrorKind::Backend(_)
             | ErrorKind::Kinematics(_)
             | ErrorKind::InvalidInput { .. } => true,
-            ErrorKind::Closure(e) => closure_input(e),
-            ErrorKind::Search(e) => search_input(e),
-            ErrorKind::Tree(e) => match e {
-                TreeError::TooFewPoints { .. } => true,
-                TreeError::Search(e) => search_input(e),
-                _ => false,
-            },
+            ErrorKind::Closure(e) => e.is_input_error(),
+            ErrorKind::Search(e) => e.is_input_error(),
+            ErrorKind::Tree(e) => e.is_input_error(),
             ErrorKind::ThreadPool(_) => false,
         }
-    }
-}
-
-fn closure_input(e: &ClosureError) -> bool {
-    matches!(
-        e,
-        ClosureError::Empty | ClosureError::NonFinite { .. } | ClosureError::PointOutOfRange { .. }
-    )
-}
-
-fn search_input(e: &SearchError) -> bool {
-    match e {
-        SearchError::NoFingers | SearchError::InvalidGrasp { .. } => true,
-        SearchError::Closure(e) => closure_input(e),
-        _ => false,
     }
 }
 

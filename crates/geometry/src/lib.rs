@@ -42,7 +42,7 @@ mod resample;
 
 pub use com::CenterOfMass;
 pub use error::{GeometryError, GeometryErrorKind};
-pub use filter::{FeasibilityFilter, NoFilter};
+pub use filter::{FeasibilityFilter, GraspFilter, NoFilter};
 pub use io::{read_mesh, write_ply, write_ply_to, Format, MeshFile};
 pub use load::{from_mesh, load, LoadOptions, Loaded, NeighborChoice, Resample, DEFAULT_KNN};
 pub use math::Vec3;

@@ -4,7 +4,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::filter::FeasibilityFilter;
+use crate::filter::{allows_grasp, FeasibilityFilter};
 use crate::options::{Problem, SearchError};
 
 /// Checks that the problem has fingers and that its allowed sets and wrench table are over
@@ -63,7 +63,7 @@ pub fn check_grasp<F: FeasibilityFilter + ?Sized>(
             ));
         }
     }
-    if !problem.filter.allows_grasp(grasp) {
+    if !allows_grasp(problem.filter, grasp) {
         return bad("the filter rejects the grasp as a whole".into());
     }
     Ok(())
@@ -109,7 +109,7 @@ pub fn initial_grasp<F: FeasibilityFilter + ?Sized>(
                 None => continue 'attempt,
             }
         }
-        if problem.filter.allows_grasp(&grasp) {
+        if allows_grasp(problem.filter, &grasp) {
             return Ok(grasp);
         }
     }
@@ -140,7 +140,7 @@ pub fn initial_grasp<F: FeasibilityFilter + ?Sized>(
             reason: "the fingers' feasible points admit no assignment of distinct points".into(),
         });
     };
-    if problem.filter.allows_grasp(&grasp) {
+    if allows_grasp(problem.filter, &grasp) {
         Ok(grasp)
     } else {
         Err(SearchError::NoFeasibleGrasp {

@@ -51,7 +51,7 @@ mod seed;
 
 pub use allowed::{AllowedSets, PointMask};
 /// The feasibility filter, defined with the point sets in `fcgrasp-geometry`.
-pub use fcgrasp_geometry::filter::{self, FeasibilityFilter, NoFilter};
+pub use fcgrasp_geometry::filter::{self, FeasibilityFilter, GraspFilter, NoFilter};
 pub use heuristic::{Heuristic, HeuristicKind, Po, PoMinusPq};
 pub use local::{
     check_grasp, initial_grasp, Cancel, LocalSearch, Move, Neighborhood, Par, Problem, SearchError,

@@ -247,7 +247,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             let cell_fast = !reached_fc
                 && neighborhood == Neighborhood::Cell
                 && !heuristic.needs_closure_test()
-                && problem.filter.is_per_finger_only();
+                && problem.filter.grasp_filter().is_none();
             let best = if cell_fast {
                 best_cell_move(problem, heuristic, options.par, &grasp, &sum, k)
                     .filter(|b| b.index < index)
@@ -303,7 +303,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         neighborhood: Neighborhood,
     ) {
         self.candidates.clear();
-        let whole = !problem.filter.is_per_finger_only();
+        let whole = problem.filter.grasp_filter();
         let mut trial = grasp.to_vec();
         for (f, &g) in grasp.iter().enumerate() {
             let mask = problem.allowed.mask(f);
@@ -312,9 +312,9 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 {
                     return;
                 }
-                if whole {
+                if let Some(whole) = whole {
                     trial[f] = p;
-                    let ok = problem.filter.allows_grasp(&trial);
+                    let ok = whole.allows_grasp(&trial);
                     trial[f] = g;
                     if !ok {
                         return;

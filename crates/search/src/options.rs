@@ -276,3 +276,16 @@ pub enum SearchError {
     #[error(transparent)]
     Closure(#[from] ClosureError),
 }
+
+impl SearchError {
+    /// True when the caller's input is at fault (no fingers, a given grasp that breaks the
+    /// constraints, or a closure-test input error); false otherwise, including
+    /// [`SearchError::NoFeasibleGrasp`], which is an answer the callers report as such.
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            SearchError::NoFingers | SearchError::InvalidGrasp { .. } => true,
+            SearchError::Closure(e) => e.is_input_error(),
+            _ => false,
+        }
+    }
+}

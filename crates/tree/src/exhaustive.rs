@@ -7,6 +7,7 @@
 
 use fcgrasp_closure::{ClosureError, ClosureOptions, ClosureTester, Verdict, Wrench};
 use fcgrasp_lp::LpSolver;
+use fcgrasp_search::filter::allows_grasp;
 use fcgrasp_search::{FeasibilityFilter, Par};
 use fcgrasp_wrench::WrenchTable;
 use rayon::prelude::*;
@@ -199,7 +200,7 @@ fn enumerate<F: FeasibilityFilter + ?Sized>(
 ) -> Result<bool, ClosureError> {
     let f = grasp.len();
     if f == allowed.len() {
-        if filter.allows_grasp(grasp) {
+        if allows_grasp(filter, grasp) {
             return visit(grasp);
         }
         return Ok(false);

@@ -45,6 +45,7 @@ use std::time::Instant;
 use fcgrasp_closure::{screen, ClosureTester, Summary, Verdict};
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::LpSolver;
+use fcgrasp_search::filter::allows_grasp;
 use fcgrasp_search::local::LP_WORK;
 use fcgrasp_search::multistart::start_seed;
 use fcgrasp_search::{
@@ -318,7 +319,7 @@ impl Sampler {
                 }
             }
         }
-        if filter.allows_grasp(&self.grasp) {
+        if allows_grasp(filter, &self.grasp) {
             Draw::Grasp
         } else {
             Draw::GivenUp

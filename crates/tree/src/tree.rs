@@ -95,6 +95,14 @@ pub enum NoSolutionReason {
     TreeExhausted,
     /// No grasp at all meets the allowed sets and the per-finger filter.
     NoFeasibleGrasp,
+    /// Every node of the tree was explored, but the filter also constrains whole grasps
+    /// ([`FeasibilityFilter::grasp_filter`]) and `nodes` nodes were closed because no grasp
+    /// the search drew there passed it. The tree's proof covers the per-finger
+    /// constraints: a grasp the whole-grasp filter accepts may exist in those nodes.
+    PerFingerOnly {
+        /// Nodes closed without a feasible grasp found.
+        nodes: usize,
+    },
     /// The primitive wrenches of all the points the fingers may take together do not
     /// positively span R^6, so no grasp drawn from them can (the union test of
     /// [`TreeOptions::prune_union`] applied to the root).
@@ -110,6 +118,7 @@ impl std::fmt::Display for NoSolutionReason {
             ),
             NoSolutionReason::TreeExhausted => write!(f, "the whole search tree was explored"),
             NoSolutionReason::NoFeasibleGrasp => write!(f, "no grasp meets the fingers' feasibility constraints"),
+            NoSolutionReason::PerFingerOnly { nodes } => write!(f, "the whole search tree was explored, but in {nodes} nodes no grasp the search drew passed the whole-grasp filter: the proof covers the per-finger constraints only"),
             NoSolutionReason::NoSpanningUnion => write!(f, "the wrenches of all the allowed points together do not positively span R^6"),
         }
     }
@@ -283,6 +292,18 @@ pub enum TreeError {
     Search(#[from] SearchError),
 }
 
+impl TreeError {
+    /// True when the caller's input is at fault (fewer points than fingers, or a search
+    /// input error); false for a mismatched table (a programming error) and LP failures.
+    pub fn is_input_error(&self) -> bool {
+        match self {
+            TreeError::TooFewPoints { .. } => true,
+            TreeError::Search(e) => e.is_input_error(),
+            _ => false,
+        }
+    }
+}
+
 /// A tree search in progress: the depth-first stack of refined nodes, the next node to
 /// search, and the counters so far. Made by [`TreeRun::start`], advanced by
 /// [`TreeSearch::step`]; its memory is the stack (one frame per level of the current path)
@@ -300,6 +321,8 @@ pub struct TreeRun {
     pending: Option<Pending>,
     next_id: usize,
     root_empty: bool,
+    /// Nodes closed as empty while the filter has a whole-grasp constraint.
+    unproven_empty: usize,
 }
 
 /// What [`TreeRun::start`] gives: an answer without a search, or a run to step.
@@ -347,6 +370,7 @@ impl TreeRun {
             pending: None,
             next_id: 1,
             root_empty: false,
+            unproven_empty: 0,
         };
         if let Some(reason) = answer_without_search(table.model(), set.len(), fingers)? {
             return Ok(Started::Done(run.finish(Outcome::NoSolution(reason))));
@@ -524,7 +548,11 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             None => match next_child(&mut run.stack) {
                 Some(c) => c,
                 None => {
-                    let reason = if run.root_empty {
+                    let reason = if run.unproven_empty > 0 {
+                        NoSolutionReason::PerFingerOnly {
+                            nodes: run.unproven_empty,
+                        }
+                    } else if run.root_empty {
                         NoSolutionReason::NoFeasibleGrasp
                     } else {
                         NoSolutionReason::TreeExhausted
@@ -611,6 +639,8 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 Ok(r) => r,
                 Err(SearchError::NoFeasibleGrasp { .. }) => {
                     run.root_empty |= id == 0;
+                    // With a whole-grasp filter, "none found" is not "none exists".
+                    run.unproven_empty += usize::from(filter.grasp_filter().is_some());
                     record.result = NodeResult::Empty;
                     if options.record_tree {
                         nodes.push(record);

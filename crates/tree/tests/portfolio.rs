@@ -204,3 +204,74 @@ fn sampling_meets_plain_samplings_first_form_closure_grasp() {
     }
     assert!(screened > 0, "the screen never rejected a grasp here");
 }
+
+/// A filter with a whole-grasp constraint: `banned` may not be in any grasp (every point
+/// passes per finger), or no grasp at all passes when `banned` is `None`.
+struct Banned {
+    banned: Option<usize>,
+}
+
+impl fcgrasp_search::FeasibilityFilter for Banned {
+    fn allows(&self, _finger: usize, _point: usize) -> bool {
+        true
+    }
+    fn is_finger_independent(&self) -> bool {
+        true
+    }
+    fn grasp_filter(&self) -> Option<&dyn fcgrasp_search::GraspFilter> {
+        Some(self)
+    }
+}
+
+impl fcgrasp_search::GraspFilter for Banned {
+    fn allows_grasp(&self, grasp: &[usize]) -> bool {
+        self.banned.is_some_and(|b| !grasp.contains(&b))
+    }
+}
+
+/// A whole-grasp filter is never bypassed (the cell fast path included), and where it
+/// rejects everything the tree says its proof covers the per-finger constraints only.
+#[test]
+fn whole_grasp_filters_are_respected_and_qualify_the_proof() {
+    let (set, table) = frictionless("revolved", 0);
+    let mut options = TreeOptions::default();
+    options.search.neighborhood = fcgrasp_search::Neighborhood::Cell;
+    let run = |filter: &Banned, options: &TreeOptions| {
+        TreeSearch::new(Builtin, options)
+            .run(&set, &table, 7, filter, &HeuristicKind::Po, options, 0)
+            .unwrap()
+    };
+    let free = run(
+        &Banned {
+            banned: Some(usize::MAX),
+        },
+        &options,
+    );
+    let Outcome::FormClosure { grasp, .. } = &free.outcome else {
+        panic!("{:?}", free.outcome);
+    };
+    let banned = Banned {
+        banned: Some(grasp[0]),
+    };
+    let r = run(&banned, &options);
+    let Outcome::FormClosure { grasp: other, .. } = &r.outcome else {
+        panic!("{:?}", r.outcome);
+    };
+    assert!(
+        !other.contains(&grasp[0]),
+        "{other:?} holds the banned point"
+    );
+    let small = TreeOptions {
+        max_nodes: Some(200),
+        ..options
+    };
+    let none = run(&Banned { banned: None }, &small);
+    assert!(
+        matches!(
+            none.outcome,
+            Outcome::NoSolution(NoSolutionReason::PerFingerOnly { nodes }) if nodes >= 1
+        ),
+        "{:?}",
+        none.outcome
+    );
+}
