@@ -13,10 +13,16 @@
 
 mod cases;
 mod closure;
+mod common;
+mod hard;
 mod peers;
+mod plot;
+mod provenance;
 mod scaling;
 mod tail;
+mod venv;
 mod ycb;
+mod ycb_meshes;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -24,6 +30,8 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
+
+use provenance::{machine, today};
 
 /// The command line this module documents in the generated docs.
 const COMMAND_FULL: &str = "cargo xtask bench";
@@ -404,7 +412,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             return write_examples_doc(&root, &command, &examples);
         }
         Topic::Hard => {
-            cases::hard_instances(&mode)?.print();
+            hard::hard_instances(&mode)?.print();
             return Ok(());
         }
         Topic::Tail => {
@@ -448,7 +456,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
     };
     peers.print();
     sections.push(peers);
-    let hard = cases::hard_instances(&mode)?;
+    let hard = hard::hard_instances(&mode)?;
     hard.print();
     sections.push(hard);
     let tail = tail::tail(&root, &mode)?;
@@ -469,45 +477,6 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
         started.elapsed().as_secs_f64()
     );
     Ok(())
-}
-
-/// The machine, from `nproc` and `/proc/cpuinfo`.
-fn machine() -> String {
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get().to_string())
-        .unwrap_or_else(|_| "?".into());
-    let model = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|m| m.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
-    let rustc = Command::new("rustc")
-        .arg("--version")
-        .output()
-        .ok()
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_default();
-    let load = std::fs::read_to_string("/proc/loadavg")
-        .ok()
-        .and_then(|l| l.split_whitespace().next().map(str::to_string))
-        .unwrap_or_else(|| "?".into());
-    format!(
-        "{cores} logical cores (`nproc`), {model}; {rustc}; 1-minute load average {load} \
-         when the run ended (the machine is shared, so other work competes for the cores)"
-    )
-}
-
-fn today() -> String {
-    Command::new("date")
-        .args(["-u", "+%Y-%m-%d %H:%M UTC"])
-        .output()
-        .ok()
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_else(|| "unknown date".into())
 }
 
 fn write_performance_doc(

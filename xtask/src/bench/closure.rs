@@ -9,7 +9,7 @@ use fcgrasp_wrench::{ContactModel, WrenchTable};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::cases::{frictional, met, object, random_grasp, table, CONE_EDGES, FIXTURE_SEED};
+use super::common::{frictional, met, object, random_grasp, table, CONE_EDGES, FIXTURE_SEED};
 use super::{fmt_ratio, fmt_time, per_call, Dist, Mode, Section, Table};
 
 /// Grasps per closure-test pool.
