@@ -560,10 +560,19 @@ fn geometry_data() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../geometry/tests/data")
 }
 
-/// The reader harness on mutated copies of the committed files and of a builtin object's
-/// PLY, for each format and sniffing.
-#[test]
-fn read_harness_as_a_property_test() {
+/// The formats the reader harness tries on every input: sniffing, then each one.
+const FORMATS: [Option<Format>; 6] = [
+    None,
+    Some(Format::Ply),
+    Some(Format::Obj),
+    Some(Format::Stl),
+    Some(Format::Off),
+    Some(Format::Text),
+];
+
+/// Valid reader inputs to mutate: the committed files, a builtin object's PLY, and a
+/// binary little-endian PLY and a binary STL triangle.
+fn reader_seeds() -> Vec<Vec<u8>> {
     let mut seeds: Vec<Vec<u8>> = [
         "cube.ply",
         "cube.obj",
@@ -578,21 +587,52 @@ fn read_harness_as_a_property_test() {
     let mut ply = Vec::new();
     fcgrasp::geometry::write_ply_to(&mut ply, &g.set, &g.faces).unwrap();
     seeds.push(ply);
-    let formats = [
-        None,
-        Some(Format::Ply),
-        Some(Format::Obj),
-        Some(Format::Stl),
-        Some(Format::Off),
-        Some(Format::Text),
-    ];
+    let triangle = [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let mut ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+end_header\n"
+        .to_vec();
+    for v in triangle {
+        v.iter().for_each(|x| ply.extend(x.to_le_bytes()));
+    }
+    ply.push(3);
+    [0i32, 1, 2]
+        .iter()
+        .for_each(|i| ply.extend(i.to_le_bytes()));
+    seeds.push(ply);
+    let mut stl = vec![0u8; 80];
+    stl.extend(1u32.to_le_bytes());
+    stl.extend([0u8; 12]);
+    for v in triangle {
+        v.iter().for_each(|x| stl.extend(x.to_le_bytes()));
+    }
+    stl.extend([0u8; 2]);
+    seeds.push(stl);
+    seeds
+}
+
+/// Every seed reads (sniffed), so the mutations start from valid files.
+#[test]
+fn reader_seeds_are_valid() {
+    for (i, s) in reader_seeds().iter().enumerate() {
+        assert!(
+            fcgrasp::geometry::io::read_mesh_bytes(s, None, Path::new("seed")).is_ok(),
+            "seed {i}"
+        );
+    }
+}
+
+/// The reader harness on mutated copies of the seeds, for each format and sniffing.
+#[test]
+fn read_harness_as_a_property_test() {
+    let seeds = reader_seeds();
     let strategy = (
         0..seeds.len(),
-        proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 0..6),
+        proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 0..8),
         any::<prop::sample::Index>(),
         any::<bool>(),
     );
-    runner(150)
+    runner(400)
         .run(&strategy, |(which, edits, cut, truncate)| {
             let mut bytes = seeds[which].clone();
             for (at, b) in edits {
@@ -602,7 +642,20 @@ fn read_harness_as_a_property_test() {
             if truncate {
                 bytes.truncate(cut.index(bytes.len() + 1));
             }
-            for f in formats {
+            for f in FORMATS {
+                harness::read(&bytes, f);
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// The reader harness on random bytes, for each format and sniffing.
+#[test]
+fn read_harness_on_random_bytes() {
+    runner(2000)
+        .run(&proptest::collection::vec(any::<u8>(), 0..300), |bytes| {
+            for f in FORMATS {
                 harness::read(&bytes, f);
             }
             Ok(())
