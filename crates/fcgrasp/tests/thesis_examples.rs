@@ -9,7 +9,7 @@ use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_kinematics::{FilterOptions, Hand, HandFilter};
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_search::{FeasibilityFilter, HeuristicKind, Neighborhood, SearchOptions};
-use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch};
+use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeProblem, TreeSearch};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 
 /// Plans on the bulb with the Yaskawa hand and checks the grasp is executable.
@@ -30,13 +30,15 @@ fn check_bulb(seed: u64, neighborhood: Neighborhood) {
         time_limit: Some(std::time::Duration::from_secs(60)),
         ..TreeOptions::default()
     };
-    let r = TreeSearch::new(Builtin, &options)
+    let r = TreeSearch::new(Builtin)
         .run(
-            &bulb.set,
-            &table,
-            5,
-            &filter,
-            &HeuristicKind::Po,
+            &TreeProblem {
+                set: &bulb.set,
+                table: &table,
+                fingers: 5,
+                filter: &filter,
+                heuristic: &HeuristicKind::Po,
+            },
             &options,
             seed,
         )
@@ -122,13 +124,15 @@ fn tree_agrees_with_exhaustive_under_the_hand() {
         )
         .unwrap();
         let options = TreeOptions::default();
-        let r = TreeSearch::new(Builtin, &options)
+        let r = TreeSearch::new(Builtin)
             .run(
-                &sub,
-                &table,
-                fingers,
-                &filter,
-                &HeuristicKind::Po,
+                &TreeProblem {
+                    set: &sub,
+                    table: &table,
+                    fingers,
+                    filter: &filter,
+                    heuristic: &HeuristicKind::Po,
+                },
                 &options,
                 trial,
             )

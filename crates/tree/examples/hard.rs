@@ -11,7 +11,7 @@ use fcgrasp_geometry::generators::by_name;
 use fcgrasp_geometry::graph::knn;
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_search::{HeuristicKind, Neighborhood, NoFilter};
-use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch};
+use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeProblem, TreeSearch};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -103,13 +103,15 @@ fn main() {
             options.search.record_trace = false;
             options.prune_union = std::env::var("PRUNE").as_deref() != Ok("0");
             let t = Instant::now();
-            let r = TreeSearch::new(Builtin, &options)
+            let r = TreeSearch::new(Builtin)
                 .run(
-                    &set,
-                    &table,
-                    fingers,
-                    &NoFilter,
-                    &HeuristicKind::Po,
+                    &TreeProblem {
+                        set: &set,
+                        table: &table,
+                        fingers,
+                        filter: &NoFilter,
+                        heuristic: &HeuristicKind::Po,
+                    },
                     &options,
                     seed,
                 )

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use fcgrasp_geometry::generators::by_name;
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_search::{Heuristic, HeuristicKind, Neighborhood, NoFilter};
-use fcgrasp_tree::{Outcome, TreeOptions, TreeSearch};
+use fcgrasp_tree::{Outcome, TreeOptions, TreeProblem, TreeSearch};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 
 /// A heuristic that hides `increasing_in_po` (the unsquared cell scan, for comparison).
@@ -77,15 +77,35 @@ fn main() {
             }
             options.search.local_optimal = lo;
             options.prune_union = std::env::var("PRUNE").as_deref() != Ok("0");
-            let mut tree = TreeSearch::new(Builtin, &options);
+            let mut tree = TreeSearch::new(Builtin);
             let mut times = Vec::new();
             let mut last = None;
             for _ in 0..reps {
                 let t0 = Instant::now();
                 let r = if plain {
-                    tree.run(&set, &table, fingers, &NoFilter, &Plain(h), &options, seed)
+                    tree.run(
+                        &TreeProblem {
+                            set: &set,
+                            table: &table,
+                            fingers,
+                            filter: &NoFilter,
+                            heuristic: &Plain(h),
+                        },
+                        &options,
+                        seed,
+                    )
                 } else {
-                    tree.run(&set, &table, fingers, &NoFilter, &h, &options, seed)
+                    tree.run(
+                        &TreeProblem {
+                            set: &set,
+                            table: &table,
+                            fingers,
+                            filter: &NoFilter,
+                            heuristic: &h,
+                        },
+                        &options,
+                        seed,
+                    )
                 }
                 .unwrap();
                 times.push(t0.elapsed().as_secs_f64());

@@ -7,7 +7,7 @@ use std::time::Instant;
 use fcgrasp_geometry::generators::by_name;
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_search::{HeuristicKind, Neighborhood, NoFilter, SearchOptions};
-use fcgrasp_tree::{Outcome, TreeOptions, TreeSearch};
+use fcgrasp_tree::{Outcome, TreeOptions, TreeProblem, TreeSearch};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 
 fn main() {
@@ -83,8 +83,18 @@ fn main() {
                 ..TreeOptions::default()
             };
             let t = Instant::now();
-            let r = TreeSearch::new(Builtin, &options)
-                .run(&g.set, &table, fingers, &NoFilter, &h, &options, seed)
+            let r = TreeSearch::new(Builtin)
+                .run(
+                    &TreeProblem {
+                        set: &g.set,
+                        table: &table,
+                        fingers,
+                        filter: &NoFilter,
+                        heuristic: &h,
+                    },
+                    &options,
+                    seed,
+                )
                 .unwrap();
             let kind = match &r.outcome {
                 Outcome::FormClosure { .. } => "form_closure".to_string(),

@@ -19,7 +19,9 @@
 //! use fcgrasp_geometry::{Neighbors, PointSet};
 //! use fcgrasp_lp::builtin::Builtin;
 //! use fcgrasp_search::{HeuristicKind, NoFilter};
-//! use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch};
+//! use fcgrasp_tree::{
+//!     exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeProblem, TreeSearch,
+//! };
 //! use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 //!
 //! // Eight points on the top of a box, all normals up: nothing pushes the object up, so
@@ -28,9 +30,14 @@
 //! let set = PointSet::new(p, vec![[0.0, 0.0, 1.0]; 8], Neighbors::empty(8).unwrap()).unwrap();
 //! let table = WrenchTable::new(&set, ContactModel::frictional(0.3, 6).unwrap(), TorqueScale::Auto).unwrap();
 //! let options = TreeOptions::default();
-//! let r = TreeSearch::new(Builtin, &options)
-//!     .run(&set, &table, 3, &NoFilter, &HeuristicKind::Po, &options, 0)
-//!     .unwrap();
+//! let problem = TreeProblem {
+//!     set: &set,
+//!     table: &table,
+//!     fingers: 3,
+//!     filter: &NoFilter,
+//!     heuristic: &HeuristicKind::Po,
+//! };
+//! let r = TreeSearch::new(Builtin).run(&problem, &options, 0).unwrap();
 //! assert!(matches!(r.outcome, Outcome::NoSolution(_)));
 //! // The exhaustive baseline agrees.
 //! let ex = exhaustive(&Builtin, &table, 3, &NoFilter, &ExhaustiveOptions::default()).unwrap();
@@ -56,7 +63,7 @@ pub use portfolio::{
 pub use refine::Side;
 pub use tree::{
     answer_without_search, Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome,
-    Started, TreeError, TreeOptions, TreeResult, TreeRun, TreeSearch, TreeStats, TreeTraceStep,
-    ROOT_PROBES, SIDE_TOLERANCE,
+    Started, TreeError, TreeOptions, TreeProblem, TreeResult, TreeRun, TreeSearch, TreeStats,
+    TreeTraceStep, ROOT_PROBES, SIDE_TOLERANCE,
 };
 pub use union::{UNION_DIRECT, UNION_ROUNDS};

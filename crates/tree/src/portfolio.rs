@@ -42,8 +42,7 @@
 
 use std::time::Instant;
 
-use fcgrasp_closure::{screen, ClosureTester, Summary, Verdict};
-use fcgrasp_geometry::PointSet;
+use fcgrasp_closure::{screen, ClosureOptions, ClosureTester, Summary, Verdict};
 use fcgrasp_lp::LpSolver;
 use fcgrasp_search::filter::allows_grasp;
 use fcgrasp_search::local::LP_WORK;
@@ -52,13 +51,13 @@ use fcgrasp_search::{
     AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, Neighborhood, Problem, SearchError,
     SearchOptions, Status, TraceStep,
 };
-use fcgrasp_wrench::{Wrench, WrenchTable};
+use fcgrasp_wrench::Wrench;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::tree::{
     answer_without_search, Budget, NoSolutionReason, Outcome, Started, TreeError, TreeOptions,
-    TreeRun, TreeSearch, TreeStats, TreeTraceStep,
+    TreeProblem, TreeRun, TreeSearch, TreeStats, TreeTraceStep,
 };
 
 /// The default [`PortfolioOptions::head_start`]: random grasps tried before the tree and
@@ -328,29 +327,38 @@ impl Sampler {
 }
 
 impl<S: LpSolver + Clone> Portfolio<S> {
-    /// A portfolio whose members use `solver`.
-    pub fn new(solver: S, options: &PortfolioOptions) -> Self {
+    /// A portfolio whose members use `solver`. Every option, the closure test's included,
+    /// comes with each [`run`](Self::run).
+    pub fn new(solver: S) -> Self {
+        let closure = ClosureOptions::default();
         Portfolio {
-            tree: TreeSearch::new(solver.clone(), &options.tree),
-            local: LocalSearch::new(solver.clone(), options.tree.search.closure),
-            tester: ClosureTester::with_options(solver, options.tree.search.closure),
+            tree: TreeSearch::new(solver.clone()),
+            local: LocalSearch::new(solver.clone(), closure),
+            tester: ClosureTester::with_options(solver, closure),
             wrenches: Vec::new(),
         }
     }
 
-    /// Searches for an `fingers`-finger form-closure grasp on `set`: the first form-closure
-    /// grasp any member finds, or the tree's proof that none exists, or a budget.
-    #[allow(clippy::too_many_arguments)]
+    /// Searches for a `problem.fingers`-finger form-closure grasp on `problem.set`: the
+    /// first form-closure grasp any member finds, or the tree's proof that none exists, or
+    /// a budget.
     pub fn run<H: Heuristic, F: FeasibilityFilter + ?Sized>(
         &mut self,
-        set: &PointSet,
-        table: &WrenchTable,
-        fingers: usize,
-        filter: &F,
-        heuristic: &H,
+        problem: &TreeProblem<'_, F, H>,
         options: &PortfolioOptions,
         seed: u64,
     ) -> Result<PortfolioResult, TreeError> {
+        let TreeProblem {
+            set,
+            table,
+            fingers,
+            filter,
+            heuristic,
+        } = *problem;
+        let closure = options.tree.search.closure;
+        if *self.tester.options() != closure {
+            self.tester = ClosureTester::with_options(self.tester.solver().clone(), closure);
+        }
         let mut stats = PortfolioStats::default();
         let started = Instant::now();
         // Bad arguments and the answers without a search come from the tree at once; else
@@ -362,9 +370,7 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                 Ok(None)
             )
         {
-            if let Started::Done(result) =
-                TreeRun::start(set, table, fingers, filter, &options.tree)?
-            {
+            if let Started::Done(result) = TreeRun::start(problem, &options.tree)? {
                 stats.tree = result.stats;
                 return Ok(PortfolioResult {
                     outcome: result.outcome,
@@ -556,7 +562,7 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                             .map(|t| t.saturating_sub(started.elapsed())),
                         ..options.tree
                     };
-                    match TreeRun::start(set, table, fingers, filter, &tree_options)? {
+                    match TreeRun::start(problem, &tree_options)? {
                         Started::Running(r) => run = Some(*r),
                         Started::Done(result) => {
                             // Unreachable: the arguments were checked above.
@@ -576,15 +582,7 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                         continue;
                     };
                     let before = *tree_run.stats();
-                    let step = self.tree.step(
-                        tree_run,
-                        set,
-                        table,
-                        filter,
-                        heuristic,
-                        &options.tree,
-                        seed,
-                    )?;
+                    let step = self.tree.step(tree_run, problem, &options.tree, seed)?;
                     let after = tree_run.stats();
                     let tests = (after.fc_tests - before.fc_tests) as u64;
                     let moves = (after.iterations - before.iterations) as u64;

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use fcgrasp_closure::Verdict;
+use fcgrasp_closure::{ClosureOptions, Verdict};
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::LpSolver;
 use fcgrasp_search::multistart::start_seed;
@@ -304,6 +304,30 @@ impl TreeError {
     }
 }
 
+/// What a tree search (or the portfolio) works on: the object, its wrench table, the
+/// number of fingers, which points each finger may take, and the local search's index.
+#[derive(Debug)]
+pub struct TreeProblem<'a, F: ?Sized, H> {
+    /// The object (its neighbour graph gives the `graph` moves).
+    pub set: &'a PointSet,
+    /// The object's primitive wrenches (built for `set`).
+    pub table: &'a WrenchTable,
+    /// The number of fingers.
+    pub fingers: usize,
+    /// Which finger may take which point.
+    pub filter: &'a F,
+    /// The local search's index.
+    pub heuristic: &'a H,
+}
+
+impl<F: ?Sized, H> Clone for TreeProblem<'_, F, H> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<F: ?Sized, H> Copy for TreeProblem<'_, F, H> {}
+
 /// A tree search in progress: the depth-first stack of refined nodes, the next node to
 /// search, and the counters so far. Made by [`TreeRun::start`], advanced by
 /// [`TreeSearch::step`]; its memory is the stack (one frame per level of the current path)
@@ -338,13 +362,17 @@ impl TreeRun {
     /// Validates the arguments and prepares the root: one cell of the points the filter
     /// allows (finger-independent filters), else one cell per finger. The time limit of
     /// `options` counts from here.
-    pub fn start<F: FeasibilityFilter + ?Sized>(
-        set: &PointSet,
-        table: &WrenchTable,
-        fingers: usize,
-        filter: &F,
+    pub fn start<F: FeasibilityFilter + ?Sized, H>(
+        problem: &TreeProblem<'_, F, H>,
         options: &TreeOptions,
     ) -> Result<Started, TreeError> {
+        let TreeProblem {
+            set,
+            table,
+            fingers,
+            filter,
+            ..
+        } = *problem;
         let started = Instant::now();
         if table.len() != set.len() {
             return Err(TreeError::TableMismatch {
@@ -477,39 +505,34 @@ pub struct TreeSearch<S: LpSolver + Clone> {
 }
 
 impl<S: LpSolver + Clone> TreeSearch<S> {
-    /// A tree search whose node searches and closure tests use `solver`.
-    pub fn new(solver: S, options: &TreeOptions) -> Self {
+    /// A tree search whose node searches and closure tests use `solver`. Every option,
+    /// the closure test's included, comes with each [`run`](Self::run).
+    pub fn new(solver: S) -> Self {
+        let closure = ClosureOptions::default();
         TreeSearch {
-            union: UnionTest::new(solver.clone(), options.search.closure),
-            search: LocalSearch::new(solver, options.search.closure),
+            union: UnionTest::new(solver.clone(), closure),
+            search: LocalSearch::new(solver, closure),
         }
     }
 
-    /// Searches for an `fingers`-finger form-closure grasp on `set`.
+    /// Searches for a `problem.fingers`-finger form-closure grasp on `problem.set`.
     ///
     /// With a finger-independent filter ([`FeasibilityFilter::is_finger_independent`]) the
     /// fingers are interchangeable and cells carry finger counts (the thesis's tree);
     /// otherwise each finger is assigned to a part and completeness holds over ordered
     /// assignments.
-    #[allow(clippy::too_many_arguments)]
     pub fn run<H: Heuristic, F: FeasibilityFilter + ?Sized>(
         &mut self,
-        set: &PointSet,
-        table: &WrenchTable,
-        fingers: usize,
-        filter: &F,
-        heuristic: &H,
+        problem: &TreeProblem<'_, F, H>,
         options: &TreeOptions,
         seed: u64,
     ) -> Result<TreeResult, TreeError> {
-        let mut run = match TreeRun::start(set, table, fingers, filter, options)? {
+        let mut run = match TreeRun::start(problem, options)? {
             Started::Done(result) => return Ok(result),
             Started::Running(run) => *run,
         };
         loop {
-            if let Some(outcome) =
-                self.step(&mut run, set, table, filter, heuristic, options, seed)?
-            {
+            if let Some(outcome) = self.step(&mut run, problem, options, seed)? {
                 return Ok(run.finish(outcome));
             }
         }
@@ -517,7 +540,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
 
     /// Searches one node of `run` (prunes it, finds it empty, finds form-closure or refines
     /// it into children), or ends the run: `Some` is the outcome, and the run must not be
-    /// stepped again. `run` must have been started with the same arguments.
+    /// stepped again. `run` must have been started with the same problem and options.
     ///
     /// Stepping a run to its end is [`TreeSearch::run`]; the portfolio
     /// (`crate::portfolio`) interleaves these steps with other searches, and the tree's
@@ -527,13 +550,18 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
     pub fn step<H: Heuristic, F: FeasibilityFilter + ?Sized>(
         &mut self,
         run: &mut TreeRun,
-        set: &PointSet,
-        table: &WrenchTable,
-        filter: &F,
-        heuristic: &H,
+        problem: &TreeProblem<'_, F, H>,
         options: &TreeOptions,
         seed: u64,
     ) -> Result<Option<Outcome>, TreeError> {
+        let TreeProblem {
+            set,
+            table,
+            filter,
+            heuristic,
+            ..
+        } = *problem;
+        self.union.set_closure(options.search.closure);
         let fingers = run.fingers;
         let n = set.len();
         let Pending {
@@ -713,6 +741,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         filter: &F,
         options: &TreeOptions,
     ) -> Result<(bool, usize), TreeError> {
+        self.union.set_closure(options.search.closure);
         Ok(self
             .union
             .allowed_span(table, fingers, filter, options.side_tolerance)?)

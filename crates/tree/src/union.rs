@@ -45,13 +45,21 @@ pub(crate) struct UnionTest<S: LpSolver> {
     chosen: Vec<usize>,
 }
 
-impl<S: LpSolver> UnionTest<S> {
+impl<S: LpSolver + Clone> UnionTest<S> {
     pub(crate) fn new(solver: S, closure: ClosureOptions) -> Self {
         UnionTest {
             tester: ClosureTester::with_options(solver, closure),
             wrenches: Vec::new(),
             points: Vec::new(),
             chosen: Vec::new(),
+        }
+    }
+
+    /// Tests with `closure` from now on (a new tester when it differs from the current
+    /// one's options).
+    pub(crate) fn set_closure(&mut self, closure: ClosureOptions) {
+        if *self.tester.options() != closure {
+            self.tester = ClosureTester::with_options(self.tester.solver().clone(), closure);
         }
     }
 
@@ -314,6 +322,20 @@ mod tests {
         assert!(yes >= 10 && no >= 10, "spanning {yes}, not spanning {no}");
     }
 
+    /// The closure options a run brings replace the tester's (the searcher is built
+    /// without options).
+    #[test]
+    fn the_runs_closure_options_reach_the_union_tester() {
+        let mut union = UnionTest::new(Builtin, ClosureOptions::default());
+        let mut options = ClosureOptions::default();
+        options.fast_path = false;
+        options.tolerances.certificate = 1e-7;
+        union.set_closure(options);
+        assert_eq!(*union.tester.options(), options);
+        union.set_closure(ClosureOptions::default());
+        assert_eq!(*union.tester.options(), ClosureOptions::default());
+    }
+
     /// Finger `f` may take the points `p` with `(p + f) % period != 0`; `shared` makes every
     /// finger finger 0.
     struct Stripes {
@@ -337,7 +359,7 @@ mod tests {
     fn allowed_union_test_agrees_with_the_full_closure_test() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let options = TreeOptions::default();
-        let mut tree = TreeSearch::new(Builtin, &options);
+        let mut tree = TreeSearch::new(Builtin);
         let (mut yes, mut no) = (0, 0);
         for case in 0..48 {
             let table = case_table(case, &mut rng);

@@ -21,8 +21,18 @@ fn portfolio(
     options: &PortfolioOptions,
     seed: u64,
 ) -> PortfolioResult {
-    Portfolio::new(Builtin, options)
-        .run(set, table, 7, &NoFilter, &HeuristicKind::Po, options, seed)
+    Portfolio::new(Builtin)
+        .run(
+            &TreeProblem {
+                set,
+                table,
+                fingers: 7,
+                filter: &NoFilter,
+                heuristic: &HeuristicKind::Po,
+            },
+            options,
+            seed,
+        )
         .unwrap()
 }
 
@@ -42,13 +52,15 @@ fn tree_only_portfolio_is_the_tree() {
             ..PortfolioOptions::default()
         };
         let p = portfolio(&set, &table, &options, seed);
-        let t = TreeSearch::new(Builtin, &options.tree)
+        let t = TreeSearch::new(Builtin)
             .run(
-                &set,
-                &table,
-                7,
-                &NoFilter,
-                &HeuristicKind::Po,
+                &TreeProblem {
+                    set: &set,
+                    table: &table,
+                    fingers: 7,
+                    filter: &NoFilter,
+                    heuristic: &HeuristicKind::Po,
+                },
                 &options.tree,
                 seed,
             )
@@ -91,13 +103,15 @@ fn portfolio_answers_where_the_tree_is_unlucky() {
         max_nodes: Some(budget),
         ..TreeOptions::default()
     };
-    let t = TreeSearch::new(Builtin, &tree_options)
+    let t = TreeSearch::new(Builtin)
         .run(
-            &set,
-            &table,
-            7,
-            &NoFilter,
-            &HeuristicKind::Po,
+            &TreeProblem {
+                set: &set,
+                table: &table,
+                fingers: 7,
+                filter: &NoFilter,
+                heuristic: &HeuristicKind::Po,
+            },
             &tree_options,
             2,
         )
@@ -127,8 +141,18 @@ fn portfolio_answers_where_the_tree_is_unlucky() {
 fn too_few_fingers_is_answered_without_search() {
     let (set, table) = frictionless("sphere", 0);
     let options = PortfolioOptions::default();
-    let r = Portfolio::new(Builtin, &options)
-        .run(&set, &table, 6, &NoFilter, &HeuristicKind::Po, &options, 0)
+    let r = Portfolio::new(Builtin)
+        .run(
+            &TreeProblem {
+                set: &set,
+                table: &table,
+                fingers: 6,
+                filter: &NoFilter,
+                heuristic: &HeuristicKind::Po,
+            },
+            &options,
+            0,
+        )
         .unwrap();
     assert!(matches!(
         r.outcome,
@@ -180,13 +204,15 @@ fn sampling_meets_plain_samplings_first_form_closure_grasp() {
                     break g.clone();
                 }
             };
-            let p = Portfolio::new(Builtin, &options)
+            let p = Portfolio::new(Builtin)
                 .run(
-                    &set,
-                    &table,
-                    fingers,
-                    &NoFilter,
-                    &HeuristicKind::Po,
+                    &TreeProblem {
+                        set: &set,
+                        table: &table,
+                        fingers,
+                        filter: &NoFilter,
+                        heuristic: &HeuristicKind::Po,
+                    },
                     &options,
                     seed,
                 )
@@ -237,8 +263,18 @@ fn whole_grasp_filters_are_respected_and_qualify_the_proof() {
     let mut options = TreeOptions::default();
     options.search.neighborhood = fcgrasp_search::Neighborhood::Cell;
     let run = |filter: &Banned, options: &TreeOptions| {
-        TreeSearch::new(Builtin, options)
-            .run(&set, &table, 7, filter, &HeuristicKind::Po, options, 0)
+        TreeSearch::new(Builtin)
+            .run(
+                &TreeProblem {
+                    set: &set,
+                    table: &table,
+                    fingers: 7,
+                    filter,
+                    heuristic: &HeuristicKind::Po,
+                },
+                options,
+                0,
+            )
             .unwrap()
     };
     let free = run(
@@ -275,3 +311,4 @@ fn whole_grasp_filters_are_respected_and_qualify_the_proof() {
         none.outcome
     );
 }
+

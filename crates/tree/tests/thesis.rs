@@ -5,7 +5,7 @@ use fcgrasp_closure::verify;
 use fcgrasp_geometry::generators::by_name;
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_search::{HeuristicKind, Neighborhood, NoFilter, SearchOptions};
-use fcgrasp_tree::{NoSolutionReason, Outcome, TreeOptions, TreeResult, TreeSearch};
+use fcgrasp_tree::{NoSolutionReason, Outcome, TreeOptions, TreeProblem, TreeResult, TreeSearch};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 
 fn run(
@@ -25,13 +25,15 @@ fn run(
         time_limit: Some(std::time::Duration::from_secs(60)),
         ..TreeOptions::default()
     };
-    let r = TreeSearch::new(Builtin, &options)
+    let r = TreeSearch::new(Builtin)
         .run(
-            &g.set,
-            &table,
-            fingers,
-            &NoFilter,
-            &HeuristicKind::Po,
+            &TreeProblem {
+                set: &g.set,
+                table: &table,
+                fingers,
+                filter: &NoFilter,
+                heuristic: &HeuristicKind::Po,
+            },
             &options,
             seed,
         )

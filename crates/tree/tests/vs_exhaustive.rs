@@ -99,14 +99,16 @@ fn check<F: FeasibilityFilter>(
             record_tree: true,
             ..TreeOptions::default()
         };
-        let mut tree = TreeSearch::new(Builtin, &options);
+        let mut tree = TreeSearch::new(Builtin);
         let r = tree
             .run(
-                set,
-                &table,
-                fingers,
-                filter,
-                &HeuristicKind::Po,
+                &TreeProblem {
+                    set,
+                    table: &table,
+                    fingers,
+                    filter,
+                    heuristic: &HeuristicKind::Po,
+                },
                 &options,
                 seed,
             )
@@ -120,14 +122,16 @@ fn check<F: FeasibilityFilter>(
                 head_start,
                 ..PortfolioOptions::default()
             };
-            let mut portfolio = Portfolio::new(Builtin, &p_options);
+            let mut portfolio = Portfolio::new(Builtin);
             let r = portfolio
                 .run(
-                    set,
-                    &table,
-                    fingers,
-                    filter,
-                    &HeuristicKind::Po,
+                    &TreeProblem {
+                        set,
+                        table: &table,
+                        fingers,
+                        filter,
+                        heuristic: &HeuristicKind::Po,
+                    },
                     &p_options,
                     seed,
                 )
@@ -213,8 +217,18 @@ fn frictionless_with_too_few_fingers_is_no_solution_at_once() {
     let set = instance(10, 180.0, 1);
     let table = WrenchTable::new(&set, ContactModel::Frictionless, TorqueScale::Auto).unwrap();
     let options = TreeOptions::default();
-    let r = TreeSearch::new(Builtin, &options)
-        .run(&set, &table, 6, &NoFilter, &HeuristicKind::Po, &options, 0)
+    let r = TreeSearch::new(Builtin)
+        .run(
+            &TreeProblem {
+                set: &set,
+                table: &table,
+                fingers: 6,
+                filter: &NoFilter,
+                heuristic: &HeuristicKind::Po,
+            },
+            &options,
+            0,
+        )
         .unwrap();
     assert_eq!(
         r.outcome,
@@ -239,8 +253,18 @@ fn budgets_are_reported() {
             max_nodes: Some(budget),
             ..TreeOptions::default()
         };
-        let r = TreeSearch::new(Builtin, &options)
-            .run(&set, &table, 7, &NoFilter, &HeuristicKind::Po, &options, 2)
+        let r = TreeSearch::new(Builtin)
+            .run(
+                &TreeProblem {
+                    set: &set,
+                    table: &table,
+                    fingers: 7,
+                    filter: &NoFilter,
+                    heuristic: &HeuristicKind::Po,
+                },
+                &options,
+                2,
+            )
             .unwrap();
         assert_eq!(
             r.outcome,

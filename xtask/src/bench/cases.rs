@@ -10,7 +10,9 @@ use fcgrasp_lp::Builtin;
 use fcgrasp_search::{
     AllowedSets, HeuristicKind, LocalSearch, Neighborhood, NoFilter, Par, Problem, SearchOptions,
 };
-use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeSearch, ROOT_PROBES};
+use fcgrasp_tree::{
+    exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeProblem, TreeSearch, ROOT_PROBES,
+};
 use fcgrasp_wrench::{ContactModel, WrenchTable};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -328,17 +330,19 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
             };
             options.search.neighborhood = hood;
             options.search.local_optimal = ex.local_optimal;
-            let mut tree = TreeSearch::new(Builtin, &options);
+            let mut tree = TreeSearch::new(Builtin);
             let mut times = Vec::new();
             let mut last = None;
             for _ in 0..reps {
                 let t0 = Instant::now();
                 let r = tree.run(
-                    &set,
-                    &t,
-                    ex.fingers,
-                    &NoFilter,
-                    &ex.heuristic,
+                    &TreeProblem {
+                        set: &set,
+                        table: &t,
+                        fingers: ex.fingers,
+                        filter: &NoFilter,
+                        heuristic: &ex.heuristic,
+                    },
                     &options,
                     ex.seed,
                 )?;
@@ -460,7 +464,7 @@ pub fn sampling(mode: &Mode) -> anyhow::Result<Section> {
             time_limit: Some(TREE_TIME_LIMIT),
             ..TreeOptions::default()
         };
-        let mut tree = TreeSearch::new(Builtin, &options);
+        let mut tree = TreeSearch::new(Builtin);
         let mut t_tests = Vec::new();
         let mut t_times = Vec::new();
         let mut t_found = 0;
@@ -483,11 +487,13 @@ pub fn sampling(mode: &Mode) -> anyhow::Result<Section> {
             r_found += usize::from(found);
             let t0 = Instant::now();
             let r = tree.run(
-                &set,
-                &t,
-                ex.fingers,
-                &NoFilter,
-                &ex.heuristic,
+                &TreeProblem {
+                    set: &set,
+                    table: &t,
+                    fingers: ex.fingers,
+                    filter: &NoFilter,
+                    heuristic: &ex.heuristic,
+                },
                 &options,
                 seed,
             )?;
@@ -581,12 +587,22 @@ pub fn tree_vs_exhaustive(mode: &Mode) -> anyhow::Result<Section> {
                 time_limit: Some(TREE_TIME_LIMIT),
                 ..TreeOptions::default()
             };
-            let mut tree = TreeSearch::new(Builtin, &options);
+            let mut tree = TreeSearch::new(Builtin);
             let mut times = Vec::new();
             let mut last = None;
             for _ in 0..5 {
                 let t0 = Instant::now();
-                let r = tree.run(&set, &t, 7, &NoFilter, &HeuristicKind::Po, &options, 0)?;
+                let r = tree.run(
+                    &TreeProblem {
+                        set: &set,
+                        table: &t,
+                        fingers: 7,
+                        filter: &NoFilter,
+                        heuristic: &HeuristicKind::Po,
+                    },
+                    &options,
+                    0,
+                )?;
                 times.push(t0.elapsed().as_secs_f64());
                 last = Some(r);
             }

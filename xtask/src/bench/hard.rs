@@ -7,7 +7,7 @@ use anyhow::Context;
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::Builtin;
 use fcgrasp_search::{HeuristicKind, Neighborhood, NoFilter};
-use fcgrasp_tree::{TreeOptions, TreeSearch};
+use fcgrasp_tree::{TreeOptions, TreeProblem, TreeSearch};
 use fcgrasp_wrench::ContactModel;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -159,7 +159,7 @@ pub fn hard_instances(mode: &Mode) -> anyhow::Result<Section> {
                 };
                 options.search.neighborhood = hood;
                 options.search.record_trace = false;
-                let mut tree = TreeSearch::new(Builtin, &options);
+                let mut tree = TreeSearch::new(Builtin);
                 let mut times = Vec::new();
                 let mut last = None;
                 // Budget-bound runs are timed once.
@@ -167,11 +167,13 @@ pub fn hard_instances(mode: &Mode) -> anyhow::Result<Section> {
                 for _ in 0..runs {
                     let t0 = Instant::now();
                     let r = tree.run(
-                        &set,
-                        &t,
-                        inst.fingers,
-                        &NoFilter,
-                        &HeuristicKind::Po,
+                        &TreeProblem {
+                            set: &set,
+                            table: &t,
+                            fingers: inst.fingers,
+                            filter: &NoFilter,
+                            heuristic: &HeuristicKind::Po,
+                        },
                         &options,
                         0,
                     )?;

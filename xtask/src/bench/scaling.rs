@@ -23,7 +23,7 @@ use fcgrasp_geometry::generators::{revolved, sphere, Generated, RevolvedParams, 
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::Builtin;
 use fcgrasp_search::{HeuristicKind, NoFilter};
-use fcgrasp_tree::{Outcome, TreeOptions, TreeSearch};
+use fcgrasp_tree::{Outcome, TreeOptions, TreeProblem, TreeSearch};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use plotters::prelude::{RGBColor, SeriesLabelPosition};
 
@@ -226,15 +226,17 @@ fn run_one(family: &Family, n: usize, seed: u64) -> anyhow::Result<(usize, Run)>
         time_limit: Some(TIME_LIMIT),
         ..TreeOptions::default()
     };
-    let mut tree = TreeSearch::new(Builtin, &options);
+    let mut tree = TreeSearch::new(Builtin);
     let mut go = || {
         let t0 = Instant::now();
         let r = tree.run(
-            &set,
-            &table,
-            family.fingers,
-            &NoFilter,
-            &HeuristicKind::Po,
+            &TreeProblem {
+                set: &set,
+                table: &table,
+                fingers: family.fingers,
+                filter: &NoFilter,
+                heuristic: &HeuristicKind::Po,
+            },
             &options,
             seed,
         );

@@ -26,7 +26,7 @@ use fcgrasp_lp::Builtin;
 use fcgrasp_search::{
     multi_start, AllowedSets, HeuristicKind, NoFilter, Problem, SearchOptions, Status,
 };
-use fcgrasp_tree::{Outcome, Portfolio, PortfolioOptions, TreeOptions, TreeSearch};
+use fcgrasp_tree::{Outcome, Portfolio, PortfolioOptions, TreeOptions, TreeProblem, TreeSearch};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -138,14 +138,16 @@ fn tree_run(set: &PointSet, t: &WrenchTable, c: &Config, seed: u64) -> anyhow::R
         time_limit: Some(LIMIT),
         ..TreeOptions::default()
     };
-    let mut tree = TreeSearch::new(Builtin, &options);
+    let mut tree = TreeSearch::new(Builtin);
     let t0 = Instant::now();
     let r = tree.run(
-        set,
-        t,
-        c.fingers,
-        &NoFilter,
-        &HeuristicKind::Po,
+        &TreeProblem {
+            set,
+            table: t,
+            fingers: c.fingers,
+            filter: &NoFilter,
+            heuristic: &HeuristicKind::Po,
+        },
         &options,
         seed,
     )?;
@@ -231,14 +233,16 @@ fn portfolio_run(set: &PointSet, t: &WrenchTable, c: &Config, seed: u64) -> anyh
     let mut options = PortfolioOptions::default();
     options.tree.time_limit = Some(LIMIT);
     options.tree.search.record_trace = false;
-    let mut p = Portfolio::new(Builtin, &options);
+    let mut p = Portfolio::new(Builtin);
     let t0 = Instant::now();
     let r = p.run(
-        set,
-        t,
-        c.fingers,
-        &NoFilter,
-        &HeuristicKind::Po,
+        &TreeProblem {
+            set,
+            table: t,
+            fingers: c.fingers,
+            filter: &NoFilter,
+            heuristic: &HeuristicKind::Po,
+        },
         &options,
         seed,
     )?;

@@ -18,7 +18,7 @@ use fcgrasp_closure::ClosureTester;
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::Builtin;
 use fcgrasp_search::{HeuristicKind, NoFilter};
-use fcgrasp_tree::{Outcome, TreeOptions, TreeSearch};
+use fcgrasp_tree::{Outcome, TreeOptions, TreeProblem, TreeSearch};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -128,11 +128,13 @@ fn run_one(
     let options = tree_options(limit);
     let t0 = Instant::now();
     let r = tree.run(
-        set,
-        table,
-        config.fingers,
-        &NoFilter,
-        &HeuristicKind::Po,
+        &TreeProblem {
+            set,
+            table,
+            fingers: config.fingers,
+            filter: &NoFilter,
+            heuristic: &HeuristicKind::Po,
+        },
         &options,
         seed,
     );
@@ -338,7 +340,7 @@ pub fn run(root: &Path, mode: &Mode, command: &str) -> anyhow::Result<()> {
     // One tester and one tree for every run (their scratch is allocated once, as a
     // caller planning many grasps would).
     let mut tester = ClosureTester::new(Builtin);
-    let mut tree = TreeSearch::new(Builtin, &tree_options(limit));
+    let mut tree = TreeSearch::new(Builtin);
     for (k, path) in files.iter().enumerate() {
         let name = path
             .file_stem()

@@ -13,7 +13,8 @@ use fcgrasp_search::{
 };
 use fcgrasp_tree::{
     answer_without_search, exhaustive, search_space, Budget, ExhaustiveOptions, Member,
-    NoSolutionReason, Outcome, Portfolio, PortfolioOptions, TreeOptions, TreeSearch, TreeStats,
+    NoSolutionReason, Outcome, Portfolio, PortfolioOptions, TreeOptions, TreeProblem, TreeSearch,
+    TreeStats,
 };
 use fcgrasp_wrench::WrenchTable;
 
@@ -187,13 +188,15 @@ impl Planner {
 
     fn run_tree(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
         let options = self.tree_options(start);
-        let mut tree = TreeSearch::new(self.solver, &options);
+        let mut tree = TreeSearch::new(self.solver);
         let result = tree.run(
-            &self.set,
-            &p.table,
-            p.fingers,
-            p.filter.get(),
-            &self.heuristic,
+            &TreeProblem {
+                set: &self.set,
+                table: &p.table,
+                fingers: p.fingers,
+                filter: p.filter.get(),
+                heuristic: &self.heuristic,
+            },
             &options,
             self.seed,
         )?;
@@ -213,13 +216,15 @@ impl Planner {
             options.shares.sampling = 0;
             options.head_start = 0;
         }
-        let mut portfolio = Portfolio::new(self.solver, &options);
+        let mut portfolio = Portfolio::new(self.solver);
         let result = portfolio.run(
-            &self.set,
-            &p.table,
-            p.fingers,
-            p.filter.get(),
-            &self.heuristic,
+            &TreeProblem {
+                set: &self.set,
+                table: &p.table,
+                fingers: p.fingers,
+                filter: p.filter.get(),
+                heuristic: &self.heuristic,
+            },
             &options,
             self.seed,
         )?;
