@@ -1,27 +1,34 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
-//! Thesis Examples 8 and 9: a kinematically feasible form-closure grasp on the bulb with
-//! five fingers of the Yaskawa hand (mu = 0.3), and the tree against the exhaustive
-//! baseline under a real hand's reachability.
+//! The thesis's examples end to end: the no-solution cases on the built-in objects and
+//! form-closure on the others (Example 2 and the objects of chapter 5), and Examples 8 and
+//! 9, a kinematically feasible form-closure grasp on the bulb with five fingers of the
+//! Yaskawa hand (mu = 0.3), with the tree against the exhaustive baseline under a real
+//! hand's reachability. They live in the umbrella because they need the tree and the
+//! kinematics together.
 
 use fcgrasp_closure::verify;
 use fcgrasp_geometry::generators::by_name;
 use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_kinematics::{FilterOptions, Hand, HandFilter};
 use fcgrasp_lp::builtin::Builtin;
-use fcgrasp_search::{FeasibilityFilter, HeuristicKind, Neighborhood, SearchOptions};
-use fcgrasp_tree::{exhaustive, ExhaustiveOptions, Outcome, TreeOptions, TreeProblem, TreeSearch};
+use fcgrasp_search::{FeasibilityFilter, HeuristicKind, Neighborhood, NoFilter, SearchOptions};
+use fcgrasp_tree::{
+    exhaustive, ExhaustiveOptions, NoSolutionReason, Outcome, TreeOptions, TreeProblem, TreeResult,
+    TreeSearch,
+};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 
-/// Plans on the bulb with the Yaskawa hand and checks the grasp is executable.
-fn check_bulb(seed: u64, neighborhood: Neighborhood) {
-    let bulb = by_name("bulb", 0).unwrap();
-    let filter = HandFilter::new(Hand::yaskawa(), &bulb.set, FilterOptions::default()).unwrap();
-    let table = WrenchTable::new(
-        &bulb.set,
-        ContactModel::frictional(0.3, 20).unwrap(),
-        TorqueScale::Auto,
-    )
-    .unwrap();
+/// The tree on `set` as the thesis runs it (the `||PO||` heuristic, the given neighbourhood
+/// and seed, a 60 s safety limit), with a form-closure answer's certificate verified.
+fn thesis_run<F: FeasibilityFilter>(
+    set: &PointSet,
+    model: ContactModel,
+    fingers: usize,
+    filter: &F,
+    neighborhood: Neighborhood,
+    seed: u64,
+) -> (TreeResult, WrenchTable) {
+    let table = WrenchTable::new(set, model, TorqueScale::Auto).unwrap();
     let options = TreeOptions {
         search: SearchOptions {
             neighborhood,
@@ -30,25 +37,93 @@ fn check_bulb(seed: u64, neighborhood: Neighborhood) {
         time_limit: Some(std::time::Duration::from_secs(60)),
         ..TreeOptions::default()
     };
+    let problem = TreeProblem {
+        set,
+        table: &table,
+        fingers,
+        filter,
+        heuristic: &HeuristicKind::Po,
+    };
     let r = TreeSearch::new(Builtin)
-        .run(
-            &TreeProblem {
-                set: &bulb.set,
-                table: &table,
-                fingers: 5,
-                filter: &filter,
-                heuristic: &HeuristicKind::Po,
-            },
-            &options,
-            seed,
-        )
+        .run(&problem, &options, seed)
         .unwrap();
-    let Outcome::FormClosure { grasp, verdict } = r.outcome else {
+    if let Outcome::FormClosure { grasp, verdict } = &r.outcome {
+        let mut w = Vec::new();
+        table.gather(grasp, &mut w);
+        verify(&w, verdict, &options.search.closure.tolerances).unwrap();
+    }
+    (r, table)
+}
+
+#[test]
+fn example_2_patch_has_no_solution() {
+    for hood in [Neighborhood::Graph, Neighborhood::Cell] {
+        for seed in 0..3 {
+            let (r, _) = thesis_run(
+                &by_name("patch", 0).unwrap().set,
+                ContactModel::Frictionless,
+                7,
+                &NoFilter,
+                hood,
+                seed,
+            );
+            assert_eq!(
+                r.outcome,
+                Outcome::NoSolution(NoSolutionReason::TreeExhausted),
+                "{hood:?} seed {seed}"
+            );
+        }
+    }
+}
+
+#[test]
+fn frictionless_sphere_has_no_solution_at_once() {
+    // Every normal of a sphere meets its centre: no frictionless grasp resists a torque.
+    let sphere = by_name("sphere", 0).unwrap().set;
+    let (r, _) = thesis_run(
+        &sphere,
+        ContactModel::Frictionless,
+        7,
+        &NoFilter,
+        Neighborhood::Cell,
+        0,
+    );
+    assert_eq!(
+        r.outcome,
+        Outcome::NoSolution(NoSolutionReason::TreeExhausted)
+    );
+    assert!(r.stats.nodes_expanded <= 2, "{:?}", r.stats);
+}
+
+#[test]
+fn thesis_objects_with_form_closure_grasps() {
+    let cases = [
+        ("revolved", ContactModel::Frictionless, 7),
+        ("airfoil", ContactModel::Frictionless, 7),
+        ("airfoil", ContactModel::frictional(0.2, 20).unwrap(), 4),
+        ("airfoil", ContactModel::frictional(0.2, 20).unwrap(), 3),
+        ("sphere", ContactModel::frictional(0.3, 20).unwrap(), 5),
+    ];
+    for (name, model, fingers) in cases {
+        let set = by_name(name, 0).unwrap().set;
+        let (r, _) = thesis_run(&set, model, fingers, &NoFilter, Neighborhood::Cell, 1);
+        assert!(
+            matches!(r.outcome, Outcome::FormClosure { .. }),
+            "{name} {model:?}: {:?}",
+            r.outcome
+        );
+    }
+}
+
+/// Plans on the bulb with the Yaskawa hand and checks the grasp is executable.
+fn check_bulb(seed: u64, neighborhood: Neighborhood) {
+    let bulb = by_name("bulb", 0).unwrap();
+    let filter = HandFilter::new(Hand::yaskawa(), &bulb.set, FilterOptions::default()).unwrap();
+    let model = ContactModel::frictional(0.3, 20).unwrap();
+    let (r, _) = thesis_run(&bulb.set, model, 5, &filter, neighborhood, seed);
+    let Outcome::FormClosure { grasp, .. } = r.outcome else {
         panic!("no grasp: {:?}", r.outcome)
     };
-    let mut w = Vec::new();
-    table.gather(&grasp, &mut w);
-    verify(&w, &verdict, &options.search.closure.tolerances).unwrap();
     let angles = filter.joint_angles(&grasp).unwrap();
     let hand = filter.hand();
     assert_eq!(angles.len(), 5);
