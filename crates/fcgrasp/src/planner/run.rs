@@ -8,8 +8,8 @@ use std::time::Instant;
 use fcgrasp_closure::Verdict;
 use fcgrasp_kinematics::HandFilter;
 use fcgrasp_search::{
-    multi_start, AllowedSets, FeasibilityFilter, NoFilter, Par, Problem, SearchError,
-    SearchOptions, Status,
+    multi_start, AllowedSets, FeasibilityFilter, HeuristicKind, NoFilter, Par, Problem,
+    SearchError, SearchOptions, Status,
 };
 use fcgrasp_tree::{
     answer_without_search, exhaustive, search_space, Budget, ExhaustiveOptions, Member,
@@ -186,20 +186,25 @@ impl Planner {
         }
     }
 
+    /// The search's problem: this planner's object and heuristic with the run's table,
+    /// fingers and filter.
+    fn problem<'a>(
+        &'a self,
+        p: &'a Prepared,
+    ) -> TreeProblem<'a, dyn FeasibilityFilter + 'a, HeuristicKind> {
+        TreeProblem {
+            set: &self.set,
+            table: &p.table,
+            fingers: p.fingers,
+            filter: p.filter.get(),
+            heuristic: &self.heuristic,
+        }
+    }
+
     fn run_tree(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
         let options = self.tree_options(start);
         let mut tree = TreeSearch::new(self.solver);
-        let result = tree.run(
-            &TreeProblem {
-                set: &self.set,
-                table: &p.table,
-                fingers: p.fingers,
-                filter: p.filter.get(),
-                heuristic: &self.heuristic,
-            },
-            &options,
-            self.seed,
-        )?;
+        let result = tree.run(&self.problem(p), &options, self.seed)?;
         let mut plan = self.tree_plan(p, result.outcome, &result.stats)?;
         plan.trace = tree_trace(&result.trace, result.trace_omitted);
         plan.trace_omitted = result.trace_omitted;
@@ -217,17 +222,7 @@ impl Planner {
             options.head_start = 0;
         }
         let mut portfolio = Portfolio::new(self.solver);
-        let result = portfolio.run(
-            &TreeProblem {
-                set: &self.set,
-                table: &p.table,
-                fingers: p.fingers,
-                filter: p.filter.get(),
-                heuristic: &self.heuristic,
-            },
-            &options,
-            self.seed,
-        )?;
+        let result = portfolio.run(&self.problem(p), &options, self.seed)?;
         let stats = result.stats;
         let mut plan = self.tree_plan(p, result.outcome, &stats.tree)?;
         plan.found_by = result.winner.map(Member::name);
