@@ -6,20 +6,13 @@
 #[path = "../src/render/mod.rs"]
 mod render;
 
+use fcgrasp::geometry::generators::fibonacci_sphere;
 use render::plot::{convergence_svg, view_svg};
 use render::{write_plots, Contact, Convergence, RenderError, Scene, Trajectory, VIEWS};
 
 /// `n` points spread evenly over the unit sphere (a Fibonacci lattice) with their normals.
 fn sphere(n: usize) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    let points: Vec<[f64; 3]> = (0..n)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let a = golden * i as f64;
-            [r * a.cos(), r * a.sin(), z]
-        })
-        .collect();
+    let points = fibonacci_sphere(n);
     (points.clone(), points)
 }
 

@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use fcgrasp::geometry::generators::fibonacci_sphere;
 use render::{write_html, Contact, Convergence, Scene, Trajectory};
 
 /// How long one browser run may take before the test fails.
@@ -181,23 +182,10 @@ fn render(browser: &Path, page: &Path, fragment: &str) -> Rendered {
     }
 }
 
-/// `n` points on the unit sphere (a Fibonacci lattice); they are their own normals.
-fn sphere(n: usize) -> Vec<[f64; 3]> {
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    (0..n)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            let a = golden * i as f64;
-            [r * a.cos(), r * a.sin(), z]
-        })
-        .collect()
-}
-
 /// A sphere with `contacts` contacts (cones `cone`), short trajectories and, optionally,
 /// a hand.
 fn scene(title: &str, contacts: usize, cone: Option<(f64, usize)>, hand: bool) -> Scene {
-    let points = sphere(600);
+    let points = fibonacci_sphere(600);
     let picks: Vec<usize> = (0..contacts).map(|f| (50 + 83 * f) % 580).collect();
     Scene {
         normals: points.clone(),
@@ -325,7 +313,7 @@ fn frictionless_arrows_and_a_bare_object_render() {
     );
     // Only grey points: pixels drawn, none coloured.
     let bare = Scene {
-        points: sphere(600),
+        points: fibonacci_sphere(600),
         title: "bare".into(),
         ..Scene::default()
     };

@@ -1,7 +1,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 //! The hand as the search's feasibility filter.
 
-use fcgrasp_geometry::math::{self, Vec3};
+use fcgrasp_geometry::generators::fibonacci_sphere;
+use fcgrasp_geometry::math;
 use fcgrasp_geometry::FeasibilityFilter;
 use fcgrasp_geometry::{Neighbors, PointSet};
 use fcgrasp_kinematics::{
@@ -11,20 +12,14 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-/// `n` points on a sphere of radius `r` about `(0, 0, z)` (a Fibonacci spiral), outward
-/// normals.
+/// `n` points on a sphere of radius `r` about `(0, 0, z)` (a Fibonacci spiral,
+/// [`fibonacci_sphere`]), outward normals.
 fn sphere(n: usize, r: f64, z: f64) -> PointSet {
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    let mut positions = Vec::with_capacity(n);
-    let mut normals = Vec::with_capacity(n);
-    for i in 0..n {
-        let h = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-        let rho = (1.0 - h * h).sqrt();
-        let a = golden * i as f64;
-        let d: Vec3 = [rho * a.cos(), rho * a.sin(), h];
-        positions.push(math::add([0.0, 0.0, z], math::scale(d, r)));
-        normals.push(d);
-    }
+    let normals = fibonacci_sphere(n);
+    let positions = normals
+        .iter()
+        .map(|&d| math::add([0.0, 0.0, z], math::scale(d, r)))
+        .collect();
     PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap()
 }
 

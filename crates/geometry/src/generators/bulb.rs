@@ -3,9 +3,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use super::quadrature::integrate;
-use super::{
-    check_grid, finish, pole_quads, positive, wrapped_grid_quads, Caps, Generated, Layout, Phase,
-};
+use super::{finish_poles, positive, start_poles, Generated, Phase};
 use crate::error::{GeometryError, GeometryErrorKind};
 
 /// Parameters of [`bulb`], in millimetres.
@@ -26,8 +24,9 @@ use crate::error::{GeometryError, GeometryErrorKind};
 /// ```
 ///
 /// Grid: `theta_i = 2 pi (i + phase) / columns`, `s_j = L (j + 1/2) / rows` (`L` the
-/// curve's length); the end rows ring the poles ([`Caps::Poles`]). Normals are exact: the
-/// meridian tangent `(t_rho, t_z)` turned outward, `(t_z cos theta, t_z sin theta, -t_rho)`.
+/// curve's length); the end rows ring the poles ([`Caps::Poles`](super::Caps::Poles)).
+/// Normals are exact: the meridian tangent `(t_rho, t_z)` turned outward,
+/// `(t_z cos theta, t_z sin theta, -t_rho)`.
 ///
 /// The defaults give an A60-like bulb: a 60 mm glass on an E27-like 27 mm base, 93.1 mm
 /// tall.
@@ -191,11 +190,8 @@ fn curve_at(pieces: &[Piece], mut s: f64) -> ([f64; 2], [f64; 2]) {
 pub fn bulb(params: &BulbParams, seed: u64) -> Result<Generated, GeometryError> {
     let pieces = meridian(params)?;
     let (columns, rows) = (params.columns, params.rows);
-    let len = check_grid(columns, rows, 0)?;
-    let phase = params.phase.resolve(seed)?;
+    let (phase, mut positions, mut normals) = start_poles(columns, rows, params.phase, seed)?;
     let total: f64 = pieces.iter().map(Piece::length).sum();
-    let mut positions = Vec::with_capacity(len);
-    let mut normals = Vec::with_capacity(len);
     for j in 0..rows {
         let ([rho, z], [tr, tz]) = curve_at(&pieces, total * (j as f64 + 0.5) / rows as f64);
         for i in 0..columns {
@@ -216,20 +212,11 @@ pub fn bulb(params: &BulbParams, seed: u64) -> Result<Generated, GeometryError> 
             rho * rho * z * tz
         });
     }
-    let mut faces = wrapped_grid_quads(columns, rows);
-    faces.extend(pole_quads(columns, 0));
-    faces.extend(pole_quads(columns, rows - 1));
-    let layout = Layout {
-        columns,
-        rows,
-        wrap: true,
-        caps: Caps::Poles,
-    };
-    finish(
+    finish_poles(
         positions,
         normals,
-        faces,
-        layout,
+        columns,
+        rows,
         [0.0, 0.0, moment / volume],
     )
 }

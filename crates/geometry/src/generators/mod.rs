@@ -314,6 +314,66 @@ fn finish(
     })
 }
 
+/// The start of a wrapping `columns x rows` grid closed at the poles ([`Caps::Poles`]):
+/// checks the grid ([`check_grid`]), then resolves `phase` for `seed`, and returns the
+/// phase with empty position and normal buffers sized for the grid (see [`finish_poles`]).
+fn start_poles(
+    columns: usize,
+    rows: usize,
+    phase: Phase,
+    seed: u64,
+) -> Result<(f64, Vec<Vec3>, Vec<Vec3>), GeometryError> {
+    let len = check_grid(columns, rows, 0)?;
+    let phase = phase.resolve(seed)?;
+    Ok((phase, Vec::with_capacity(len), Vec::with_capacity(len)))
+}
+
+/// [`finish`] for a wrapping `columns x rows` grid closed at the poles ([`Caps::Poles`]):
+/// the faces are the grid quads, then the [`pole_quads`] of row 0 and of the last row.
+fn finish_poles(
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    columns: usize,
+    rows: usize,
+    center_of_mass: Vec3,
+) -> Result<Generated, GeometryError> {
+    let mut faces = wrapped_grid_quads(columns, rows);
+    faces.extend(pole_quads(columns, 0));
+    faces.extend(pole_quads(columns, rows - 1));
+    let layout = Layout {
+        columns,
+        rows,
+        wrap: true,
+        caps: Caps::Poles,
+    };
+    finish(positions, normals, faces, layout, center_of_mass)
+}
+
+/// `n` points spread evenly over the unit sphere: a Fibonacci lattice (golden-angle spiral).
+///
+/// Point `i` is at height `z = 1 - 2 (i + 1/2) / n` and azimuth `a = i pi (3 - sqrt 5)`:
+/// `(rho cos a, rho sin a, z)` with `rho = sqrt(1 - z^2)`. Being on the unit sphere, each
+/// point is also its own outward normal. Deterministic and seed-free; `n = 0` gives no
+/// points.
+///
+/// ```
+/// use fcgrasp_geometry::generators::fibonacci_sphere;
+/// let points = fibonacci_sphere(100);
+/// assert_eq!(points.len(), 100);
+/// assert!(points.iter().all(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2] - 1.0).abs() < 1e-12));
+/// ```
+pub fn fibonacci_sphere(n: usize) -> Vec<Vec3> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let rho = (1.0 - z * z).sqrt();
+            let a = golden * i as f64;
+            [rho * a.cos(), rho * a.sin(), z]
+        })
+        .collect()
+}
+
 /// The edges `(f[k], f[k + 1])` of every face, cyclically.
 fn face_edges(faces: &[Vec<u32>]) -> impl Iterator<Item = (usize, usize)> + '_ {
     faces.iter().flat_map(|f| {
@@ -349,6 +409,35 @@ mod tests {
             let got: Vec<usize> = g.of(i).iter().map(|&j| j as usize).collect();
             assert_eq!(got, want, "point {i}");
         }
+    }
+
+    #[test]
+    fn fibonacci_sphere_is_an_even_spiral_on_the_unit_sphere() {
+        assert!(fibonacci_sphere(0).is_empty());
+        assert_eq!(fibonacci_sphere(1), vec![[1.0, 0.0, 0.0]]);
+        let n = 500;
+        let points = fibonacci_sphere(n);
+        assert_eq!(points.len(), n);
+        for (i, p) in points.iter().enumerate() {
+            assert!((math::norm(*p) - 1.0).abs() < 1e-12, "point {i}: {p:?}");
+            assert_eq!(p[2], 1.0 - 2.0 * (i as f64 + 0.5) / n as f64, "point {i}");
+        }
+        // Heights strictly decrease from the north pole to the south.
+        assert!(points.windows(2).all(|w| w[1][2] < w[0][2]));
+        // Evenly spread: every octant holds about an eighth of the points.
+        let mut octants = [0usize; 8];
+        for p in &points {
+            let k =
+                usize::from(p[0] > 0.0) + 2 * usize::from(p[1] > 0.0) + 4 * usize::from(p[2] > 0.0);
+            octants[k] += 1;
+        }
+        assert!(
+            octants.iter().all(|&c| (50..=75).contains(&c)),
+            "{octants:?}"
+        );
+        // The centroid is near the centre.
+        let c = points.iter().fold([0.0; 3], |a, p| math::add(a, *p));
+        assert!(math::norm(c) / (n as f64) < 1e-2, "{c:?}");
     }
 
     #[test]

@@ -4,9 +4,7 @@ use std::f64::consts::PI;
 
 use super::quadrature::integrate;
 use super::spline::MonotoneCubic;
-use super::{
-    check_grid, finish, pole_quads, positive, wrapped_grid_quads, Caps, Generated, Layout, Phase,
-};
+use super::{finish_poles, positive, start_poles, Caps, Generated, Layout, Phase};
 use crate::error::{GeometryError, GeometryErrorKind};
 use crate::math::{self, Vec3};
 
@@ -218,10 +216,7 @@ impl Surface {
 pub fn revolved(params: &RevolvedParams, seed: u64) -> Result<Generated, GeometryError> {
     let surface = Surface::new(params)?;
     let (columns, rows) = (params.columns, params.rows);
-    let len = check_grid(columns, rows, 0)?;
-    let phase = params.phase.resolve(seed)?;
-    let mut positions = Vec::with_capacity(len);
-    let mut normals = Vec::with_capacity(len);
+    let (phase, mut positions, mut normals) = start_poles(columns, rows, params.phase, seed)?;
     for j in 0..rows {
         let v = (j as f64 + 0.5) / rows as f64;
         for i in 0..columns {
@@ -231,16 +226,7 @@ pub fn revolved(params: &RevolvedParams, seed: u64) -> Result<Generated, Geometr
             normals.push(n);
         }
     }
-    let mut faces = wrapped_grid_quads(columns, rows);
-    faces.extend(pole_quads(columns, 0));
-    faces.extend(pole_quads(columns, rows - 1));
-    let layout = Layout {
-        columns,
-        rows,
-        wrap: true,
-        caps: Caps::Poles,
-    };
-    finish(positions, normals, faces, layout, surface.centroid())
+    finish_poles(positions, normals, columns, rows, surface.centroid())
 }
 
 /// The smallest normal z-component [`patch`] accepts on its points.

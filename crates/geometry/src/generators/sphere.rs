@@ -2,9 +2,7 @@
 
 use std::f64::consts::PI;
 
-use super::{
-    check_grid, finish, pole_quads, positive, wrapped_grid_quads, Caps, Generated, Layout, Phase,
-};
+use super::{finish_poles, positive, start_poles, Generated, Phase};
 use crate::error::GeometryError;
 
 /// Parameters of [`sphere`]: a latitude-longitude grid.
@@ -43,10 +41,7 @@ impl Default for SphereParams {
 pub fn sphere(params: &SphereParams, seed: u64) -> Result<Generated, GeometryError> {
     let radius = positive("radius", params.radius)?;
     let (columns, rows) = (params.columns, params.rows);
-    let len = check_grid(columns, rows, 0)?;
-    let phase = params.phase.resolve(seed)?;
-    let mut positions = Vec::with_capacity(len);
-    let mut normals = Vec::with_capacity(len);
+    let (phase, mut positions, mut normals) = start_poles(columns, rows, params.phase, seed)?;
     for j in 0..rows {
         let (sp, cp) = (PI * (j as f64 + 0.5) / rows as f64).sin_cos();
         for i in 0..columns {
@@ -56,14 +51,5 @@ pub fn sphere(params: &SphereParams, seed: u64) -> Result<Generated, GeometryErr
             normals.push(n);
         }
     }
-    let mut faces = wrapped_grid_quads(columns, rows);
-    faces.extend(pole_quads(columns, 0));
-    faces.extend(pole_quads(columns, rows - 1));
-    let layout = Layout {
-        columns,
-        rows,
-        wrap: true,
-        caps: Caps::Poles,
-    };
-    finish(positions, normals, faces, layout, [0.0; 3])
+    finish_poles(positions, normals, columns, rows, [0.0; 3])
 }
