@@ -7,6 +7,8 @@ use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 
 use crate::error::Error;
 use crate::report::CheckReport;
+use fcgrasp_search::check_points;
+use fcgrasp_search::SearchError;
 
 /// Tests grasps on one object with one contact model, reusing the wrench table and the
 /// closure tester's memory (so thousands of grasps cost no set-up each).
@@ -71,28 +73,10 @@ impl Checker {
 
     /// Checks that `grasp` names at least one point, every index in range, none twice.
     pub fn validate(&self, grasp: &[usize]) -> Result<(), Error> {
-        if grasp.is_empty() {
-            return Err(Error::invalid("grasp", "a grasp needs at least one point"));
-        }
-        for (f, &p) in grasp.iter().enumerate() {
-            if p >= self.points {
-                return Err(Error::invalid(
-                    "grasp",
-                    format!(
-                        "point {p} (finger {f}) is out of range: the object has {} points (0 to {})",
-                        self.points,
-                        self.points.saturating_sub(1)
-                    ),
-                ));
-            }
-            if let Some(g) = grasp[..f].iter().position(|&q| q == p) {
-                return Err(Error::invalid(
-                    "grasp",
-                    format!("point {p} is repeated (fingers {g} and {f})"),
-                ));
-            }
-        }
-        Ok(())
+        check_points(grasp, self.points).map_err(|e| match e {
+            SearchError::InvalidGrasp { reason } => Error::invalid("grasp", reason),
+            other => other.into(),
+        })
     }
 
     /// The full verdict of `grasp` (validated first).

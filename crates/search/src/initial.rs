@@ -32,6 +32,28 @@ pub(crate) fn check_problem<F: FeasibilityFilter + ?Sized>(
     Ok(())
 }
 
+/// Checks that `grasp` names at least one point, each one of the `points` points of the
+/// object (in range), none twice: the part of a grasp's validity that needs no problem.
+/// [`check_grasp`] and the umbrella's `Checker` both start here.
+pub fn check_points(grasp: &[usize], points: usize) -> Result<(), SearchError> {
+    let bad = |reason: String| Err(SearchError::InvalidGrasp { reason });
+    if grasp.is_empty() {
+        return bad("a grasp needs at least one point".into());
+    }
+    for (f, &p) in grasp.iter().enumerate() {
+        if p >= points {
+            return bad(format!(
+                "point {p} (finger {f}) is out of range: the object has {points} points (0 to {})",
+                points.saturating_sub(1)
+            ));
+        }
+        if let Some(g) = grasp[..f].iter().position(|&q| q == p) {
+            return bad(format!("point {p} is repeated (fingers {g} and {f})"));
+        }
+    }
+    Ok(())
+}
+
 /// Checks that `grasp` has one distinct, allowed, feasible point per finger.
 pub fn check_grasp<F: FeasibilityFilter + ?Sized>(
     problem: &Problem<'_, F>,
@@ -42,16 +64,8 @@ pub fn check_grasp<F: FeasibilityFilter + ?Sized>(
     if grasp.len() != n {
         return bad(format!("{} points for {n} fingers", grasp.len()));
     }
+    check_points(grasp, problem.set.len())?;
     for (f, &p) in grasp.iter().enumerate() {
-        if p >= problem.set.len() {
-            return bad(format!(
-                "finger {f}: point {p} is out of range ({} points)",
-                problem.set.len()
-            ));
-        }
-        if grasp[..f].contains(&p) {
-            return bad(format!("point {p} is taken by two fingers"));
-        }
         if !problem.allowed.mask(f).contains(p) {
             return bad(format!(
                 "finger {f} may not take point {p} (outside its cell)"

@@ -54,7 +54,7 @@ pub use allowed::{AllowedSets, PointMask};
 pub use fcgrasp_geometry::filter::{self, FeasibilityFilter, GraspFilter, NoFilter};
 pub use heuristic::{Heuristic, HeuristicKind, Po, PoMinusPq};
 pub use local::{
-    check_grasp, initial_grasp, Cancel, LocalSearch, Move, Neighborhood, Par, Problem, SearchError,
-    SearchOptions, SearchResult, Status, TraceStep, DEFAULT_MAX_ITERATIONS,
+    check_grasp, check_points, initial_grasp, Cancel, LocalSearch, Move, Neighborhood, Par,
+    Problem, SearchError, SearchOptions, SearchResult, Status, TraceStep, DEFAULT_MAX_ITERATIONS,
 };
 pub use multistart::{multi_start, MultiStartResult};

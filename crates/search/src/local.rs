@@ -19,7 +19,7 @@ use crate::heuristic::Heuristic;
 use crate::initial::check_problem;
 use crate::seed::start_seed;
 
-pub use crate::initial::{check_grasp, initial_grasp, DRAWS_PER_FINGER};
+pub use crate::initial::{check_grasp, check_points, initial_grasp, DRAWS_PER_FINGER};
 pub use crate::options::{
     Cancel, Move, Neighborhood, Par, Problem, SearchError, SearchOptions, SearchResult, Status,
     TraceStep, DEFAULT_MAX_ITERATIONS, LP_WORK, PAR_MIN_WORK,

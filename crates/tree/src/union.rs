@@ -327,8 +327,10 @@ mod tests {
     #[test]
     fn the_runs_closure_options_reach_the_union_tester() {
         let mut union = UnionTest::new(Builtin, ClosureOptions::default());
-        let mut options = ClosureOptions::default();
-        options.fast_path = false;
+        let mut options = ClosureOptions {
+            fast_path: false,
+            ..ClosureOptions::default()
+        };
         options.tolerances.certificate = 1e-7;
         union.set_closure(options);
         assert_eq!(*union.tester.options(), options);
