@@ -4,7 +4,9 @@ use std::time::Duration;
 
 use anyhow::Context;
 use clap::Args;
-use fcgrasp::geometry::{CenterOfMass, LoadOptions, Loaded, NeighborChoice, Resample};
+use fcgrasp::geometry::{
+    CenterOfMass, LoadOptions, Loaded, NeighborChoice, NormalPolicy, Resample,
+};
 use fcgrasp::kinematics::{Hand, LengthUnit, LoadOptions as HandLoadOptions};
 use fcgrasp::lp::{AnySolver, Backend};
 use fcgrasp::wrench::{ContactModel, TorqueScale};
@@ -39,6 +41,17 @@ pub struct ObjectArgs {
     #[arg(long, value_name = "faces|knn:K")]
     pub neighbors: Option<NeighborChoice>,
 
+    /// The normals of an open mesh or point cloud (a closed mesh's are checked against its
+    /// winding): check (refuse normals that look inconsistent or inward), trust (take them
+    /// as given), flip (negate them all), or reorient (make them consistent over the
+    /// neighbour graph and outward).
+    #[arg(
+        long,
+        value_name = "check|trust|flip|reorient",
+        default_value = "check"
+    )]
+    pub normals: NormalPolicy,
+
     /// Draw N points uniformly by area on the mesh's faces instead of using its vertices
     /// (seeded by --seed; neighbours by knn).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
@@ -65,6 +78,7 @@ impl ObjectArgs {
                 points,
                 seed: self.seed,
             }),
+            normals: self.normals,
         }
     }
 

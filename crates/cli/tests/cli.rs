@@ -1622,3 +1622,53 @@ fn example_manifest_shards_cover_every_entry() {
         assert!(["form_closure", "no_solution"].contains(&status), "{l}");
     }
 }
+
+/// A point cloud's inverted or inconsistent normals are refused (exit 2, the way out named),
+/// and `--normals` says what to do instead: `flip` and `reorient` plan on outward normals,
+/// `trust` takes them as given.
+#[test]
+fn suspect_cloud_normals_are_refused_unless_told() {
+    let f = Files::new();
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let (mut inverted, mut half) = (String::new(), String::new());
+    let n = 300;
+    for i in 0..n {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let a = golden * i as f64;
+        let (x, y) = (r * a.cos(), r * a.sin());
+        inverted.push_str(&format!("{x} {y} {z} {} {} {}\n", -x, -y, -z));
+        let s = if i % 2 == 0 { 1.0 } else { -1.0 };
+        half.push_str(&format!("{x} {y} {z} {} {} {}\n", s * x, s * y, s * z));
+    }
+    let inverted = f.write("inverted.txt", &inverted);
+    let half = f.write("half.txt", &half);
+    check_error(
+        &["plan", &inverted, "--friction", "0.5"],
+        2,
+        "normals look inward",
+    );
+    check_error(
+        &["plan", &half, "--friction", "0.5"],
+        2,
+        "normals look inconsistent",
+    );
+    check_error(
+        &["plan", &half, "--friction", "0.5"],
+        2,
+        "--normals reorient",
+    );
+    for (file, policy) in [
+        (&inverted, "flip"),
+        (&inverted, "reorient"),
+        (&half, "reorient"),
+    ] {
+        check_plan(
+            file,
+            &["--friction", "0.5", "--no-trace", "--normals", policy],
+            "form_closure",
+            0,
+        );
+    }
+    json(&["inspect", &half, "--json", "--normals", "trust"]);
+}

@@ -143,6 +143,119 @@ fn millimetres_and_metres_agree() {
     }
 }
 
+/// A box of half-sizes 50 x 30 x 20 (a 5 x 5 grid on each face, kept off the edges),
+/// every coordinate times `factor`.
+fn scaled_box(factor: f64) -> PointSet {
+    let half = [50.0, 30.0, 20.0];
+    let (mut positions, mut normals) = (Vec::new(), Vec::new());
+    for axis in 0..3 {
+        for sign in [-1.0, 1.0] {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            for i in 0..5 {
+                for j in 0..5 {
+                    let mut p = [0.0; 3];
+                    p[axis] = sign * half[axis];
+                    p[u] = half[u] * (-0.8 + 0.4 * i as f64);
+                    p[v] = half[v] * (-0.8 + 0.4 * j as f64);
+                    let mut n = [0.0; 3];
+                    n[axis] = sign;
+                    positions.push(p.map(|x| x * factor));
+                    normals.push(n);
+                }
+            }
+        }
+    }
+    let n = positions.len();
+    PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap()
+}
+
+/// A box grasped with friction is form-closure at every scale a float holds, with the
+/// automatic torque scale: the object's radius is computed without overflow or underflow
+/// (it once gave a false `no_solution` at x 1e155 and x 1e-200).
+#[test]
+fn a_box_is_form_closure_at_any_scale() {
+    for factor in [1e-300, 1e-200, 1e-9, 1.0, 1e3, 1e153, 1e155, 1e300] {
+        let set = scaled_box(factor);
+        let plan = Planner::new(set.clone())
+            .contact_model(ContactModel::frictional(0.5, 8).unwrap())
+            .seed(3)
+            .max_nodes(Some(500))
+            .record_trace(false)
+            .plan()
+            .unwrap();
+        assert_eq!(
+            plan.status,
+            PlanStatus::FormClosure,
+            "x {factor}: {:?}",
+            plan.reason
+        );
+        let rho = plan.torque_scale;
+        let radius = set.radius();
+        assert!(
+            (rho / radius - 1.0).abs() < 1e-12 && radius.is_finite() && radius > 0.0,
+            "x {factor}: rho {rho}, radius {radius}"
+        );
+    }
+}
+
+/// Settings under which verdicts would depend on rounding are refused as input errors: a
+/// torque scale far from the object's radius, a centre of mass far from the points, a
+/// friction coefficient whose cone is numerically a half-space.
+#[test]
+fn ill_conditioned_settings_are_refused() {
+    let sphere = builtin("sphere");
+    let friction = ContactModel::frictional(0.5, 8).unwrap();
+    let radius = sphere.radius();
+    let plan = |set: &PointSet, model: ContactModel, scale: TorqueScale| {
+        Planner::new(set.clone())
+            .contact_model(model)
+            .torque_scale(scale)
+            .max_nodes(Some(50))
+            .plan()
+    };
+    for rho in [radius * 2e4, radius / 2e4, 1e6 * radius] {
+        let e = plan(&sphere, friction, TorqueScale::Fixed(rho)).unwrap_err();
+        assert!(e.is_input_error(), "{e}");
+        assert!(e.to_string().contains("torque scale"), "{e}");
+    }
+    for rho in [radius * 5e3, radius / 5e3, 1.0] {
+        assert!(
+            plan(&sphere, friction, TorqueScale::Fixed(rho)).is_ok(),
+            "rho {rho}"
+        );
+    }
+    let far = PointSet::with_center_of_mass(
+        sphere.positions().to_vec(),
+        sphere.normals().to_vec(),
+        sphere.neighbors().clone(),
+        [3e5 * radius, 0.0, 0.0],
+    )
+    .unwrap();
+    let e = plan(&far, friction, TorqueScale::Auto).unwrap_err();
+    assert!(
+        e.is_input_error() && e.to_string().contains("centre of mass"),
+        "{e}"
+    );
+    let near = PointSet::with_center_of_mass(
+        sphere.positions().to_vec(),
+        sphere.normals().to_vec(),
+        sphere.neighbors().clone(),
+        [100.0 * radius, 0.0, 0.0],
+    )
+    .unwrap();
+    assert!(plan(&near, friction, TorqueScale::Auto).is_ok());
+    for mu in [1e3, 1e154] {
+        let e = ContactModel::frictional(mu, 8).unwrap_err();
+        assert!(e.to_string().contains("at most 100"), "{e}");
+    }
+    assert!(plan(
+        &sphere,
+        ContactModel::frictional(100.0, 8).unwrap(),
+        TorqueScale::Auto
+    )
+    .is_ok());
+}
+
 /// One family of near-degenerate contact sets.
 #[derive(Debug, Clone, Copy)]
 enum Family {

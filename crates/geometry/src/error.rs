@@ -160,6 +160,37 @@ pub enum GeometryErrorKind {
         /// The first inward point.
         first: usize,
     },
+    /// The normals of an open mesh or point cloud look inconsistent or inward
+    /// ([`crate::orient`]).
+    #[error(
+        "the normals look {}: {opposed_edges} of {edges} neighbour pairs have opposed normals, \
+         and {inward} points face the centroid against {outward} facing away; a grasp planned \
+         on them would push the wrong way (use --normals reorient to make them consistent and \
+         outward, --normals flip to negate them all, or --normals trust to take them as given)",
+        if inward > outward { "inward" } else { "inconsistent" }
+    )]
+    SuspectNormals {
+        /// Neighbour edges with opposed normals.
+        opposed_edges: usize,
+        /// Neighbour edges.
+        edges: usize,
+        /// Points whose normal faces the centroid.
+        inward: usize,
+        /// Points whose normal faces away from it.
+        outward: usize,
+    },
+    /// An open mesh's faces wind inward about its vertices' centroid, so the normals
+    /// derived from them point in ([`crate::orient::apply_winding`]).
+    #[error(
+        "the open mesh's faces wind inward (signed volume {volume:.3e} about the vertices' \
+         centroid, in units of the largest coordinate cubed), so the normals derived from them \
+         point in; a grasp planned on them would push the wrong way (use --normals flip to \
+         negate them, or --normals trust to take them as given)"
+    )]
+    InwardWinding {
+        /// The signed volume, coordinates divided by the largest one.
+        volume: f64,
+    },
     /// A point has no normal in the file and no face of non-zero area touches it.
     #[error(
         "point {index} has no normal: the file gives none and no face of non-zero area \

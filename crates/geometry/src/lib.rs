@@ -37,6 +37,7 @@ mod load;
 pub mod math;
 mod mesh;
 mod neighbors;
+pub mod orient;
 mod point_set;
 mod resample;
 
@@ -48,5 +49,6 @@ pub use load::{from_mesh, load, LoadOptions, Loaded, NeighborChoice, Resample, D
 pub use math::Vec3;
 pub use mesh::Mesh;
 pub use neighbors::{Asymmetry, Neighbors};
+pub use orient::NormalPolicy;
 pub use point_set::PointSet;
 pub use resample::{resample_surface, MAX_RESAMPLE};

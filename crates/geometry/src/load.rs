@@ -11,6 +11,7 @@ use crate::graph;
 use crate::io::{self, Format};
 use crate::math::{self, Vec3};
 use crate::mesh::Mesh;
+use crate::orient::{self, NormalPolicy};
 use crate::point_set::PointSet;
 use crate::resample::resample_surface;
 
@@ -76,6 +77,9 @@ pub struct LoadOptions {
     pub neighbors: NeighborChoice,
     /// Resample the surface (default: no, use the mesh's vertices).
     pub resample: Option<Resample>,
+    /// What to do with the normals of an open mesh or a point cloud (default: refuse
+    /// suspicious ones, [`NormalPolicy::Check`]; see [`crate::orient`]).
+    pub normals: NormalPolicy,
 }
 
 /// A loaded object.
@@ -97,6 +101,8 @@ pub struct Loaded {
     pub winding_flipped: bool,
     /// The file format, `None` for a mesh given directly to [`from_mesh`].
     pub format: Option<Format>,
+    /// Normals negated by [`LoadOptions::normals`] (`flip` or `reorient`; 0 otherwise).
+    pub normals_flipped: usize,
 }
 
 /// Reads the file at `path` ([`io::read_mesh`]) and builds the point set ([`from_mesh`]).
@@ -127,7 +133,10 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
 ///    product with the outward area-weighted normal at its vertex is negative points into
 ///    the solid; any such normal is [`GeometryErrorKind::InwardNormals`] (it counts them and
 ///    names the first), because a grasp planned on inverted normals would be silently wrong.
-///    (Open meshes and point clouds have no inside; their normals are taken as given.)
+///    Open meshes and point clouds have no inside: their normals go through
+///    [`LoadOptions::normals`] after the neighbour graph is built, which by default
+///    refuses normals that look inconsistent or inward ([`crate::orient`]): by the faces'
+///    winding when the normals come from it, else by the points and their neighbours.
 /// 5. Neighbours ([`NeighborChoice`]): `Auto` takes the face edges when there are faces and
 ///    no resampling, else `knn:4`.
 /// 6. The centre of mass ([`CenterOfMass::resolve`]) is subtracted.
@@ -202,6 +211,16 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
         (NeighborChoice::Knn(k), _) => graph::knn(&positions, k)?,
     };
 
+    let mut normals = normals;
+    let from_winding = opts.resample.is_some() || mesh.normals.is_none();
+    let normals_flipped = if closed {
+        0
+    } else if !mesh.faces.is_empty() && from_winding {
+        orient::apply_winding(opts.normals, &mesh, &positions, &mut normals, &neighbors)?
+    } else {
+        orient::apply(opts.normals, &positions, &mut normals, &neighbors)?
+    };
+
     let com = opts.center_of_mass.resolve(&mesh, &positions)?;
     let set = PointSet::with_center_of_mass(positions, normals, neighbors, com)?;
     Ok(Loaded {
@@ -212,6 +231,7 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
         dropped_faces: 0,
         winding_flipped,
         format: None,
+        normals_flipped,
     })
 }
 

@@ -198,6 +198,57 @@ impl Mesh {
         self.positions.get(i as usize).copied().unwrap_or([0.0; 3])
     }
 
+    /// For an open mesh: the first pair of faces that traverse a shared edge the same way
+    /// (so their windings, and the normals derived from them, disagree), as
+    /// [`GeometryErrorKind::InconsistentOrientation`]. Boundary edges (one face) and
+    /// non-manifold ones (three or more) say nothing.
+    pub fn check_open_orientation(&self) -> Result<(), GeometryError> {
+        let uses = self.edge_uses();
+        for group in uses.chunk_by(|a, b| (a.lo, a.hi) == (b.lo, b.hi)) {
+            if let [a, b] = group {
+                if a.forward == b.forward {
+                    return Err(GeometryErrorKind::InconsistentOrientation {
+                        reason: format!(
+                            "faces {} and {} both traverse the edge between vertices {} and {}",
+                            a.face, b.face, a.lo, a.hi
+                        ),
+                    }
+                    .into());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The signed volume of the cone from the vertices' centroid over the faces (as
+    /// [`signed_volume`](Self::signed_volume), but about the centroid, which an open mesh
+    /// needs: its value depends on the apex), coordinates divided by the largest one so it
+    /// neither overflows nor underflows. Positive when the faces wind outward about the
+    /// centroid.
+    pub fn signed_volume_about_centroid(&self) -> f64 {
+        let scale = self
+            .positions
+            .iter()
+            .map(|&p| math::norm_robust(p))
+            .fold(0.0, f64::max);
+        if !(scale > 0.0 && scale.is_finite()) || self.positions.is_empty() {
+            return 0.0;
+        }
+        let k = self.positions.len() as f64;
+        let mut c = [0.0; 3];
+        for p in &self.positions {
+            for a in 0..3 {
+                c[a] += p[a] / scale / k;
+            }
+        }
+        self.triangles()
+            .map(|t| {
+                let [a, b, d] = t.map(|i| math::sub(math::scale(self.vertex(i), 1.0 / scale), c));
+                math::dot(a, math::cross(b, d)) / 6.0
+            })
+            .sum()
+    }
+
     /// The signed volume enclosed by the faces, by the divergence theorem:
     /// ```text
     /// V = sum over fan triangles (a, b, c) of ((a - o) . ((b - o) x (c - o))) / 6

@@ -141,7 +141,7 @@ impl PointSet {
     pub fn radius(&self) -> f64 {
         self.positions
             .iter()
-            .map(|&p| math::norm(p))
+            .map(|&p| math::norm_robust(p))
             .fold(0.0, f64::max)
     }
 

@@ -181,6 +181,7 @@ fn opts(com: CenterOfMass, nb: NeighborChoice, resample: Option<Resample>) -> Lo
         center_of_mass: com,
         neighbors: nb,
         resample,
+        ..LoadOptions::default()
     }
 }
 
@@ -422,4 +423,56 @@ fn ply_round_trip() {
     write_ply_to(&mut y, &loaded.set, &loaded.mesh.faces).unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), x);
     assert_eq!(x, y);
+}
+
+/// An open mesh's derived normals are checked by its winding: outward passes, inward is
+/// refused (or flipped, or reoriented, on request), inconsistent is refused (or reoriented);
+/// a thin-walled open mesh (an open box inside an open box) passes although its inner
+/// wall faces the centroid.
+#[test]
+fn open_meshes_are_checked_by_their_winding() {
+    use fcgrasp_geometry::NormalPolicy;
+    let policy = |normals| LoadOptions {
+        normals,
+        ..LoadOptions::default()
+    };
+    let mut open = cuboid([-1.0; 3], [1.0; 3]);
+    open.faces.remove(1); // the top, z = 1
+    let outward = from_mesh(open.clone(), &policy(NormalPolicy::Check)).unwrap();
+    assert_eq!(outward.normals_flipped, 0);
+    let mut inward = open.clone();
+    inward.faces.iter_mut().for_each(|f| f.reverse());
+    let e = from_mesh(inward.clone(), &policy(NormalPolicy::Check)).unwrap_err();
+    assert!(
+        matches!(e.kind(), GeometryErrorKind::InwardWinding { volume } if *volume < 0.0),
+        "{e}"
+    );
+    for p in [NormalPolicy::Flip, NormalPolicy::Reorient] {
+        let l = from_mesh(inward.clone(), &policy(p)).unwrap();
+        assert_eq!(l.normals_flipped, 8, "{p:?}");
+        assert_eq!(l.set.normals(), outward.set.normals(), "{p:?}");
+    }
+    assert!(from_mesh(inward, &policy(NormalPolicy::Trust)).is_ok());
+    let mut mixed = open.clone();
+    mixed.faces[0].reverse();
+    let e = from_mesh(mixed.clone(), &policy(NormalPolicy::Check)).unwrap_err();
+    assert!(
+        matches!(e.kind(), GeometryErrorKind::InconsistentOrientation { .. }),
+        "{e}"
+    );
+    assert!(from_mesh(mixed, &policy(NormalPolicy::Reorient)).is_ok());
+    // A cup: the open box, and inside it a smaller one wound to face the cavity.
+    let mut cup = open.clone();
+    let mut inner = cuboid([-0.9, -0.9, -0.9], [0.9, 0.9, 1.0]);
+    inner.faces.remove(1);
+    inner.faces.iter_mut().for_each(|f| f.reverse());
+    let base = cup.positions.len() as u32;
+    cup.positions.extend(inner.positions);
+    cup.faces.extend(
+        inner
+            .faces
+            .into_iter()
+            .map(|f| f.into_iter().map(|i| i + base).collect()),
+    );
+    assert!(from_mesh(cup, &policy(NormalPolicy::Check)).is_ok());
 }

@@ -50,6 +50,30 @@ pub fn norm(a: Vec3) -> f64 {
     dot(a, a).sqrt()
 }
 
+/// `||a||` without overflow or underflow: the plain [`norm`] where its square is safely in
+/// range (the result then agrees with it bit for bit), else the largest coordinate times
+/// the norm of `a` divided by it. Finite for every finite `a` (up to `sqrt 3 * f64::MAX`,
+/// which overflows only for coordinates within a factor 1.7 of `f64::MAX`).
+#[inline]
+pub fn norm_robust(a: Vec3) -> f64 {
+    let n = norm(a);
+    if n.is_finite() && n >= ROBUST_NORM_MIN {
+        return n;
+    }
+    if !is_finite(a) {
+        return n;
+    }
+    let m = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if m == 0.0 {
+        return 0.0;
+    }
+    m * norm(scale(a, 1.0 / m))
+}
+
+/// Below this, [`norm_robust`] rescales: the squares of coordinates near it (1e-300) are
+/// still normal numbers, and anything smaller may have lost bits to underflow.
+const ROBUST_NORM_MIN: f64 = 1e-150;
+
 /// `a / ||a||`, or `None` when a coordinate is not finite or `||a||` is at most
 /// [`MIN_NORMAL_LENGTH`]. A finite vector whose norm overflows (coordinates near 1e300) is
 /// first divided by its largest coordinate, so its direction is kept.
@@ -87,6 +111,19 @@ mod tests {
     }
 
     use super::*;
+
+    #[test]
+    fn robust_norms_survive_any_finite_scale() {
+        for s in [1e-300, 1e-200, 1e-160, 1e-3, 1.0, 1e3, 1e155, 1e300] {
+            let n = norm_robust([3.0 * s, 4.0 * s, 0.0]);
+            assert!((n / (5.0 * s) - 1.0).abs() < 1e-15, "scale {s}: {n}");
+        }
+        // In the normal range it is the plain norm, bit for bit.
+        let a = [0.1, -2.7, 3.3];
+        assert_eq!(norm_robust(a).to_bits(), norm(a).to_bits());
+        assert_eq!(norm_robust([0.0; 3]), 0.0);
+        assert!(norm_robust([f64::NAN, 0.0, 0.0]).is_nan());
+    }
 
     #[test]
     fn cross_is_right_handed() {

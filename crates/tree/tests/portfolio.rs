@@ -311,4 +311,3 @@ fn whole_grasp_filters_are_respected_and_qualify_the_proof() {
         none.outcome
     );
 }
-

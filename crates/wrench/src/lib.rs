@@ -32,6 +32,9 @@
 //! Form-closure verdicts do not depend on `rho` (scaling the torque rows is an invertible
 //! linear map of wrench space); the search heuristics do, and the automatic choice
 //! ([`TorqueScale::Auto`], the object's radius) makes them independent of the object's units.
+//! In floating point that independence holds while the torque rows stay within a factor
+//! [`MAX_TORQUE_SCALE_RATIO`] of the force rows and the centre of mass near the points
+//! ([`MIN_SPREAD_RATIO`]); a table outside those ranges is refused rather than built.
 //!
 //! # Example
 //! ```
@@ -66,6 +69,31 @@ pub const MIN_CONE_SIDES: usize = 3;
 /// The largest number of friction-cone sides accepted (a sanity bound on table size).
 pub const MAX_CONE_SIDES: usize = 1024;
 
+/// The largest friction coefficient accepted: a cone half-angle of `atan(100)`, 89.4
+/// degrees. Beyond it the cone is numerically a half-space: a normalised edge
+/// `(n + mu t) / |n + mu t|` keeps its normal component only to about `1 / mu`, and at
+/// `mu = 1e154` that component is lost entirely (the table's rank collapses).
+pub const MAX_FRICTION: f64 = 100.0;
+
+/// The torque scale must lie within this factor of the object's radius (`rho / R` and
+/// `R / rho` at most this). The closure test decides rank relative to the whole wrench
+/// matrix (`Tolerances::rank` 1e-6): torque rows `R / rho` times the force rows' size are
+/// then at least 1e-4 of them, two orders above that tolerance. Verdicts do not depend on
+/// `rho` in exact arithmetic; outside this range they would in floating point.
+pub const MAX_TORQUE_SCALE_RATIO: f64 = 1e4;
+
+/// The points' spread about their own centroid must be at least this fraction of their
+/// radius about the centre of mass (at most about 1000 object sizes away). Farther, the
+/// torques are dominated by the offset (`(r - d) x f` with `|d| >> |r|`) and the object's
+/// own shape survives in them only to that fraction, so verdicts would depend on rounding.
+/// Points whose spread is below [`COINCIDENT_SPREAD_RATIO`] of their radius are one contact
+/// location, not a shape, and pass (no grasp on them is form-closure with any margin).
+pub const MIN_SPREAD_RATIO: f64 = 1e-3;
+
+/// Points within this fraction of their radius of their centroid coincide (see
+/// [`MIN_SPREAD_RATIO`]).
+pub const COINCIDENT_SPREAD_RATIO: f64 = 1e-9;
+
 /// How a finger touches the object.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ContactModel {
@@ -96,6 +124,9 @@ impl ContactModel {
             ContactModel::Frictional { mu, cone_sides } => {
                 if !(mu.is_finite() && mu > 0.0) {
                     return Err(WrenchError::BadFriction(mu));
+                }
+                if mu > MAX_FRICTION {
+                    return Err(WrenchError::FrictionTooLarge(mu));
                 }
                 if !(MIN_CONE_SIDES..=MAX_CONE_SIDES).contains(&cone_sides) {
                     return Err(WrenchError::BadConeSides(cone_sides));
@@ -152,7 +183,10 @@ impl TorqueScale {
     pub fn resolve_for(&self, positions: &[Vec3]) -> Result<f64, WrenchError> {
         match *self {
             TorqueScale::Auto => {
-                let r = positions.iter().map(|&p| math::norm(p)).fold(0.0, f64::max);
+                let r = positions
+                    .iter()
+                    .map(|&p| math::norm_robust(p))
+                    .fold(0.0, f64::max);
                 Ok(if r > 0.0 && r.is_finite() { r } else { 1.0 })
             }
             TorqueScale::Fixed(rho) if rho.is_finite() && rho > 0.0 => Ok(rho),
@@ -168,9 +202,28 @@ pub enum WrenchError {
     /// The friction coefficient is not a finite positive number.
     #[error("friction coefficient must be finite and > 0, got {0}")]
     BadFriction(f64),
+    /// The friction coefficient is above [`MAX_FRICTION`].
+    #[error("friction coefficient must be at most {MAX_FRICTION} (a cone half-angle of 89.4 degrees; a larger cone is numerically a half-space), got {0:e}")]
+    FrictionTooLarge(f64),
     /// The cone has too few or too many sides.
     #[error("friction cone needs {MIN_CONE_SIDES} to {MAX_CONE_SIDES} sides, got {0}")]
     BadConeSides(usize),
+    /// The torque scale is too far from the object's radius ([`MAX_TORQUE_SCALE_RATIO`]).
+    #[error("torque scale {rho} is too far from the object's radius {radius} (at most a factor {MAX_TORQUE_SCALE_RATIO} either way, or verdicts would depend on rounding); use the automatic scale")]
+    IllConditionedTorqueScale {
+        /// The torque scale given.
+        rho: f64,
+        /// The object's radius about its centre of mass.
+        radius: f64,
+    },
+    /// The centre of mass is too far from the points ([`MIN_SPREAD_RATIO`]).
+    #[error("the centre of mass is {radius} from the points, which span only {spread} about their centroid (at most {} times their spread): verdicts would depend on rounding", 1.0 / MIN_SPREAD_RATIO)]
+    FarCenterOfMass {
+        /// The points' radius about the centre of mass.
+        radius: f64,
+        /// Their radius about their own centroid.
+        spread: f64,
+    },
     /// The torque scale is not a finite positive number.
     #[error("torque scale must be finite and > 0, got {0}")]
     BadTorqueScale(f64),
@@ -241,6 +294,43 @@ pub fn cone_edges(v: Vec3, mu: f64, m: usize) -> impl Iterator<Item = Vec3> {
 pub fn wrench_of(r: Vec3, f: Vec3, rho: f64) -> Wrench {
     let t = math::cross(r, f);
     [f[0], f[1], f[2], t[0] / rho, t[1] / rho, t[2] / rho]
+}
+
+/// Refuses a torque scale or a centre of mass for which verdicts would depend on rounding
+/// ([`MAX_TORQUE_SCALE_RATIO`], [`MIN_SPREAD_RATIO`]). A single point, or points all at the
+/// centre, pass.
+fn check_conditioning(positions: &[Vec3], rho: f64) -> Result<(), WrenchError> {
+    let radius = positions
+        .iter()
+        .map(|&p| math::norm_robust(p))
+        .fold(0.0, f64::max);
+    // A zero or non-finite radius (a NaN cannot reach here: positions are checked) passes.
+    if radius.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || positions.len() < 2 {
+        return Ok(());
+    }
+    let ratio = radius / rho;
+    if !(1.0 / MAX_TORQUE_SCALE_RATIO..=MAX_TORQUE_SCALE_RATIO).contains(&ratio) {
+        return Err(WrenchError::IllConditionedTorqueScale { rho, radius });
+    }
+    // The centroid, from positions scaled by the radius (no overflow at any scale).
+    let k = positions.len() as f64;
+    let mut c = [0.0; 3];
+    for p in positions {
+        for a in 0..3 {
+            c[a] += p[a] / radius / k;
+        }
+    }
+    let spread = positions
+        .iter()
+        .map(|&p| math::norm_robust(math::sub(math::scale(p, 1.0 / radius), c)))
+        .fold(0.0, f64::max);
+    if spread < MIN_SPREAD_RATIO && spread > COINCIDENT_SPREAD_RATIO {
+        return Err(WrenchError::FarCenterOfMass {
+            radius,
+            spread: spread * radius,
+        });
+    }
+    Ok(())
 }
 
 /// See [`WrenchTable::extremes`].
@@ -339,6 +429,7 @@ impl WrenchTable {
         model: ContactModel,
         rho: f64,
     ) -> Result<Self, WrenchError> {
+        check_conditioning(positions, rho)?;
         let m = model.wrenches_per_contact();
         let total = positions
             .len()

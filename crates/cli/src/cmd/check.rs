@@ -132,7 +132,8 @@ fn text(r: &CheckReport) -> String {
     let _ = writeln!(
         s,
         "pq                     {}",
-        v.pq.filter(|x| x.is_finite()).map_or("null (unbounded)".into(), num)
+        v.pq.filter(|x| x.is_finite())
+            .map_or("null (unbounded)".into(), num)
     );
     let _ = writeln!(s, "rank                   {}", v.rank);
     let _ = writeln!(

@@ -1,0 +1,361 @@
+//! The orientation of normals without an inside: open meshes and point clouds.
+//!
+//! A closed mesh says which side is out (its winding and signed volume, rule 4 of
+//! [`from_mesh`](crate::from_mesh)); an open mesh or a cloud of points with normals does
+//! not, and a grasp planned on inverted normals is silently wrong: every contact pushes the
+//! wrong way. Two statistics over the loaded points and their neighbour graph catch it:
+//!
+//! - **inconsistency**: the fraction of neighbour edges `(i, j)` with `n_i . n_j <
+//!   -`[`OPPOSED_COSINE`] (normals more than 120 degrees apart). A smooth surface sampled
+//!   densely enough has almost none; a cloud with a share of its normals flipped has about
+//!   twice that share times one minus it. Above [`MAX_INCONSISTENT`], with more than
+//!   [`MAX_INCONSISTENT`] of the points also facing the centroid (below), the normals are
+//!   called inconsistent. (A coarse cloud links points across a thin or flat object, whose
+//!   outward normals are opposed: every one of them faces away from the centroid.)
+//! - **inwardness**: with `c` the points' centroid, how many points have `n . (p - c) < 0`
+//!   against how many have it `> 0` (each beyond a relative `1e-9` of the radius). Outward
+//!   normals of anything roughly convex mostly point away from the centroid; more inward
+//!   than outward points call the normals inward.
+//!
+//! [`NormalPolicy`] says what loading does about it: refuse (the default), trust the file,
+//! flip every normal, or reorient (propagate one orientation over the neighbour graph,
+//! each component started outward at its point farthest from the centroid).
+//!
+//! A concave scan (the inside of a bowl seen from above) or a surface whose sampling is
+//! coarser than its thickness can trip the check; `trust` takes such input as given.
+
+use std::collections::VecDeque;
+use std::str::FromStr;
+
+use crate::error::{GeometryError, GeometryErrorKind};
+use crate::math::{self, Vec3};
+use crate::mesh::Mesh;
+use crate::neighbors::Neighbors;
+
+/// Neighbour normals with a cosine below minus this (more than 120 degrees apart) count as
+/// opposed.
+pub const OPPOSED_COSINE: f64 = 0.5;
+
+/// More than this fraction of opposed neighbour edges makes the normals inconsistent.
+pub const MAX_INCONSISTENT: f64 = 0.1;
+
+/// What loading does with the normals of an open mesh or a point cloud.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NormalPolicy {
+    /// Refuse normals that look inconsistent or inward ([`GeometryErrorKind::SuspectNormals`]).
+    #[default]
+    Check,
+    /// Take them as given.
+    Trust,
+    /// Negate every normal (the file's point inward), then take them as given.
+    Flip,
+    /// Make them consistent over the neighbour graph and outward ([`reorient`]).
+    Reorient,
+}
+
+impl FromStr for NormalPolicy {
+    type Err = GeometryError;
+
+    /// `check`, `trust`, `flip` or `reorient`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "check" => Ok(NormalPolicy::Check),
+            "trust" => Ok(NormalPolicy::Trust),
+            "flip" => Ok(NormalPolicy::Flip),
+            "reorient" => Ok(NormalPolicy::Reorient),
+            other => Err(GeometryErrorKind::InvalidParameter {
+                name: "normals",
+                message: format!("'{other}': expected check, trust, flip or reorient"),
+            }
+            .into()),
+        }
+    }
+}
+
+/// The two statistics of the module docs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Orientation {
+    /// Neighbour edges (each counted once) whose normals are opposed.
+    pub opposed_edges: usize,
+    /// Neighbour edges.
+    pub edges: usize,
+    /// Points whose normal points toward the centroid.
+    pub inward: usize,
+    /// Points whose normal points away from it.
+    pub outward: usize,
+}
+
+impl Orientation {
+    /// Whether the normals look inconsistent: over [`MAX_INCONSISTENT`] of the neighbour
+    /// edges opposed, and over that fraction of the points facing the centroid.
+    pub fn inconsistent(&self) -> bool {
+        let signed = (self.inward + self.outward) as f64;
+        self.opposed_edges as f64 > MAX_INCONSISTENT * self.edges as f64
+            && self.inward as f64 > MAX_INCONSISTENT * signed
+    }
+
+    /// Whether the normals look inward (more inward points than outward ones).
+    pub fn inward(&self) -> bool {
+        self.inward > self.outward
+    }
+}
+
+/// The statistics of `normals` at `positions` over `neighbors`.
+pub fn orientation(positions: &[Vec3], normals: &[Vec3], neighbors: &Neighbors) -> Orientation {
+    let mut opposed_edges = 0;
+    let mut edges = 0;
+    for i in 0..positions.len().min(neighbors.len()) {
+        for &j in neighbors.of(i) {
+            let j = j as usize;
+            if j <= i || j >= normals.len() {
+                continue;
+            }
+            edges += 1;
+            if math::dot(unit(normals[i]), unit(normals[j])) < -OPPOSED_COSINE {
+                opposed_edges += 1;
+            }
+        }
+    }
+    let (c, radius) = centroid_and_radius(positions);
+    // Relative to the coordinates' magnitude as well, so that points which coincide up to
+    // rounding count neither way.
+    let scale = positions
+        .iter()
+        .map(|&p| math::norm_robust(p))
+        .fold(radius, f64::max);
+    let tol = 1e-9 * scale;
+    let (mut inward, mut outward) = (0, 0);
+    for (p, n) in positions.iter().zip(normals) {
+        let d = math::dot(unit(*n), math::sub(*p, c));
+        if d < -tol {
+            inward += 1;
+        } else if d > tol {
+            outward += 1;
+        }
+    }
+    Orientation {
+        opposed_edges,
+        edges,
+        inward,
+        outward,
+    }
+}
+
+/// Orients `normals` consistently over `neighbors` and outward: per connected component, the
+/// point farthest from the centroid gets the orientation with `n . (p - c) >= 0`, and a
+/// breadth-first walk flips every neighbour whose normal opposes (`n_i . n_j < 0`) the one
+/// it was reached from. Returns how many normals were negated.
+pub fn reorient(positions: &[Vec3], normals: &mut [Vec3], neighbors: &Neighbors) -> usize {
+    let n = positions.len().min(normals.len()).min(neighbors.len());
+    let (c, _) = centroid_and_radius(positions);
+    let mut order: Vec<usize> = (0..n).collect();
+    let far = |i: usize| math::norm_robust(math::sub(positions[i], c));
+    order.sort_by(|&a, &b| far(b).total_cmp(&far(a)).then(a.cmp(&b)));
+    let mut seen = vec![false; n];
+    let mut flipped = 0;
+    let mut queue = VecDeque::new();
+    for &start in &order {
+        if seen[start] {
+            continue;
+        }
+        seen[start] = true;
+        if math::dot(normals[start], math::sub(positions[start], c)) < 0.0 {
+            normals[start] = math::scale(normals[start], -1.0);
+            flipped += 1;
+        }
+        queue.push_back(start);
+        while let Some(i) = queue.pop_front() {
+            for &j in neighbors.of(i) {
+                let j = j as usize;
+                if j >= n || seen[j] {
+                    continue;
+                }
+                seen[j] = true;
+                if math::dot(normals[i], normals[j]) < 0.0 {
+                    normals[j] = math::scale(normals[j], -1.0);
+                    flipped += 1;
+                }
+                queue.push_back(j);
+            }
+        }
+    }
+    flipped
+}
+
+/// Applies `policy` to `normals` (unit normals of an open mesh or a point cloud). Returns
+/// how many normals it negated.
+pub fn apply(
+    policy: NormalPolicy,
+    positions: &[Vec3],
+    normals: &mut [Vec3],
+    neighbors: &Neighbors,
+) -> Result<usize, GeometryError> {
+    match policy {
+        NormalPolicy::Trust => Ok(0),
+        NormalPolicy::Flip => {
+            normals.iter_mut().for_each(|v| *v = math::scale(*v, -1.0));
+            Ok(normals.len())
+        }
+        NormalPolicy::Reorient => Ok(reorient(positions, normals, neighbors)),
+        NormalPolicy::Check => {
+            let o = orientation(positions, normals, neighbors);
+            if o.inconsistent() || o.inward() {
+                return Err(GeometryErrorKind::SuspectNormals {
+                    opposed_edges: o.opposed_edges,
+                    edges: o.edges,
+                    inward: o.inward,
+                    outward: o.outward,
+                }
+                .into());
+            }
+            Ok(0)
+        }
+    }
+}
+
+/// `v` normalised (or as is when it cannot be: loading refuses such normals anyway).
+fn unit(v: Vec3) -> Vec3 {
+    math::normalize(v).unwrap_or(v)
+}
+
+/// [`apply`] for an open mesh whose normals come from its faces' winding (derived at the
+/// vertices, or the faces' own when resampling): the winding must be consistent
+/// ([`Mesh::check_open_orientation`]) and outward about the vertices' centroid
+/// ([`Mesh::signed_volume_about_centroid`] not below `-`[`MIN_OPEN_VOLUME`]). No
+/// neighbour statistics: a thin-walled mesh (a cup) links points across its wall whose
+/// outward normals are opposed, and its inner wall faces the centroid, both rightly.
+pub fn apply_winding(
+    policy: NormalPolicy,
+    mesh: &Mesh,
+    positions: &[Vec3],
+    normals: &mut [Vec3],
+    neighbors: &Neighbors,
+) -> Result<usize, GeometryError> {
+    let hint = "use --normals reorient to make them consistent and outward, --normals flip to \
+                negate them all, or --normals trust to take them as given";
+    match policy {
+        NormalPolicy::Trust | NormalPolicy::Flip => apply(policy, positions, normals, neighbors),
+        NormalPolicy::Check => {
+            if let Err(e) = mesh.check_open_orientation() {
+                return Err(GeometryErrorKind::InconsistentOrientation {
+                    reason: format!("{e}; the normals derived from it disagree ({hint})"),
+                }
+                .into());
+            }
+            let volume = mesh.signed_volume_about_centroid();
+            if volume < -MIN_OPEN_VOLUME {
+                return Err(GeometryErrorKind::InwardWinding { volume }.into());
+            }
+            Ok(0)
+        }
+        NormalPolicy::Reorient => {
+            if mesh.check_open_orientation().is_err() {
+                return Ok(reorient(positions, normals, neighbors));
+            }
+            if mesh.signed_volume_about_centroid() < -MIN_OPEN_VOLUME {
+                normals.iter_mut().for_each(|v| *v = math::scale(*v, -1.0));
+                return Ok(normals.len());
+            }
+            Ok(0)
+        }
+    }
+}
+
+/// An open mesh winds inward when its signed volume about the vertices' centroid (in
+/// coordinates divided by the largest one) is below minus this; a nearly flat sheet, whose
+/// volume is about 0, says nothing.
+pub const MIN_OPEN_VOLUME: f64 = 1e-9;
+
+/// The points' centroid and their largest distance from it (scaled so neither overflows).
+fn centroid_and_radius(positions: &[Vec3]) -> (Vec3, f64) {
+    let scale = positions
+        .iter()
+        .map(|&p| math::norm_robust(p))
+        .fold(0.0, f64::max);
+    if positions.is_empty() || !(scale > 0.0 && scale.is_finite()) {
+        return ([0.0; 3], 0.0);
+    }
+    let k = positions.len() as f64;
+    let mut c = [0.0; 3];
+    for p in positions {
+        for a in 0..3 {
+            c[a] += p[a] / scale / k;
+        }
+    }
+    let c = math::scale(c, scale);
+    let radius = positions
+        .iter()
+        .map(|&p| math::norm_robust(math::sub(p, c)))
+        .fold(0.0, f64::max);
+    (c, radius)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::generators::fibonacci_sphere;
+    use crate::graph::knn;
+
+    /// A sphere cloud of `n` points with outward normals, offset from the origin, and its
+    /// `knn:6` graph.
+    fn sphere(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Neighbors) {
+        let d = fibonacci_sphere(n);
+        let positions: Vec<Vec3> = d
+            .iter()
+            .map(|&v| math::add(math::scale(v, 30.0), [5.0, -2.0, 7.0]))
+            .collect();
+        let g = knn(&positions, 6).unwrap();
+        (positions, d, g)
+    }
+
+    #[test]
+    fn outward_normals_pass_and_inverted_ones_are_refused() {
+        let (p, n, g) = sphere(400);
+        let mut ok = n.clone();
+        assert_eq!(apply(NormalPolicy::Check, &p, &mut ok, &g).unwrap(), 0);
+        let o = orientation(&p, &n, &g);
+        assert_eq!((o.opposed_edges, o.inward), (0, 0));
+        // Every normal inverted: consistent, but inward.
+        let mut inverted: Vec<Vec3> = n.iter().map(|&v| math::scale(v, -1.0)).collect();
+        let e = apply(NormalPolicy::Check, &p, &mut inverted.clone(), &g).unwrap_err();
+        assert!(e.to_string().contains("inward"), "{e}");
+        assert_eq!(
+            apply(NormalPolicy::Flip, &p, &mut inverted, &g).unwrap(),
+            400
+        );
+        assert_eq!(inverted, n);
+        // Every other normal inverted: inconsistent.
+        let mut half: Vec<Vec3> = n
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| if i % 2 == 0 { v } else { math::scale(v, -1.0) })
+            .collect();
+        let e = apply(NormalPolicy::Check, &p, &mut half.clone(), &g).unwrap_err();
+        assert!(e.to_string().contains("inconsistent"), "{e}");
+        // Trust takes them as given; reorient makes them all outward again.
+        let mut trusted = half.clone();
+        assert_eq!(apply(NormalPolicy::Trust, &p, &mut trusted, &g).unwrap(), 0);
+        assert_eq!(trusted, half);
+        assert_eq!(
+            apply(NormalPolicy::Reorient, &p, &mut half, &g).unwrap(),
+            200
+        );
+        assert_eq!(half, n);
+        let mut all_in: Vec<Vec3> = n.iter().map(|&v| math::scale(v, -1.0)).collect();
+        assert_eq!(reorient(&p, &mut all_in, &g), 400);
+        assert_eq!(all_in, n);
+    }
+
+    #[test]
+    fn policies_parse() {
+        assert_eq!(
+            "reorient".parse::<NormalPolicy>().unwrap(),
+            NormalPolicy::Reorient
+        );
+        assert_eq!(
+            " trust ".parse::<NormalPolicy>().unwrap(),
+            NormalPolicy::Trust
+        );
+        assert!("inward".parse::<NormalPolicy>().is_err());
+    }
+}
