@@ -20,7 +20,8 @@ pub const DEFAULT_CONE_SIDES: usize = 8;
 /// An OBJECT and the flags that say how to load it.
 #[derive(Debug, Args)]
 pub struct ObjectArgs {
-    /// The object: a file (PLY, OBJ, STL, OFF, or text with columns x y z nx ny nz) or
+    /// The object: a file (PLY, OBJ, STL, OFF, or text with columns x y z nx ny nz, or
+    /// x y z with --normals estimate) or
     /// builtin:NAME (revolved, patch, airfoil, sphere, bulb).
     #[arg(value_name = "OBJECT")]
     pub object: String,
@@ -43,11 +44,12 @@ pub struct ObjectArgs {
 
     /// The normals of an open mesh or point cloud (a closed mesh's are checked against its
     /// winding): check (refuse normals that look inconsistent or inward), trust (take them
-    /// as given), flip (negate them all), or reorient (make them consistent over the
-    /// neighbour graph and outward).
+    /// as given), flip (negate them all), reorient (make them consistent over the neighbour
+    /// graph and outward), or estimate[:K] (from the points: local PCA over the K nearest,
+    /// default 16, oriented consistently and outward; for clouds without normals).
     #[arg(
         long,
-        value_name = "check|trust|flip|reorient",
+        value_name = "check|trust|flip|reorient|estimate[:K]",
         default_value = "check"
     )]
     pub normals: NormalPolicy,

@@ -1672,3 +1672,59 @@ fn suspect_cloud_normals_are_refused_unless_told() {
     }
     json(&["inspect", &half, "--json", "--normals", "trust"]);
 }
+
+/// A three-column cloud (points without normals) plans in one command with `--normals
+/// estimate`; without it the message says so.
+#[test]
+fn a_cloud_without_normals_plans_with_estimated_normals() {
+    let f = Files::new();
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let mut text = String::from("# x y z\n");
+    let n = 500;
+    for i in 0..n {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        let r = (1.0 - z * z).sqrt();
+        let a = golden * i as f64;
+        text.push_str(&format!(
+            "{} {} {}\n",
+            40.0 * r * a.cos(),
+            30.0 * r * a.sin(),
+            20.0 * z
+        ));
+    }
+    let cloud = f.write("cloud.txt", &text);
+    check_error(
+        &["plan", &cloud, "--friction", "0.5"],
+        2,
+        "--normals estimate",
+    );
+    let v = check_plan(
+        &cloud,
+        &["--friction", "0.5", "--no-trace", "--normals", "estimate"],
+        "form_closure",
+        0,
+    );
+    // Every contact's estimated normal points out of the ellipsoid.
+    for c in v["contacts"].as_array().unwrap() {
+        let p: Vec<f64> = (0..3).map(|k| c["position"][k].as_f64().unwrap()).collect();
+        let nrm: Vec<f64> = (0..3).map(|k| c["normal"][k].as_f64().unwrap()).collect();
+        let grad = [p[0] / 1600.0, p[1] / 900.0, p[2] / 400.0];
+        assert!(
+            grad.iter().zip(&nrm).map(|(a, b)| a * b).sum::<f64>() > 0.0,
+            "{c}"
+        );
+    }
+    check_plan(
+        &cloud,
+        &["--friction", "0.5", "--no-trace", "--normals", "estimate:8"],
+        "form_closure",
+        0,
+    );
+    check_error(
+        &["plan", &cloud, "--normals", "estimate:2"],
+        2,
+        "estimate:K",
+    );
+    let mixed = f.write("mixed.txt", "0 0 0\n1 0 0 1 0 0\n");
+    check_error(&["inspect", &mixed], 2, "three numbers");
+}

@@ -191,6 +191,17 @@ pub enum GeometryErrorKind {
         /// The signed volume, coordinates divided by the largest one.
         volume: f64,
     },
+    /// A point cloud without normals (a three-column text file), loaded without
+    /// estimating them.
+    #[error(
+        "the {points} points have no normals (the file gives none and has no faces); estimate \
+         them with --normals estimate (local PCA over the nearest neighbours, oriented \
+         consistently and outward)"
+    )]
+    MissingNormals {
+        /// The number of points.
+        points: usize,
+    },
     /// A point has no normal in the file and no face of non-zero area touches it.
     #[error(
         "point {index} has no normal: the file gives none and no face of non-zero area \

@@ -29,6 +29,7 @@
 
 pub mod com;
 pub mod error;
+pub mod estimate;
 pub mod filter;
 pub mod generators;
 pub mod graph;

@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use crate::com::CenterOfMass;
 use crate::error::{GeometryError, GeometryErrorKind};
+use crate::estimate;
 use crate::graph;
 use crate::io::{self, Format};
 use crate::math::{self, Vec3};
@@ -137,6 +138,9 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
 ///    [`LoadOptions::normals`] after the neighbour graph is built, which by default
 ///    refuses normals that look inconsistent or inward ([`crate::orient`]): by the faces'
 ///    winding when the normals come from it, else by the points and their neighbours.
+///    `Estimate` replaces the normals by local PCA ([`crate::estimate`]), oriented
+///    consistently and outward; a point cloud without normals needs it
+///    ([`GeometryErrorKind::MissingNormals`] otherwise).
 /// 5. Neighbours ([`NeighborChoice`]): `Auto` takes the face edges when there are faces and
 ///    no resampling, else `knn:4`.
 /// 6. The centre of mass ([`CenterOfMass::resolve`]) is subtracted.
@@ -170,12 +174,21 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
                     .map(|n| math::scale(n, winding_sign))
                     .collect()
             };
+            let estimate = matches!(opts.normals, NormalPolicy::Estimate { .. });
             let normals = match &mesh.normals {
+                // Replaced by the estimate below.
+                _ if estimate => vec![[0.0, 0.0, 1.0]; mesh.positions.len()],
                 Some(given) => {
                     if closed {
                         check_given_normals(given, &outward())?;
                     }
                     given.clone()
+                }
+                None if mesh.faces.is_empty() => {
+                    return Err(GeometryErrorKind::MissingNormals {
+                        points: mesh.positions.len(),
+                    }
+                    .into());
                 }
                 None => {
                     let derived = outward();
@@ -212,8 +225,11 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
     };
 
     let mut normals = normals;
+    if let NormalPolicy::Estimate { k } = opts.normals {
+        normals = estimate::estimate(&positions, k)?.0;
+    }
     let from_winding = opts.resample.is_some() || mesh.normals.is_none();
-    let normals_flipped = if closed {
+    let normals_flipped = if closed || matches!(opts.normals, NormalPolicy::Estimate { .. }) {
         0
     } else if !mesh.faces.is_empty() && from_winding {
         orient::apply_winding(opts.normals, &mesh, &positions, &mut normals, &neighbors)?

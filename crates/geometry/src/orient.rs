@@ -36,6 +36,9 @@ use crate::neighbors::Neighbors;
 /// opposed.
 pub const OPPOSED_COSINE: f64 = 0.5;
 
+/// The most neighbours `estimate:K` takes (the PCA's cost grows with it).
+pub const MAX_ESTIMATE_K: usize = 256;
+
 /// More than this fraction of opposed neighbour edges makes the normals inconsistent.
 pub const MAX_INCONSISTENT: f64 = 0.1;
 
@@ -51,6 +54,13 @@ pub enum NormalPolicy {
     Flip,
     /// Make them consistent over the neighbour graph and outward ([`reorient`]).
     Reorient,
+    /// Estimate them from the points, by local PCA over each point's `k` nearest neighbours,
+    /// oriented consistently and outward ([`crate::estimate`]); the file's normals, if any,
+    /// are ignored.
+    Estimate {
+        /// Neighbours per point (at least 3).
+        k: usize,
+    },
 }
 
 impl FromStr for NormalPolicy {
@@ -63,11 +73,29 @@ impl FromStr for NormalPolicy {
             "trust" => Ok(NormalPolicy::Trust),
             "flip" => Ok(NormalPolicy::Flip),
             "reorient" => Ok(NormalPolicy::Reorient),
-            other => Err(GeometryErrorKind::InvalidParameter {
-                name: "normals",
-                message: format!("'{other}': expected check, trust, flip or reorient"),
+            "estimate" => Ok(NormalPolicy::Estimate {
+                k: crate::estimate::DEFAULT_ESTIMATE_K,
+            }),
+            other => {
+                let bad = || -> GeometryError {
+                    GeometryErrorKind::InvalidParameter {
+                        name: "normals",
+                        message: format!(
+                            "'{other}': expected check, trust, flip, reorient, estimate or \
+                             estimate:K (K at least 3)"
+                        ),
+                    }
+                    .into()
+                };
+                let k = other
+                    .strip_prefix("estimate:")
+                    .ok_or_else(bad)?
+                    .parse::<usize>()
+                    .ok()
+                    .filter(|&k| (3..=MAX_ESTIMATE_K).contains(&k))
+                    .ok_or_else(bad)?;
+                Ok(NormalPolicy::Estimate { k })
             }
-            .into()),
         }
     }
 }
@@ -191,7 +219,8 @@ pub fn apply(
     neighbors: &Neighbors,
 ) -> Result<usize, GeometryError> {
     match policy {
-        NormalPolicy::Trust => Ok(0),
+        // Estimated normals come oriented (`crate::estimate`).
+        NormalPolicy::Trust | NormalPolicy::Estimate { .. } => Ok(0),
         NormalPolicy::Flip => {
             normals.iter_mut().for_each(|v| *v = math::scale(*v, -1.0));
             Ok(normals.len())
@@ -234,7 +263,9 @@ pub fn apply_winding(
     let hint = "use --normals reorient to make them consistent and outward, --normals flip to \
                 negate them all, or --normals trust to take them as given";
     match policy {
-        NormalPolicy::Trust | NormalPolicy::Flip => apply(policy, positions, normals, neighbors),
+        NormalPolicy::Trust | NormalPolicy::Flip | NormalPolicy::Estimate { .. } => {
+            apply(policy, positions, normals, neighbors)
+        }
         NormalPolicy::Check => {
             if let Err(e) = mesh.check_open_orientation() {
                 return Err(GeometryErrorKind::InconsistentOrientation {
@@ -357,5 +388,17 @@ mod tests {
             NormalPolicy::Trust
         );
         assert!("inward".parse::<NormalPolicy>().is_err());
+        assert_eq!(
+            "estimate:20".parse::<NormalPolicy>().unwrap(),
+            NormalPolicy::Estimate { k: 20 }
+        );
+        assert_eq!(
+            "estimate".parse::<NormalPolicy>().unwrap(),
+            NormalPolicy::Estimate {
+                k: crate::estimate::DEFAULT_ESTIMATE_K
+            }
+        );
+        assert!("estimate:2".parse::<NormalPolicy>().is_err());
+        assert!("estimate:x".parse::<NormalPolicy>().is_err());
     }
 }
