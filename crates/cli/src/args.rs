@@ -54,6 +54,13 @@ pub struct ObjectArgs {
     )]
     pub normals: NormalPolicy,
 
+    /// The sensor's position X,Y,Z (input coordinates): every normal is turned to face it,
+    /// the orientation of a single camera view (instead of the --normals checks; with
+    /// --normals estimate, of the estimate's orientation). No default: a viewpoint inside
+    /// the object would turn every normal inward.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point, allow_hyphen_values = true)]
+    pub viewpoint: Option<[f64; 3]>,
+
     /// Draw N points uniformly by area on the mesh's faces instead of using its vertices
     /// (seeded by --seed; neighbours by knn).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
@@ -70,6 +77,23 @@ pub struct ObjectArgs {
     pub seed: u64,
 }
 
+/// Three finite numbers `X,Y,Z` (spaces around the commas allowed).
+fn parse_point(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [x, y, z] = parts[..] else {
+        return Err(format!("expected X,Y,Z, got {s:?}"));
+    };
+    let mut p = [0.0; 3];
+    for (slot, text) in p.iter_mut().zip([x, y, z]) {
+        *slot = text
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("expected three finite numbers X,Y,Z, got {s:?}"))?;
+    }
+    Ok(p)
+}
+
 impl ObjectArgs {
     /// The loading options.
     pub fn load_options(&self) -> LoadOptions {
@@ -81,6 +105,7 @@ impl ObjectArgs {
                 seed: self.seed,
             }),
             normals: self.normals,
+            viewpoint: self.viewpoint,
         }
     }
 

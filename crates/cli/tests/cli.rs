@@ -1728,3 +1728,46 @@ fn a_cloud_without_normals_plans_with_estimated_normals() {
     let mixed = f.write("mixed.txt", "0 0 0\n1 0 0 1 0 0\n");
     check_error(&["inspect", &mixed], 2, "three numbers");
 }
+
+/// `--viewpoint` turns every normal toward the sensor: a single view (the upper half of a
+/// sphere, seen from above) with estimated normals faces up; a bad viewpoint is refused.
+#[test]
+fn a_viewpoint_orients_a_single_view() {
+    let f = Files::new();
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let mut text = String::new();
+    let n = 800;
+    for i in 0..n {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        if z < 0.2 {
+            continue;
+        }
+        let r = (1.0 - z * z).sqrt();
+        let a = golden * i as f64;
+        text.push_str(&format!("{} {} {}\n", 50.0 * r * a.cos(), 50.0 * r * a.sin(), 50.0 * z));
+    }
+    let view = f.write("view.txt", &text);
+    let v = json(&[
+        "inspect",
+        &view,
+        "--json",
+        "--points",
+        "--normals",
+        "estimate",
+        "--viewpoint",
+        "0,0,500",
+    ]);
+    let normals = v["normals"].as_array().unwrap();
+    assert!(normals.len() > 100);
+    for (p, m) in v["positions"].as_array().unwrap().iter().zip(normals) {
+        let toward: f64 = (0..3)
+            .map(|k| {
+                let s = [0.0, 0.0, 500.0][k] - p[k].as_f64().unwrap();
+                s * m[k].as_f64().unwrap()
+            })
+            .sum();
+        assert!(toward >= 0.0, "{p} {m}");
+    }
+    check_error(&["inspect", &view, "--viewpoint", "0,0"], 2, "X,Y,Z");
+    check_error(&["inspect", &view, "--viewpoint", "0,nan,1"], 2, "finite");
+}

@@ -81,6 +81,12 @@ pub struct LoadOptions {
     /// What to do with the normals of an open mesh or a point cloud (default: refuse
     /// suspicious ones, [`NormalPolicy::Check`]; see [`crate::orient`]).
     pub normals: NormalPolicy,
+    /// The sensor's position, in the input's coordinates: every normal is turned to face
+    /// it (`n . (v - p) >= 0`), the orientation of a single camera view, instead of the
+    /// checks of [`LoadOptions::normals`] (whose `estimate` still supplies the normals).
+    /// `None` (the default): no viewpoint. A viewpoint inside the object turns every normal
+    /// inward, so there is no implicit one.
+    pub viewpoint: Option<Vec3>,
 }
 
 /// A loaded object.
@@ -140,7 +146,8 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
 ///    winding when the normals come from it, else by the points and their neighbours.
 ///    `Estimate` replaces the normals by local PCA ([`crate::estimate`]), oriented
 ///    consistently and outward; a point cloud without normals needs it
-///    ([`GeometryErrorKind::MissingNormals`] otherwise).
+///    ([`GeometryErrorKind::MissingNormals`] otherwise). A [`LoadOptions::viewpoint`]
+///    orients every normal toward it instead (closed meshes included).
 /// 5. Neighbours ([`NeighborChoice`]): `Auto` takes the face edges when there are faces and
 ///    no resampling, else `knn:4`.
 /// 6. The centre of mass ([`CenterOfMass::resolve`]) is subtracted.
@@ -229,7 +236,9 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
         normals = estimate::estimate(&positions, k)?.0;
     }
     let from_winding = opts.resample.is_some() || mesh.normals.is_none();
-    let normals_flipped = if closed || matches!(opts.normals, NormalPolicy::Estimate { .. }) {
+    let normals_flipped = if let Some(v) = opts.viewpoint {
+        orient::toward(v, &positions, &mut normals)
+    } else if closed || matches!(opts.normals, NormalPolicy::Estimate { .. }) {
         0
     } else if !mesh.faces.is_empty() && from_winding {
         orient::apply_winding(opts.normals, &mesh, &positions, &mut normals, &neighbors)?

@@ -210,6 +210,19 @@ pub fn reorient(positions: &[Vec3], normals: &mut [Vec3], neighbors: &Neighbors)
     flipped
 }
 
+/// Turns every normal to face the viewpoint `v` (`n . (v - p) >= 0`, positions and `v` in
+/// one frame): the orientation of a single camera view. Returns how many it negated.
+pub fn toward(v: Vec3, positions: &[Vec3], normals: &mut [Vec3]) -> usize {
+    let mut flipped = 0;
+    for (p, n) in positions.iter().zip(normals.iter_mut()) {
+        if math::dot(*n, math::sub(v, *p)) < 0.0 {
+            *n = math::scale(*n, -1.0);
+            flipped += 1;
+        }
+    }
+    flipped
+}
+
 /// Applies `policy` to `normals` (unit normals of an open mesh or a point cloud). Returns
 /// how many normals it negated.
 pub fn apply(
@@ -375,6 +388,19 @@ mod tests {
         let mut all_in: Vec<Vec3> = n.iter().map(|&v| math::scale(v, -1.0)).collect();
         assert_eq!(reorient(&p, &mut all_in, &g), 400);
         assert_eq!(all_in, n);
+    }
+
+    #[test]
+    fn normals_turn_toward_a_viewpoint() {
+        let (p, n, _) = sphere(200);
+        let mut all_in: Vec<Vec3> = n.iter().map(|&v| math::scale(v, -1.0)).collect();
+        // A viewpoint far along +z: the upper half faces it outward, the lower inward.
+        let v = [5.0, -2.0, 1e6];
+        let flipped = toward(v, &p, &mut all_in);
+        assert!(flipped > 80 && flipped < 120, "{flipped}");
+        for (q, m) in p.iter().zip(&all_in) {
+            assert!(math::dot(*m, math::sub(v, *q)) >= 0.0);
+        }
     }
 
     #[test]
