@@ -1744,7 +1744,12 @@ fn a_viewpoint_orients_a_single_view() {
         }
         let r = (1.0 - z * z).sqrt();
         let a = golden * i as f64;
-        text.push_str(&format!("{} {} {}\n", 50.0 * r * a.cos(), 50.0 * r * a.sin(), 50.0 * z));
+        text.push_str(&format!(
+            "{} {} {}\n",
+            50.0 * r * a.cos(),
+            50.0 * r * a.sin(),
+            50.0 * z
+        ));
     }
     let view = f.write("view.txt", &text);
     let v = json(&[
@@ -1768,6 +1773,18 @@ fn a_viewpoint_orients_a_single_view() {
             .sum();
         assert!(toward >= 0.0, "{p} {m}");
     }
+    let c = &v["normal_confidence"];
+    assert!(
+        c["min"].as_f64().unwrap() > 0.9,
+        "a smooth cap is locally planar: {c}"
+    );
+    assert!(c["median"].as_f64().unwrap() <= 1.0);
+    let (code, text, err) = fcgrasp(&["inspect", &view, "--normals", "estimate"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("normals         estimated, planarity min"),
+        "{text}"
+    );
     check_error(&["inspect", &view, "--viewpoint", "0,0"], 2, "X,Y,Z");
     check_error(&["inspect", &view, "--viewpoint", "0,nan,1"], 2, "finite");
 }

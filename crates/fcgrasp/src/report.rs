@@ -95,6 +95,33 @@ pub struct DegreeReport {
     pub mean: f64,
 }
 
+/// Summary of a per-point confidence in `[0, 1]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConfidenceReport {
+    /// The smallest.
+    pub min: f64,
+    /// The median (nearest rank).
+    pub median: f64,
+    /// The mean.
+    pub mean: f64,
+}
+
+impl ConfidenceReport {
+    /// The summary of `values` (`None` when empty).
+    pub fn of(values: &[f64]) -> Option<Self> {
+        if values.is_empty() {
+            return None;
+        }
+        let mut v = values.to_vec();
+        v.sort_by(f64::total_cmp);
+        Some(ConfidenceReport {
+            min: v[0],
+            median: v[v.len() / 2],
+            mean: v.iter().sum::<f64>() / v.len() as f64,
+        })
+    }
+}
+
 /// The answer of `fcgrasp inspect`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct InspectReport {
@@ -122,6 +149,10 @@ pub struct InspectReport {
     pub dropped_faces: usize,
     /// Whether the closed mesh wound inward, so derived normals were negated.
     pub winding_flipped: bool,
+    /// With `--normals estimate`: the estimate's confidence over the points (the local
+    /// PCA's planarity, 1 on a plane): smallest, median and mean.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal_confidence: Option<ConfidenceReport>,
     /// With `--points`: every point's position relative to the centre of mass, in index
     /// order.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -149,6 +180,7 @@ impl InspectReport {
             merged_vertices: loaded.merged_vertices,
             dropped_faces: loaded.dropped_faces,
             winding_flipped: loaded.winding_flipped,
+            normal_confidence: loaded.planarity.as_deref().and_then(ConfidenceReport::of),
             positions: points.then(|| set.positions().to_vec()),
             normals: points.then(|| set.normals().to_vec()),
         }

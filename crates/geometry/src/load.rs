@@ -110,6 +110,9 @@ pub struct Loaded {
     pub format: Option<Format>,
     /// Normals negated by [`LoadOptions::normals`] (`flip` or `reorient`; 0 otherwise).
     pub normals_flipped: usize,
+    /// With `--normals estimate`: each point's planarity, the estimate's confidence (1 on a
+    /// plane, 0 for an isotropic blob; [`crate::estimate`]), in point order.
+    pub planarity: Option<Vec<f64>>,
 }
 
 /// Reads the file at `path` ([`io::read_mesh`]) and builds the point set ([`from_mesh`]).
@@ -232,8 +235,11 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
     };
 
     let mut normals = normals;
+    let mut planarity = None;
     if let NormalPolicy::Estimate { k } = opts.normals {
-        normals = estimate::estimate(&positions, k)?.0;
+        let (estimated, confidence) = estimate::estimate(&positions, k)?;
+        normals = estimated;
+        planarity = Some(confidence);
     }
     let from_winding = opts.resample.is_some() || mesh.normals.is_none();
     let normals_flipped = if let Some(v) = opts.viewpoint {
@@ -257,6 +263,7 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
         winding_flipped,
         format: None,
         normals_flipped,
+        planarity,
     })
 }
 

@@ -67,6 +67,15 @@ fn text(r: &InspectReport) -> String {
             r.merged_vertices, r.dropped_faces
         );
     }
+    if let Some(c) = &r.normal_confidence {
+        let _ = writeln!(
+            s,
+            "normals         estimated, planarity min {} median {} mean {}",
+            num(c.min),
+            num(c.median),
+            num(c.mean)
+        );
+    }
     if r.winding_flipped {
         let _ = writeln!(s, "winding         inward (derived normals were negated)");
     }
