@@ -674,17 +674,18 @@ fn geometry_data() -> std::path::PathBuf {
 }
 
 /// The formats the reader harness tries on every input: sniffing, then each one.
-const FORMATS: [Option<Format>; 6] = [
+const FORMATS: [Option<Format>; 7] = [
     None,
     Some(Format::Ply),
     Some(Format::Obj),
     Some(Format::Stl),
     Some(Format::Off),
     Some(Format::Text),
+    Some(Format::Pcd),
 ];
 
-/// Valid reader inputs to mutate: the committed files, a builtin object's PLY, and a
-/// binary little-endian PLY and a binary STL triangle.
+/// Valid reader inputs to mutate: the committed files, a builtin object's PLY, a binary
+/// little-endian PLY and a binary STL triangle, and a PCD triangle in its three layouts.
 fn reader_seeds() -> Vec<Vec<u8>> {
     let mut seeds: Vec<Vec<u8>> = [
         "cube.ply",
@@ -721,6 +722,44 @@ end_header\n"
     }
     stl.extend([0u8; 2]);
     seeds.push(stl);
+    // PCD: ascii, binary, and binary_compressed (one literal LZF run).
+    let header = |data: &str| {
+        format!(
+            "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z normal_x normal_y normal_z\n\
+             SIZE 4 4 4 4 4 4\nTYPE F F F F F F\nCOUNT 1 1 1 1 1 1\nWIDTH 3\nHEIGHT 1\n\
+             VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA {data}\n"
+        )
+        .into_bytes()
+    };
+    let rows = [
+        [0f32, 0.0, 0.0, 0.0, 0.0, 1.0],
+        [1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        [0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+    ];
+    let mut ascii = header("ascii");
+    for r in rows {
+        ascii.extend(format!("{} {} {} {} {} {}\n", r[0], r[1], r[2], r[3], r[4], r[5]).bytes());
+    }
+    seeds.push(ascii);
+    let mut binary = header("binary");
+    rows.iter()
+        .flatten()
+        .for_each(|v| binary.extend(v.to_le_bytes()));
+    seeds.push(binary);
+    let mut raw = Vec::new();
+    for f in 0..6 {
+        rows.iter().for_each(|r| raw.extend(r[f].to_le_bytes()));
+    }
+    let mut compressed = header("binary_compressed");
+    let mut packed = Vec::new();
+    for chunk in raw.chunks(32) {
+        packed.push((chunk.len() - 1) as u8);
+        packed.extend_from_slice(chunk);
+    }
+    compressed.extend((packed.len() as u32).to_le_bytes());
+    compressed.extend((raw.len() as u32).to_le_bytes());
+    compressed.extend(packed);
+    seeds.push(compressed);
     seeds
 }
 

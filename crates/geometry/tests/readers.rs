@@ -468,3 +468,125 @@ fn obj_agrees_with_tobj() {
     mine.sort();
     assert_eq!(mine, theirs);
 }
+
+/// A PCD file of `points` (x y z normal_x normal_y normal_z, then an `rgb` field that is
+/// skipped) in `data` layout; binary_compressed uses literal LZF runs, and a run of
+/// repeated bytes as a back reference.
+fn pcd(points: &[[f32; 6]], data: &str) -> Vec<u8> {
+    let n = points.len();
+    let mut out = format!(
+        "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n\
+         FIELDS x y z normal_x normal_y normal_z rgb\nSIZE 4 4 4 4 4 4 4\nTYPE F F F F F F U\n\
+         COUNT 1 1 1 1 1 1 1\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA {data}\n"
+    )
+    .into_bytes();
+    match data {
+        "ascii" => {
+            for p in points {
+                let line: Vec<String> = p.iter().map(|v| v.to_string()).collect();
+                out.extend(format!("{} 4278190080\n", line.join(" ")).bytes());
+            }
+        }
+        "binary" => {
+            for p in points {
+                p.iter().for_each(|v| out.extend(v.to_le_bytes()));
+                out.extend(7u32.to_le_bytes());
+            }
+        }
+        _ => {
+            // Column by column, then LZF.
+            let mut raw = Vec::new();
+            for f in 0..6 {
+                points.iter().for_each(|p| raw.extend(p[f].to_le_bytes()));
+            }
+            let rgb_start = raw.len();
+            points.iter().for_each(|_| raw.extend(7u32.to_le_bytes()));
+            let mut packed = Vec::new();
+            for chunk in raw[..rgb_start].chunks(32) {
+                packed.push((chunk.len() - 1) as u8);
+                packed.extend_from_slice(chunk);
+            }
+            // The rgb column: the first 4 bytes literally, the rest as one back reference
+            // (4 bytes back) of length up to 264 per control, as LZF does.
+            let mut left = raw.len() - rgb_start;
+            packed.push(3);
+            packed.extend_from_slice(&raw[rgb_start..rgb_start + 4]);
+            left -= 4;
+            while left > 0 {
+                // 264 (the longest LZF match) and every remainder are multiples of 4.
+                let len = left.min(264);
+                let l = len - 2;
+                if l < 7 {
+                    packed.push((l as u8) << 5);
+                } else {
+                    packed.push(7 << 5);
+                    packed.push((l - 7) as u8);
+                }
+                packed.push(3); // 4 bytes back
+                left -= len;
+            }
+            out.extend((packed.len() as u32).to_le_bytes());
+            out.extend((raw.len() as u32).to_le_bytes());
+            out.extend(packed);
+        }
+    }
+    out
+}
+
+/// PCD in its three layouts reads the same points and normals; invalid (NaN) points are
+/// left out; bad headers and short data are errors, never panics.
+#[test]
+fn pcd_round_trips() {
+    let points: Vec<[f32; 6]> = (0..50)
+        .map(|i| {
+            let a = i as f32 * 0.37;
+            [a.cos(), a.sin(), 0.1 * i as f32, a.cos(), a.sin(), 0.0]
+        })
+        .collect();
+    let path = Path::new("cloud.pcd");
+    for data in ["ascii", "binary", "binary_compressed"] {
+        let bytes = pcd(&points, data);
+        assert_eq!(sniff(&bytes), Some(Format::Pcd));
+        let m = read_mesh_bytes(&bytes, Format::from_extension(path), path)
+            .unwrap_or_else(|e| panic!("{data}: {e}"));
+        assert_eq!(m.format, Format::Pcd);
+        assert_eq!(m.mesh.positions.len(), 50, "{data}");
+        let normals = m.mesh.normals.as_ref().unwrap();
+        // Binary layouts hold the f32 values; ascii their shortest decimal, read as f64.
+        let exact = |v: f32| {
+            if data == "ascii" {
+                v.to_string().parse::<f64>().unwrap()
+            } else {
+                v as f64
+            }
+        };
+        for (i, p) in points.iter().enumerate() {
+            let want = [exact(p[0]), exact(p[1]), exact(p[2])];
+            assert_eq!(m.mesh.positions[i], want, "{data} point {i}");
+            assert_eq!(normals[i], [exact(p[3]), exact(p[4]), exact(p[5])]);
+        }
+    }
+    // An invalid point (NaN) is left out.
+    let mut with_nan = points.clone();
+    with_nan[3][0] = f32::NAN;
+    let m = read_mesh_bytes(&pcd(&with_nan, "binary"), Some(Format::Pcd), path).unwrap();
+    assert_eq!(m.mesh.positions.len(), 49);
+    // Short data, wrong counts, an unknown layout: errors.
+    let full = pcd(&points, "binary");
+    assert!(read_mesh_bytes(&full[..full.len() - 1], Some(Format::Pcd), path).is_err());
+    let compressed = pcd(&points, "binary_compressed");
+    assert!(read_mesh_bytes(&compressed[..compressed.len() - 1], Some(Format::Pcd), path).is_err());
+    let text = String::from_utf8(pcd(&points, "ascii")).unwrap();
+    for (from, to) in [
+        ("POINTS 50", "POINTS 51"),
+        ("DATA ascii", "DATA lzma"),
+        ("SIZE 4 4 4 4 4 4 4", "SIZE 4 4 4"),
+    ] {
+        let e = read_mesh_bytes(text.replace(from, to).as_bytes(), Some(Format::Pcd), path);
+        assert!(e.is_err(), "{to}");
+    }
+    let huge = text
+        .replace("POINTS 50", "POINTS 99999999999999")
+        .replace("DATA ascii", "DATA binary");
+    assert!(read_mesh_bytes(huge.as_bytes(), Some(Format::Pcd), path).is_err());
+}

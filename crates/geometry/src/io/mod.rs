@@ -8,7 +8,8 @@
 //! | Wavefront OBJ | `.obj` | `v`, `vn`, `f` (any arity, negative indices) | none |
 //! | STL ascii and binary (`stl_io`) | `.stl` | facets | **exactly equal positions merged** |
 //! | OFF (`OFF`, `NOFF`, `COFF`, `CNOFF`) | `.off` | vertices (+ normals for N), faces | none |
-//! | plain text | `.txt`, `.xyz`, `.xyzn`, `.pts`, `.asc` | six columns `x y z nx ny nz`, `#` comments | none |
+//! | plain text | `.txt`, `.xyz`, `.xyzn`, `.pts`, `.asc` | six columns `x y z nx ny nz`, or three `x y z`, `#` comments | none |
+//! | PCD ascii, binary, binary_compressed | `.pcd` | x y z, optional normal_x normal_y normal_z; points with a non-finite coordinate left out | none |
 //!
 //! Point indices everywhere are 0-based positions in [`MeshFile::mesh`]'s vertex list,
 //! which is the file's vertex list except for STL (see [`MeshFile::merged_vertices`]).
@@ -27,6 +28,7 @@
 
 mod obj;
 mod off;
+mod pcd;
 mod ply_read;
 mod ply_write;
 mod stl;
@@ -50,14 +52,18 @@ pub enum Format {
     Stl,
     /// Geomview OFF.
     Off,
-    /// Six whitespace-separated columns `x y z nx ny nz` per line, `#` comments.
+    /// Six whitespace-separated columns `x y z nx ny nz` per line (or three, `x y z`), `#`
+    /// comments.
     Text,
+    /// The Point Cloud Library's PCD, ascii, binary or binary_compressed.
+    Pcd,
 }
 
 impl Format {
     /// Every format, in sniffing order.
-    pub const ALL: [Format; 5] = [
+    pub const ALL: [Format; 6] = [
         Format::Ply,
+        Format::Pcd,
         Format::Off,
         Format::Stl,
         Format::Obj,
@@ -73,11 +79,12 @@ impl Format {
             "stl" => Format::Stl,
             "off" => Format::Off,
             "txt" | "xyz" | "xyzn" | "pts" | "asc" => Format::Text,
+            "pcd" => Format::Pcd,
             _ => return None,
         })
     }
 
-    /// A short lowercase name (`ply`, `obj`, `stl`, `off`, `text`).
+    /// A short lowercase name (`ply`, `obj`, `stl`, `off`, `text`, `pcd`).
     pub fn name(self) -> &'static str {
         match self {
             Format::Ply => "ply",
@@ -85,6 +92,7 @@ impl Format {
             Format::Stl => "stl",
             Format::Off => "off",
             Format::Text => "text",
+            Format::Pcd => "pcd",
         }
     }
 }
@@ -160,8 +168,8 @@ pub fn read_mesh_bytes(
             hint: if bytes.is_empty() {
                 "the file is empty".into()
             } else {
-                "no known extension, and the content is not PLY, OFF, STL, OBJ or \
-                 six-column text"
+                "no known extension, and the content is not PLY, PCD, OFF, STL, OBJ or \
+                 three- or six-column text"
                     .into()
             },
         })?,
@@ -173,6 +181,7 @@ pub fn read_mesh_bytes(
         Format::Stl => stl::read(&src)?,
         Format::Off => (off::read(&src)?, 0, 0),
         Format::Text => (text::read(&src)?, 0, 0),
+        Format::Pcd => (pcd::read(&src)?, 0, 0),
     };
     Ok(MeshFile {
         mesh,
@@ -182,13 +191,17 @@ pub fn read_mesh_bytes(
     })
 }
 
-/// Guesses the format from the content, trying in order: PLY (`ply` magic line), OFF
+/// Guesses the format from the content, trying in order: PLY (`ply` magic line), PCD (`#
+/// .PCD` or `VERSION` first), OFF
 /// (first token `[C][N]OFF`), STL (`solid ` or a binary size of `84 + 50 n` bytes), OBJ
 /// (first statement `v`, `vn`, `vt`, `f`, `o`, `g`, `mtllib`, `usemtl` or `s`), text
-/// (first data line of six numbers). `None` when nothing fits.
+/// (first data line of six or three numbers). `None` when nothing fits.
 pub fn sniff(bytes: &[u8]) -> Option<Format> {
     if bytes.starts_with(b"ply\n") || bytes.starts_with(b"ply\r\n") {
         return Some(Format::Ply);
+    }
+    if bytes.starts_with(b"# .PCD") || bytes.starts_with(b"VERSION") {
+        return Some(Format::Pcd);
     }
     if stl::is_binary_size(bytes) || bytes.starts_with(b"solid ") {
         // An OFF or OBJ file does not start with `solid `; a text one cannot.
@@ -214,7 +227,8 @@ pub fn sniff(bytes: &[u8]) -> Option<Format> {
     let numbers = first
         .split_whitespace()
         .filter(|t| t.parse::<f64>().is_ok());
-    if numbers.count() == 6 && first.split_whitespace().count() == 6 {
+    let fields = first.split_whitespace().count();
+    if numbers.count() == fields && (fields == 6 || fields == 3) {
         return Some(Format::Text);
     }
     None
