@@ -5,7 +5,7 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::Args;
 use fcgrasp::geometry::{
-    CenterOfMass, LoadOptions, Loaded, NeighborChoice, NormalPolicy, Resample,
+    CenterOfMass, LoadOptions, Loaded, NeighborChoice, NormalPolicy, Resample, Viewpoint,
 };
 use fcgrasp::kinematics::{Hand, LengthUnit, LoadOptions as HandLoadOptions};
 use fcgrasp::lp::{AnySolver, Backend};
@@ -54,12 +54,12 @@ pub struct ObjectArgs {
     )]
     pub normals: NormalPolicy,
 
-    /// The sensor's position X,Y,Z (input coordinates): every normal is turned to face it,
-    /// the orientation of a single camera view (instead of the --normals checks; with
-    /// --normals estimate, of the estimate's orientation). No default: a viewpoint inside
-    /// the object would turn every normal inward.
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_point, allow_hyphen_values = true)]
-    pub viewpoint: Option<[f64; 3]>,
+    /// The sensor's position X,Y,Z (input coordinates), or file (a PCD's VIEWPOINT): every
+    /// normal is turned to face it, the orientation of a single camera view (instead of the
+    /// --normals checks; with --normals estimate, of the estimate's orientation). No
+    /// default: a viewpoint inside the object would turn every normal inward.
+    #[arg(long, value_name = "X,Y,Z|file", allow_hyphen_values = true)]
+    pub viewpoint: Option<Viewpoint>,
 
     /// Draw N points uniformly by area on the mesh's faces instead of using its vertices
     /// (seeded by --seed; neighbours by knn).
@@ -75,23 +75,6 @@ pub struct ObjectArgs {
         allow_negative_numbers = true
     )]
     pub seed: u64,
-}
-
-/// Three finite numbers `X,Y,Z` (spaces around the commas allowed).
-fn parse_point(s: &str) -> Result<[f64; 3], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let [x, y, z] = parts[..] else {
-        return Err(format!("expected X,Y,Z, got {s:?}"));
-    };
-    let mut p = [0.0; 3];
-    for (slot, text) in p.iter_mut().zip([x, y, z]) {
-        *slot = text
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("expected three finite numbers X,Y,Z, got {s:?}"))?;
-    }
-    Ok(p)
 }
 
 impl ObjectArgs {

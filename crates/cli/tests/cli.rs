@@ -1779,12 +1779,55 @@ fn a_viewpoint_orients_a_single_view() {
         "a smooth cap is locally planar: {c}"
     );
     assert!(c["median"].as_f64().unwrap() <= 1.0);
-    let (code, text, err) = fcgrasp(&["inspect", &view, "--normals", "estimate"]);
+    let (code, out, err) = fcgrasp(&["inspect", &view, "--normals", "estimate"]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        text.contains("normals         estimated, planarity min"),
-        "{text}"
+        out.contains("normals         estimated, planarity min"),
+        "{out}"
     );
     check_error(&["inspect", &view, "--viewpoint", "0,0"], 2, "X,Y,Z");
     check_error(&["inspect", &view, "--viewpoint", "0,nan,1"], 2, "finite");
+    check_error(
+        &[
+            "inspect",
+            &view,
+            "--normals",
+            "estimate",
+            "--viewpoint",
+            "file",
+        ],
+        2,
+        "states no viewpoint",
+    );
+    // The same view as an ascii PCD whose VIEWPOINT is the sensor: `--viewpoint file`.
+    let rows: Vec<&str> = text.lines().collect();
+    let pcd = format!(
+        "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n\
+         WIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 500 1 0 0 0\nPOINTS {n}\nDATA ascii\n{}\n",
+        rows.join("\n"),
+        n = rows.len()
+    );
+    let pcd = f.write("view.pcd", &pcd);
+    let v = json(&[
+        "inspect",
+        &pcd,
+        "--json",
+        "--points",
+        "--normals",
+        "estimate",
+        "--viewpoint",
+        "file",
+    ]);
+    assert_eq!(v["format"], "pcd");
+    for (p, m) in v["positions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(v["normals"].as_array().unwrap())
+    {
+        let toward: f64 = (0..3)
+            .map(|k| ([0.0, 0.0, 500.0][k] - p[k].as_f64().unwrap()) * m[k].as_f64().unwrap())
+            .sum();
+        assert!(toward >= 0.0, "{p} {m}");
+    }
 }

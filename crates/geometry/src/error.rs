@@ -202,6 +202,9 @@ pub enum GeometryErrorKind {
         /// The number of points.
         points: usize,
     },
+    /// `--viewpoint file` on a file that states no viewpoint (only PCD does).
+    #[error("the file states no viewpoint (only a PCD's VIEWPOINT line does); give one as X,Y,Z")]
+    NoViewpoint,
     /// A point has no normal in the file and no face of non-zero area touches it.
     #[error(
         "point {index} has no normal: the file gives none and no face of non-zero area \

@@ -46,7 +46,9 @@ pub use com::CenterOfMass;
 pub use error::{GeometryError, GeometryErrorKind};
 pub use filter::{FeasibilityFilter, GraspFilter, NoFilter};
 pub use io::{read_mesh, write_ply, write_ply_to, Format, MeshFile};
-pub use load::{from_mesh, load, LoadOptions, Loaded, NeighborChoice, Resample, DEFAULT_KNN};
+pub use load::{
+    from_mesh, load, LoadOptions, Loaded, NeighborChoice, Resample, Viewpoint, DEFAULT_KNN,
+};
 pub use math::Vec3;
 pub use mesh::Mesh;
 pub use neighbors::{Asymmetry, Neighbors};

@@ -85,8 +85,50 @@ pub struct LoadOptions {
     /// it (`n . (v - p) >= 0`), the orientation of a single camera view, instead of the
     /// checks of [`LoadOptions::normals`] (whose `estimate` still supplies the normals).
     /// `None` (the default): no viewpoint. A viewpoint inside the object turns every normal
-    /// inward, so there is no implicit one.
-    pub viewpoint: Option<Vec3>,
+    /// inward, so there is no implicit one, and a file's own (a PCD's `VIEWPOINT`) is used
+    /// only when asked for ([`Viewpoint::File`]).
+    pub viewpoint: Option<Viewpoint>,
+}
+
+/// Where [`LoadOptions::viewpoint`] is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Viewpoint {
+    /// This point, in the input's coordinates.
+    At(Vec3),
+    /// The one the file states (a PCD's `VIEWPOINT` translation); a file that states none
+    /// is refused ([`GeometryErrorKind::NoViewpoint`]).
+    File,
+}
+
+impl FromStr for Viewpoint {
+    type Err = GeometryError;
+
+    /// `file`, or three finite numbers `X,Y,Z`.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s.trim() == "file" {
+            return Ok(Viewpoint::File);
+        }
+        let bad = || -> GeometryError {
+            GeometryErrorKind::InvalidParameter {
+                name: "viewpoint",
+                message: format!("'{s}': expected file or three finite numbers X,Y,Z"),
+            }
+            .into()
+        };
+        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+        let [x, y, z] = parts[..] else {
+            return Err(bad());
+        };
+        let mut p = [0.0; 3];
+        for (slot, text) in p.iter_mut().zip([x, y, z]) {
+            *slot = text
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(bad)?;
+        }
+        Ok(Viewpoint::At(p))
+    }
 }
 
 /// A loaded object.
@@ -118,7 +160,12 @@ pub struct Loaded {
 /// Reads the file at `path` ([`io::read_mesh`]) and builds the point set ([`from_mesh`]).
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
     let file = io::read_mesh(path)?;
-    let mut loaded = from_mesh(file.mesh, opts)?;
+    let mut opts = *opts;
+    if opts.viewpoint == Some(Viewpoint::File) {
+        let v = file.viewpoint.ok_or(GeometryErrorKind::NoViewpoint)?;
+        opts.viewpoint = Some(Viewpoint::At(v));
+    }
+    let mut loaded = from_mesh(file.mesh, &opts)?;
     loaded.merged_vertices = file.merged_vertices;
     loaded.dropped_faces = file.dropped_faces;
     loaded.format = Some(file.format);
@@ -243,6 +290,9 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
     }
     let from_winding = opts.resample.is_some() || mesh.normals.is_none();
     let normals_flipped = if let Some(v) = opts.viewpoint {
+        let Viewpoint::At(v) = v else {
+            return Err(GeometryErrorKind::NoViewpoint.into());
+        };
         orient::toward(v, &positions, &mut normals)
     } else if closed || matches!(opts.normals, NormalPolicy::Estimate { .. }) {
         0

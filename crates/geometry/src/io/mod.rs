@@ -37,6 +37,7 @@ mod text;
 use std::path::Path;
 
 use crate::error::{GeometryError, GeometryErrorKind};
+use crate::math::Vec3;
 use crate::mesh::Mesh;
 
 pub use ply_write::{write_ply, write_ply_to};
@@ -112,6 +113,8 @@ pub struct MeshFile {
     /// How many faces of the file were dropped: STL facets that merging left with two
     /// equal corners (zero area). Zero for the other formats, which reject such faces.
     pub dropped_faces: usize,
+    /// The sensor's position the file states (a PCD's `VIEWPOINT` translation), if any.
+    pub viewpoint: Option<Vec3>,
 }
 
 /// The largest mesh or point file [`read_mesh`] reads: 1 GiB, about 9 million points of
@@ -175,19 +178,25 @@ pub fn read_mesh_bytes(
         })?,
     };
     let src = Source { bytes, name };
+    let mut viewpoint = None;
     let (mesh, merged_vertices, dropped_faces) = match format {
         Format::Ply => (ply_read::read(&src)?, 0, 0),
         Format::Obj => (obj::read(&src)?, 0, 0),
         Format::Stl => stl::read(&src)?,
         Format::Off => (off::read(&src)?, 0, 0),
         Format::Text => (text::read(&src)?, 0, 0),
-        Format::Pcd => (pcd::read(&src)?, 0, 0),
+        Format::Pcd => {
+            let (mesh, v) = pcd::read(&src)?;
+            viewpoint = v;
+            (mesh, 0, 0)
+        }
     };
     Ok(MeshFile {
         mesh,
         format,
         merged_vertices,
         dropped_faces,
+        viewpoint,
     })
 }
 

@@ -6,9 +6,9 @@
 //! equal to `WIDTH * HEIGHT`), and the layout (`DATA`). fcgrasp reads `x y z`, and
 //! `normal_x normal_y normal_z` when all three are present; other fields (`rgb`,
 //! `curvature`, ...) are skipped. Points with a non-finite coordinate, which PCL writes for
-//! invalid pixels of an organised cloud, are left out. `VIEWPOINT` is read but not applied:
-//! most tools write the default `0 0 0 1 0 0 0` whatever the sensor was (orient toward a
-//! known sensor with `--viewpoint`).
+//! invalid pixels of an organised cloud, are left out. `VIEWPOINT`'s translation is read
+//! ([`super::MeshFile::viewpoint`]) but applied only on request (`--viewpoint file`): most
+//! tools write the default `0 0 0 1 0 0 0` whatever the sensor was.
 //!
 //! Layouts: `ascii` has one line per point; `binary` packs each point's fields in order,
 //! little-endian; `binary_compressed` is two little-endian `u32` (compressed and
@@ -30,8 +30,9 @@ struct Field {
     count: usize,
 }
 
-/// Reads a PCD file.
-pub(crate) fn read(src: &Source) -> Result<Mesh, GeometryError> {
+/// Reads a PCD file: the mesh (points, and normals when the fields are there) and the
+/// `VIEWPOINT`'s translation, when the header has one.
+pub(crate) fn read(src: &Source) -> Result<(Mesh, Option<Vec3>), GeometryError> {
     let bytes = src.bytes;
     let mut fields: Vec<Field> = Vec::new();
     let (mut sizes, mut kinds, mut counts) = (Vec::new(), Vec::new(), Vec::new());
@@ -40,6 +41,7 @@ pub(crate) fn read(src: &Source) -> Result<Mesh, GeometryError> {
     let mut pos = 0;
     let mut data = None;
     let mut line_no = 0;
+    let mut viewpoint = None;
     while pos < bytes.len() {
         let end = bytes[pos..]
             .iter()
@@ -65,7 +67,17 @@ pub(crate) fn read(src: &Source) -> Result<Mesh, GeometryError> {
             })
         };
         match key.as_str() {
-            "VERSION" | "VIEWPOINT" => {}
+            "VERSION" => {}
+            "VIEWPOINT" => {
+                let v: Vec<f64> = rest.iter().filter_map(|t| t.parse::<f64>().ok()).collect();
+                if v.len() != 7 || !v.iter().all(|x| x.is_finite()) {
+                    return Err(src.error(
+                        format!("header line {line_no}"),
+                        "VIEWPOINT: expected seven finite numbers (tx ty tz qw qx qy qz)",
+                    ));
+                }
+                viewpoint = Some([v[0], v[1], v[2]]);
+            }
             "FIELDS" => {
                 fields = rest
                     .iter()
@@ -230,7 +242,10 @@ pub(crate) fn read(src: &Source) -> Result<Mesh, GeometryError> {
             normals.push([v[a], v[b], v[c]]);
         }
     }
-    Mesh::new(positions, normal.map(|_| normals), Vec::new())
+    Ok((
+        Mesh::new(positions, normal.map(|_| normals), Vec::new())?,
+        viewpoint,
+    ))
 }
 
 /// The first value of field `f` from its bytes (little-endian).
