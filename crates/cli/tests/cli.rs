@@ -8,6 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use fcgrasp::geometry::generators::fibonacci_sphere;
 use serde_json::Value;
 
 /// Runs the binary with `args`; returns (exit code, stdout, stderr).
@@ -1629,14 +1630,8 @@ fn example_manifest_shards_cover_every_entry() {
 #[test]
 fn suspect_cloud_normals_are_refused_unless_told() {
     let f = Files::new();
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let (mut inverted, mut half) = (String::new(), String::new());
-    let n = 300;
-    for i in 0..n {
-        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-        let r = (1.0 - z * z).sqrt();
-        let a = golden * i as f64;
-        let (x, y) = (r * a.cos(), r * a.sin());
+    for (i, [x, y, z]) in fibonacci_sphere(300).into_iter().enumerate() {
         inverted.push_str(&format!("{x} {y} {z} {} {} {}\n", -x, -y, -z));
         let s = if i % 2 == 0 { 1.0 } else { -1.0 };
         half.push_str(&format!("{x} {y} {z} {} {} {}\n", s * x, s * y, s * z));
@@ -1678,19 +1673,9 @@ fn suspect_cloud_normals_are_refused_unless_told() {
 #[test]
 fn a_cloud_without_normals_plans_with_estimated_normals() {
     let f = Files::new();
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let mut text = String::from("# x y z\n");
-    let n = 500;
-    for i in 0..n {
-        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-        let r = (1.0 - z * z).sqrt();
-        let a = golden * i as f64;
-        text.push_str(&format!(
-            "{} {} {}\n",
-            40.0 * r * a.cos(),
-            30.0 * r * a.sin(),
-            20.0 * z
-        ));
+    for [x, y, z] in fibonacci_sphere(500) {
+        text.push_str(&format!("{} {} {}\n", 40.0 * x, 30.0 * y, 20.0 * z));
     }
     let cloud = f.write("cloud.txt", &text);
     check_error(
@@ -1734,22 +1719,11 @@ fn a_cloud_without_normals_plans_with_estimated_normals() {
 #[test]
 fn a_viewpoint_orients_a_single_view() {
     let f = Files::new();
-    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let mut text = String::new();
-    let n = 800;
-    for i in 0..n {
-        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-        if z < 0.2 {
-            continue;
+    for [x, y, z] in fibonacci_sphere(800) {
+        if z >= 0.2 {
+            text.push_str(&format!("{} {} {}\n", 50.0 * x, 50.0 * y, 50.0 * z));
         }
-        let r = (1.0 - z * z).sqrt();
-        let a = golden * i as f64;
-        text.push_str(&format!(
-            "{} {} {}\n",
-            50.0 * r * a.cos(),
-            50.0 * r * a.sin(),
-            50.0 * z
-        ));
     }
     let view = f.write("view.txt", &text);
     let v = json(&[
