@@ -24,6 +24,14 @@ fn fcgrasp(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Panics when `child` has already exited (it was to keep running until `what`), so a wait
+/// for its output ends without a clock bound.
+fn assert_running(child: &mut std::process::Child, what: &str) {
+    if let Some(status) = child.try_wait().unwrap() {
+        panic!("the batch exited ({status}) {what}");
+    }
+}
+
 /// Runs with `args`, expects `code`, and parses stdout as one JSON document.
 fn json_with_code(args: &[&str], code: i32) -> Value {
     let (c, out, err) = fcgrasp(args);
@@ -1196,28 +1204,15 @@ fn batch_sigint_cancels_an_unlimited_search() {
     let mut child = spawn_batch(&manifest, &out);
     // The results file is opened after the SIGINT handler is installed: once it exists,
     // the signal reaches the handler (and the search has started or is about to).
-    let start = std::time::Instant::now();
     while !out.exists() {
-        assert!(
-            start.elapsed().as_secs() < 120,
-            "no results file within 120 s"
-        );
+        assert_running(&mut child, "before creating its results file");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     std::thread::sleep(std::time::Duration::from_millis(300));
     sigint(&child);
-    // A bound that proves the signal ended it (the search alone runs for minutes).
-    let start = std::time::Instant::now();
-    let code = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s.code();
-        }
-        if start.elapsed().as_secs() > 60 {
-            let _ = child.kill();
-            panic!("SIGINT did not end the search within 60 s");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    };
+    // The exit code proves the signal ended it: the search alone would run to its end and
+    // exit 0 (no clock bound, which a loaded machine could stretch).
+    let code = child.wait().unwrap().code();
     assert_eq!(code, Some(130));
     assert!(result_lines(&out).is_empty(), "the cut entry was written");
 }
@@ -1418,14 +1413,10 @@ fn batch_sigint_stops_after_the_current_entry_and_resumes() {
     let line = "{\"object\": \"builtin:airfoil\", \"resample\": 12000, \"friction\": 0.5, \"no_trace\": true}\n";
     let manifest = f.write("slow.jsonl", &line.repeat(entries));
     let out = PathBuf::from(f.path("slow-results.jsonl"));
-    let child = spawn_batch(&manifest, &out);
+    let mut child = spawn_batch(&manifest, &out);
     // Wait for the first result line, then interrupt.
-    let start = std::time::Instant::now();
     while std::fs::read_to_string(&out).map_or(0, |t| t.lines().count()) == 0 {
-        assert!(
-            start.elapsed().as_secs() < 120,
-            "no result line within 120 s"
-        );
+        assert_running(&mut child, "before its first result line");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     sigint(&child);

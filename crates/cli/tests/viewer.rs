@@ -24,8 +24,9 @@ use std::time::{Duration, Instant};
 use fcgrasp::geometry::generators::fibonacci_sphere;
 use render::{write_html, Contact, Convergence, Scene, Trajectory};
 
-/// How long one browser run may take before the test fails.
-const BROWSER_TIMEOUT: Duration = Duration::from_secs(60);
+/// A hang guard, not a speed bound: a browser that never exits fails the test after this
+/// (a loaded machine takes seconds, not minutes).
+const BROWSER_TIMEOUT: Duration = Duration::from_secs(600);
 
 const CANDIDATES: [&str; 4] = [
     "chromium",

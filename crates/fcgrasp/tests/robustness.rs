@@ -12,7 +12,7 @@
 //! Randomness is seeded: proptest runs with a deterministic ChaCha generator.
 
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use fcgrasp::closure::{verify, ClosureOptions};
 use fcgrasp::geometry::{Format, LoadOptions, Neighbors, PointSet};
@@ -391,27 +391,19 @@ fn minimal_positive_basis() -> PointSet {
 }
 
 const LIMIT: Duration = Duration::from_millis(500);
-/// A bound that proves termination, not speed: a search that ignored its limit would run for
-/// minutes (or forever), while a loaded machine may stretch an honoured limit by seconds.
-/// How closely the limit is honoured is measured by `cargo xtask bench tail`, never asserted
-/// here (the machine running the tests is shared).
-const TERMINATION: Duration = Duration::from_secs(30);
 
-/// Plans and checks that the time budget ran out (and the run ended, well within
-/// [`TERMINATION`]). Returns the plan for count-based checks.
+/// Plans and checks that the time budget ended the run (`budget_exhausted`, `time`): the
+/// searches here have no other budget and would otherwise run for minutes, so the status
+/// proves the limit is honoured. How closely it is honoured is measured by `cargo xtask
+/// bench tail`, never asserted here (the machine running the tests is shared). Returns the
+/// plan for count-based checks.
 fn check_time_limit(name: &str, planner: Planner) -> Plan {
-    let started = Instant::now();
     let plan = planner
         .threads(Some(1))
         .record_trace(false)
         .time_limit(Some(LIMIT))
         .plan()
         .unwrap();
-    let elapsed = started.elapsed();
-    assert!(
-        elapsed <= LIMIT + TERMINATION,
-        "{name}: {elapsed:?} for a limit of {LIMIT:?}"
-    );
     assert_eq!(plan.status, PlanStatus::BudgetExhausted, "{name}: {plan:?}");
     assert_eq!(plan.budget, Some(BudgetKind::Time), "{name}");
     plan
@@ -478,15 +470,16 @@ fn huge_time_limits_do_not_overflow() {
 #[test]
 fn time_limits_are_honoured_with_many_starts() {
     let sphere = fibonacci_sphere(4000);
-    // 400000 starts of a graph search on 4000 points take seconds: only a search that
-    // stops starting at the deadline ends within TERMINATION.
-    check_time_limit(
+    // 400000 starts of a graph search on 4000 points take seconds, each at least one
+    // closure test: fewer tests than starts prove the later ones were never begun.
+    let plan = check_time_limit(
         "local, 400000 starts",
         Planner::new(sphere.clone())
             .method(Method::Local)
             .neighborhood(Neighborhood::Graph)
             .starts(400_000),
     );
+    assert!(plan.fc_tests < 400_000, "{} closure tests", plan.fc_tests);
     // The fixture is what it claims: one start per node proves there is no solution, and
     // the proof is the tree's, not the root's union test (the union spans).
     let proof = Planner::new(minimal_positive_basis()).plan().unwrap();
@@ -501,13 +494,16 @@ fn time_limits_are_honoured_with_many_starts() {
             .neighborhood(Neighborhood::Graph)
             .starts(200_000),
     );
-    check_time_limit(
+    // The tree's first node alone: fewer closure tests than starts prove the later starts
+    // were never begun (the portfolio's count also holds its random grasps).
+    let plan = check_time_limit(
         "tree, 200000 starts per node",
         Planner::new(builtin("patch"))
             .method(Method::Tree)
             .neighborhood(Neighborhood::Graph)
             .starts(200_000),
     );
+    assert!(plan.fc_tests < 200_000, "{} closure tests", plan.fc_tests);
 }
 
 /// Tokens the argument harness draws from: every flag, good values and bad ones.
