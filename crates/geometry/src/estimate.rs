@@ -8,32 +8,26 @@
 //! normal (the direction of least spread), up to sign. The planarity `1 - 3 l_3 / (l_1 + l_2
 //! + l_3)` is 1 on a plane and 0 for an isotropic blob: the estimate's confidence.
 //!
-//! Orientation: on the same graph, edge `(i, j)` costs `1 - |n_i . n_j|` (0 between
-//! parallel normals); Prim's algorithm from the point farthest from the centroid, whose
-//! normal is first turned to face away from it, visits every point of its component
-//! through the cheapest edges, and each point's normal is turned to agree with the one it
-//! was reached from (`n_i . n_j >= 0`). Then, as [`crate::orient`]'s `reorient`, every
-//! component faces outward at its farthest point, and if more points face the centroid
-//! than away from it, every normal is negated (a full scan's outside is outward). A single
-//! view is better oriented toward its sensor; that is not done here.
-
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+//! Orientation: [`orient::reorient`] on the same graph (a minimum spanning tree on
+//! `1 - |n_i . n_j|`, each component started outward at its point farthest from the
+//! centroid); then, if more points face the centroid than away from it, every normal is
+//! negated (a full scan's outside is outward). A single view is better oriented toward its
+//! sensor (`LoadOptions::viewpoint`).
 
 use crate::error::GeometryError;
 use crate::graph;
 use crate::math::{self, Vec3};
-use crate::neighbors::Neighbors;
 use crate::orient;
 
-/// The default `k` of [`estimate`] (the CLI's `--normals estimate`). Measured with a
-/// throwaway sweep (release build, 3000 points each): on a unit sphere with uniform radial
-/// noise of standard deviation 0.5 % the angular error's median and p90 were 2.24 / 3.88
-/// degrees at k = 8, 1.57 / 2.85 at 12, 1.18 / 2.11 at 16, 0.84 / 1.53 at 24; at 2 % noise
-/// 9.2 / 16.0, 6.1 / 10.9, 4.6 / 8.4, 3.0 / 5.5, with 4, 1, 0 and 0 normals flipped. On a
-/// cube's faces (points near its edges see two faces) the p90 grows with k: 24.2, 27.8,
-/// 28.4 and 31.0 degrees at 0.5 % noise. 16 is the smallest k that flipped no normal at any
-/// noise level tried (0, 0.5 and 2 %).
+/// The default `k` of [`estimate`] (the CLI's `--normals estimate`), from the sweep in
+/// `tests/estimate_sweep.rs` (`cargo test --release -p fcgrasp-geometry --test
+/// estimate_sweep -- --ignored --nocapture`; 3000 points each, table in
+/// docs/pointclouds.md): on a unit sphere with 2 % radial noise the angular error's median
+/// and p90 were 6.69 / 12.44 degrees at k = 8, 4.43 / 8.40 at 12, 3.39 / 6.44 at 16 and
+/// 2.39 / 4.49 at 24, with 1 normal flipped at k = 8 and none above; on a cube's faces
+/// (points near its edges see two faces) the p90 grows with k, 27.2, 28.2, 30.6 and 32.6
+/// degrees. 16 keeps the noisy sphere's error under 7 degrees at p90 for about 2 degrees
+/// more at the cube's edges than 12.
 pub const DEFAULT_ESTIMATE_K: usize = 16;
 
 /// Unit normals and their planarity (module docs) for `positions`, from the `k` nearest
@@ -47,7 +41,7 @@ pub fn estimate(positions: &[Vec3], k: usize) -> Result<(Vec<Vec3>, Vec<f64>), G
         normals.push(n);
         planarity.push(p);
     }
-    orient_by_tree(positions, &mut normals, &graph);
+    orient::reorient(positions, &mut normals, &graph);
     let o = orient::orientation(positions, &normals, &graph);
     if o.inward > o.outward {
         normals.iter_mut().for_each(|v| *v = math::scale(*v, -1.0));
@@ -143,48 +137,6 @@ fn symmetric_eigen(mut a: [[f64; 3]; 3]) -> ([f64; 3], [Vec3; 3]) {
 
 /// Jacobi sweeps at most (3 x 3 matrices converge in about 4).
 const JACOBI_SWEEPS: usize = 32;
-
-/// Orients `normals` along a minimum spanning tree of `graph` with edge costs
-/// `1 - |n_i . n_j|` (module docs), each component from its point farthest from the
-/// centroid, facing away from it.
-fn orient_by_tree(positions: &[Vec3], normals: &mut [Vec3], graph: &Neighbors) {
-    let n = positions.len();
-    let k = n.max(1) as f64;
-    let c = positions
-        .iter()
-        .fold([0.0; 3], |acc, &p| math::add(acc, math::scale(p, 1.0 / k)));
-    let far = |i: usize| math::norm_robust(math::sub(positions[i], c));
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&a, &b| far(b).total_cmp(&far(a)).then(a.cmp(&b)));
-    let mut done = vec![false; n];
-    // Costs as ordered integers: (1 - |cos|) in [0, 1] scaled to u64, ties by index.
-    let cost = |a: Vec3, b: Vec3| ((1.0 - math::dot(a, b).abs()).clamp(0.0, 1.0) * 1e15) as u64;
-    for &start in &order {
-        if done[start] {
-            continue;
-        }
-        if math::dot(normals[start], math::sub(positions[start], c)) < 0.0 {
-            normals[start] = math::scale(normals[start], -1.0);
-        }
-        let mut heap = BinaryHeap::new();
-        heap.push(Reverse((0u64, start, start)));
-        while let Some(Reverse((_, i, from))) = heap.pop() {
-            if done[i] {
-                continue;
-            }
-            done[i] = true;
-            if i != from && math::dot(normals[i], normals[from]) < 0.0 {
-                normals[i] = math::scale(normals[i], -1.0);
-            }
-            for &j in graph.of(i) {
-                let j = j as usize;
-                if !done[j] {
-                    heap.push(Reverse((cost(normals[i], normals[j]), j, i)));
-                }
-            }
-        }
-    }
-}
 
 #[cfg(test)]
 mod tests {

@@ -226,21 +226,11 @@ impl Mesh {
     /// neither overflows nor underflows. Positive when the faces wind outward about the
     /// centroid.
     pub fn signed_volume_about_centroid(&self) -> f64 {
-        let scale = self
-            .positions
-            .iter()
-            .map(|&p| math::norm_robust(p))
-            .fold(0.0, f64::max);
+        let scale = math::max_norm(&self.positions);
         if !(scale > 0.0 && scale.is_finite()) || self.positions.is_empty() {
             return 0.0;
         }
-        let k = self.positions.len() as f64;
-        let mut c = [0.0; 3];
-        for p in &self.positions {
-            for a in 0..3 {
-                c[a] += p[a] / scale / k;
-            }
-        }
+        let c = math::scaled_centroid(&self.positions, scale);
         self.triangles()
             .map(|t| {
                 let [a, b, d] = t.map(|i| math::sub(math::scale(self.vertex(i), 1.0 / scale), c));

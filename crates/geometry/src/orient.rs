@@ -24,7 +24,8 @@
 //! A concave scan (the inside of a bowl seen from above) or a surface whose sampling is
 //! coarser than its thickness can trip the check; `trust` takes such input as given.
 
-use std::collections::VecDeque;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 use std::str::FromStr;
 
 use crate::error::{GeometryError, GeometryErrorKind};
@@ -147,10 +148,7 @@ pub fn orientation(positions: &[Vec3], normals: &[Vec3], neighbors: &Neighbors) 
     let (c, radius) = centroid_and_radius(positions);
     // Relative to the coordinates' magnitude as well, so that points which coincide up to
     // rounding count neither way.
-    let scale = positions
-        .iter()
-        .map(|&p| math::norm_robust(p))
-        .fold(radius, f64::max);
+    let scale = math::max_norm(positions).max(radius);
     let tol = 1e-9 * scale;
     let (mut inward, mut outward) = (0, 0);
     for (p, n) in positions.iter().zip(normals) {
@@ -169,41 +167,48 @@ pub fn orientation(positions: &[Vec3], normals: &[Vec3], neighbors: &Neighbors) 
     }
 }
 
-/// Orients `normals` consistently over `neighbors` and outward: per connected component, the
-/// point farthest from the centroid gets the orientation with `n . (p - c) >= 0`, and a
-/// breadth-first walk flips every neighbour whose normal opposes (`n_i . n_j < 0`) the one
-/// it was reached from. Returns how many normals were negated.
+/// Orients `normals` consistently over `neighbors` and outward (Hoppe et al. 1992): edge
+/// `(i, j)` costs `1 - |n_i . n_j|` (0 between parallel normals); per connected component,
+/// Prim's algorithm starts at the point farthest from the centroid, whose normal is first
+/// turned to face away from it, visits every point through the cheapest edges, and turns
+/// each normal to agree with the one it was reached from (`n_i . n_j >= 0`). Returns how
+/// many normals were negated.
 pub fn reorient(positions: &[Vec3], normals: &mut [Vec3], neighbors: &Neighbors) -> usize {
     let n = positions.len().min(normals.len()).min(neighbors.len());
     let (c, _) = centroid_and_radius(positions);
-    let mut order: Vec<usize> = (0..n).collect();
     let far = |i: usize| math::norm_robust(math::sub(positions[i], c));
+    let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| far(b).total_cmp(&far(a)).then(a.cmp(&b)));
-    let mut seen = vec![false; n];
+    // Costs as ordered integers ((1 - |cos|) in [0, 1] scaled), ties by point index.
+    let cost = |a: Vec3, b: Vec3| ((1.0 - math::dot(a, b).abs()).clamp(0.0, 1.0) * 1e15) as u64;
+    let mut done = vec![false; n];
     let mut flipped = 0;
-    let mut queue = VecDeque::new();
+    let mut flip = |v: &mut Vec3| {
+        *v = math::scale(*v, -1.0);
+        flipped += 1;
+    };
     for &start in &order {
-        if seen[start] {
+        if done[start] {
             continue;
         }
-        seen[start] = true;
         if math::dot(normals[start], math::sub(positions[start], c)) < 0.0 {
-            normals[start] = math::scale(normals[start], -1.0);
-            flipped += 1;
+            flip(&mut normals[start]);
         }
-        queue.push_back(start);
-        while let Some(i) = queue.pop_front() {
+        let mut heap = BinaryHeap::new();
+        heap.push(Reverse((0u64, start, start)));
+        while let Some(Reverse((_, i, from))) = heap.pop() {
+            if done[i] {
+                continue;
+            }
+            done[i] = true;
+            if i != from && math::dot(normals[i], normals[from]) < 0.0 {
+                flip(&mut normals[i]);
+            }
             for &j in neighbors.of(i) {
                 let j = j as usize;
-                if j >= n || seen[j] {
-                    continue;
+                if j < n && !done[j] {
+                    heap.push(Reverse((cost(normals[i], normals[j]), j, i)));
                 }
-                seen[j] = true;
-                if math::dot(normals[i], normals[j]) < 0.0 {
-                    normals[j] = math::scale(normals[j], -1.0);
-                    flipped += 1;
-                }
-                queue.push_back(j);
             }
         }
     }
@@ -312,21 +317,11 @@ pub const MIN_OPEN_VOLUME: f64 = 1e-9;
 
 /// The points' centroid and their largest distance from it (scaled so neither overflows).
 fn centroid_and_radius(positions: &[Vec3]) -> (Vec3, f64) {
-    let scale = positions
-        .iter()
-        .map(|&p| math::norm_robust(p))
-        .fold(0.0, f64::max);
+    let scale = math::max_norm(positions);
     if positions.is_empty() || !(scale > 0.0 && scale.is_finite()) {
         return ([0.0; 3], 0.0);
     }
-    let k = positions.len() as f64;
-    let mut c = [0.0; 3];
-    for p in positions {
-        for a in 0..3 {
-            c[a] += p[a] / scale / k;
-        }
-    }
-    let c = math::scale(c, scale);
+    let c = math::scale(math::scaled_centroid(positions, scale), scale);
     let radius = positions
         .iter()
         .map(|&p| math::norm_robust(math::sub(p, c)))

@@ -139,10 +139,7 @@ impl PointSet {
 
     /// The object's radius about its centre of mass, `max_i ||r_i||`.
     pub fn radius(&self) -> f64 {
-        self.positions
-            .iter()
-            .map(|&p| math::norm_robust(p))
-            .fold(0.0, f64::max)
+        math::max_norm(&self.positions)
     }
 
     /// The same points re-expressed about a new centre of mass `c` (input coordinates).

@@ -70,6 +70,26 @@ pub fn norm_robust(a: Vec3) -> f64 {
     m * norm(scale(a, 1.0 / m))
 }
 
+/// The largest [`norm_robust`] over `points` (0 for none): an object's radius about the
+/// origin.
+pub fn max_norm(points: &[Vec3]) -> f64 {
+    points.iter().map(|&p| norm_robust(p)).fold(0.0, f64::max)
+}
+
+/// The centroid of `points` divided by `scale` (> 0), summed as `p / scale / k` so that with
+/// `scale` = [`max_norm`] it neither overflows nor underflows at any finite scale;
+/// `[0, 0, 0]` for no points.
+pub fn scaled_centroid(points: &[Vec3], scale: f64) -> Vec3 {
+    let k = points.len() as f64;
+    let mut c = [0.0; 3];
+    for p in points {
+        for a in 0..3 {
+            c[a] += p[a] / scale / k;
+        }
+    }
+    c
+}
+
 /// Below this, [`norm_robust`] rescales: the squares of coordinates near it (1e-300) are
 /// still normal numbers, and anything smaller may have lost bits to underflow.
 const ROBUST_NORM_MIN: f64 = 1e-150;
@@ -123,6 +143,20 @@ mod tests {
         assert_eq!(norm_robust(a).to_bits(), norm(a).to_bits());
         assert_eq!(norm_robust([0.0; 3]), 0.0);
         assert!(norm_robust([f64::NAN, 0.0, 0.0]).is_nan());
+    }
+
+    #[test]
+    fn centroids_at_any_scale() {
+        for s in [1e-300, 1.0, 1e300] {
+            let pts = [[s, 0.0, 0.0], [-s, 2.0 * s, 0.0], [0.0, s, 3.0 * s]];
+            let m = max_norm(&pts);
+            let c = scale(scaled_centroid(&pts, m), m);
+            for (a, want) in [0.0, s, s].iter().enumerate() {
+                assert!((c[a] - want).abs() <= 1e-15 * s, "scale {s}: {c:?}");
+            }
+        }
+        assert_eq!(max_norm(&[]), 0.0);
+        assert_eq!(scaled_centroid(&[], 1.0), [0.0; 3]);
     }
 
     #[test]

@@ -183,10 +183,7 @@ impl TorqueScale {
     pub fn resolve_for(&self, positions: &[Vec3]) -> Result<f64, WrenchError> {
         match *self {
             TorqueScale::Auto => {
-                let r = positions
-                    .iter()
-                    .map(|&p| math::norm_robust(p))
-                    .fold(0.0, f64::max);
+                let r = math::max_norm(positions);
                 Ok(if r > 0.0 && r.is_finite() { r } else { 1.0 })
             }
             TorqueScale::Fixed(rho) if rho.is_finite() && rho > 0.0 => Ok(rho),
@@ -300,10 +297,7 @@ pub fn wrench_of(r: Vec3, f: Vec3, rho: f64) -> Wrench {
 /// ([`MAX_TORQUE_SCALE_RATIO`], [`MIN_SPREAD_RATIO`]). A single point, or points all at the
 /// centre, pass.
 fn check_conditioning(positions: &[Vec3], rho: f64) -> Result<(), WrenchError> {
-    let radius = positions
-        .iter()
-        .map(|&p| math::norm_robust(p))
-        .fold(0.0, f64::max);
+    let radius = math::max_norm(positions);
     // A zero or non-finite radius (a NaN cannot reach here: positions are checked) passes.
     if radius.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || positions.len() < 2 {
         return Ok(());
@@ -313,13 +307,7 @@ fn check_conditioning(positions: &[Vec3], rho: f64) -> Result<(), WrenchError> {
         return Err(WrenchError::IllConditionedTorqueScale { rho, radius });
     }
     // The centroid, from positions scaled by the radius (no overflow at any scale).
-    let k = positions.len() as f64;
-    let mut c = [0.0; 3];
-    for p in positions {
-        for a in 0..3 {
-            c[a] += p[a] / radius / k;
-        }
-    }
+    let c = math::scaled_centroid(positions, radius);
     let spread = positions
         .iter()
         .map(|&p| math::norm_robust(math::sub(math::scale(p, 1.0 / radius), c)))
