@@ -9,9 +9,10 @@
 //!
 //! A grasp it rejects is not form-closure in exact arithmetic, and the closure test (which
 //! asks the origin to lie inside the wrenches' hull by a margin) rejects it too; a grasp it
-//! passes says nothing. On the 78 YCB objects, over random grasps, it rejected 64 % of the
-//! grasps of 3 contacts with 20-sided cones (mu 0.2), at about a ninth of the LP's cost,
-//! but only 15 % of the 7-contact frictionless grasps, whose test (the 7-wrench fast path)
+//! passes says nothing. Over 2000 random grasps on each of 20 YCB objects (every fourth; a
+//! throwaway probe at 5acfc02, not kept), it rejected 64 % of the grasps of 3 contacts with
+//! 20-sided cones (mu 0.2), at about a ninth of the LP's cost, but only 15 % of the
+//! 7-contact frictionless grasps, whose test (the 7-wrench fast path)
 //! costs only about five times as much. Those [`rejects`] screens by the fast path's own
 //! factorisation instead, without the Gram matrix and rank the closure test computes first.
 
