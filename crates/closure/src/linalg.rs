@@ -110,13 +110,31 @@ pub(crate) struct Ldl {
     done: [bool; 6],
     /// The pivots `d_j`.
     d: [f64; 6],
+    /// The threshold the factorisation stopped at.
+    threshold: f64,
 }
+
+/// Diagonal entries within `threshold * PIVOT_TIE_FRACTION` of each other are tied in the
+/// pivot choices of [`pivoted_ldl`] and [`ldl_rank_in_place`], and the lowest index wins.
+/// That tie (about `1e-14 trace(G)` by default) is a hundred times the rounding noise of
+/// the Gram matrix, so exact ties (the symmetric wrenches of a box) take the same pivots
+/// whatever the object's scale, and a hundredth of the rank threshold, so no pivot that
+/// counts is passed over for one that does not.
+pub(crate) const PIVOT_TIE_FRACTION: f64 = 1e-2;
+
+/// [`Ldl::null_direction`]'s tie: Schur diagonals within `threshold * NULL_TIE_FRACTION`
+/// (about `1e-20 trace(G)`) of the smallest are tied, and the lowest index wins. Directions
+/// that are null up to rounding leave Schur diagonals near `eps^2 trace(G)`, far below it;
+/// a diagonal that is small but real (`1e-14 trace(G)`) is not tied with them, so the
+/// direction keeps its accuracy.
+pub(crate) const NULL_TIE_FRACTION: f64 = 1e-8;
 
 /// Diagonally pivoted `G = Pi L D L^T Pi^T` of a symmetric positive semidefinite `G`,
 /// stopping at the first step whose largest remaining diagonal entry (the next pivot) is
-/// at most `threshold`. With complete (diagonal) pivoting the pivots are non-increasing, and
-/// each is at least the smallest eigenvalue of `G`, so `rank < r` implies
-/// `lambda_min(G) <= threshold`. Works in the original index positions (no row swaps).
+/// at most `threshold`. With complete (diagonal) pivoting the pivots are non-increasing (up
+/// to the tie of [`PIVOT_TIE_FRACTION`]), and each is at least the smallest eigenvalue of
+/// `G` less that tie, so `rank < r` implies `lambda_min(G) <= threshold (1 +
+/// PIVOT_TIE_FRACTION)`. Works in the original index positions (no row swaps).
 pub(crate) fn pivoted_ldl(g: &Mat6, threshold: f64) -> Ldl {
     let mut a = *g;
     let mut l: Mat6 = [[0.0; 6]; 6];
@@ -124,11 +142,12 @@ pub(crate) fn pivoted_ldl(g: &Mat6, threshold: f64) -> Ldl {
     let mut done = [false; 6];
     let mut d = [0.0; 6];
     let mut rank = 0;
+    let tie = threshold * PIVOT_TIE_FRACTION;
     while rank < 6 {
         let mut p = 6;
         let mut best = f64::NEG_INFINITY;
         for i in 0..6 {
-            if !done[i] && a[i][i] > best {
+            if !done[i] && (p == 6 || a[i][i] > best + tie) {
                 best = a[i][i];
                 p = i;
             }
@@ -164,6 +183,7 @@ pub(crate) fn pivoted_ldl(g: &Mat6, threshold: f64) -> Ldl {
         order,
         done,
         d,
+        threshold,
     }
 }
 
@@ -175,11 +195,12 @@ pub(crate) fn pivoted_ldl(g: &Mat6, threshold: f64) -> Ldl {
 /// search needs no mask. (The entries stay finite otherwise: the caller scales the wrenches
 /// to magnitudes in `[1, 2)`, so `1 / pivot` is at most `1 / threshold`.)
 pub(crate) fn ldl_rank_in_place(a: &mut Mat6, threshold: f64) -> usize {
+    let tie = threshold * PIVOT_TIE_FRACTION;
     for rank in 0..6 {
         let mut p = 0;
         let mut best = a[0][0];
         for i in 1..6 {
-            if a[i][i] > best {
+            if a[i][i] > best + tie {
                 best = a[i][i];
                 p = i;
             }
@@ -215,15 +236,16 @@ impl Ldl {
         let (r, q, schur) = if self.rank == 6 {
             (5, self.order[5], self.d[5])
         } else {
-            let mut q = 6;
-            let mut best = f64::INFINITY;
-            for i in 0..6 {
-                if !self.done[i] && self.schur[i][i] < best {
-                    best = self.schur[i][i];
-                    q = i;
-                }
-            }
-            (self.rank, q.min(5), best)
+            // The smallest Schur diagonal, then the lowest index within the tie of it.
+            let best = (0..6)
+                .filter(|&i| !self.done[i])
+                .map(|i| self.schur[i][i])
+                .fold(f64::INFINITY, f64::min);
+            let tie = self.threshold * NULL_TIE_FRACTION;
+            let q = (0..6)
+                .find(|&i| !self.done[i] && self.schur[i][i] <= best + tie)
+                .unwrap_or(5);
+            (self.rank, q, self.schur[q][q])
         };
         let mut v = [0.0; 6];
         v[q] = 1.0;

@@ -16,6 +16,16 @@ use crate::{Certificate, ClosureError, ClosureOptions, Summary, Tolerances, Verd
 /// dependent: `O` is nearly off their affine hull, and `z` is huge or undefined).
 const FAST_LU_PIVOT: f64 = 1e-9;
 
+/// Barycentric coordinates within this of the smallest are tied, and the fast path's
+/// facet is the one opposite the lowest-indexed of them. The ray from `P` through `O` then
+/// leaves the simplex through a lower-dimensional face, every tied facet is exact, and a
+/// choice by rounding noise would give an object scaled by 1e3 another separating
+/// hyperplane (and the tree other children) than the same object at x 1. The coordinates
+/// sum to 1 whatever the scale, so the tolerance is absolute; it is far above the
+/// factorisation's noise and below any difference that moves `z` by more than the facet
+/// checks allow.
+const LAMBDA_TIE_TOL: f64 = 1e-10;
+
 /// [`seven_outside`] rejects only where the smallest barycentric coordinate is below minus
 /// this (form-closure needs it above `boundary / 7`, about +1.4e-10 by default).
 const SCREEN_LAMBDA_MARGIN: f64 = 1e-9;
@@ -82,7 +92,10 @@ impl<S: LpSolver + Clone> Clone for ClosureTester<S> {
 }
 
 /// The unit direction orthogonal to the span of a rank-deficient set, with the sign that
-/// makes `max_i e.w_i` smaller.
+/// makes `max_i e.w_i` smaller. Where both signs do equally well (within
+/// [`SIGN_TIE_TOL`]: every wrench on the hyperplane, as when the set spans less than the
+/// direction's complement), the sign that makes the first clearly non-zero component
+/// positive, so that rounding noise picks neither (the tree's children depend on it).
 pub(crate) fn orthogonal_direction(wrenches: &[Wrench], prep: &Prepared) -> Wrench {
     let gram = scaled_gram(wrenches, prep.s, &mut [0.0; 6]);
     let (v, _) = linalg::pivoted_ldl(&gram, prep.threshold).null_direction();
@@ -92,12 +105,28 @@ pub(crate) fn orthogonal_direction(wrenches: &[Wrench], prep: &Prepared) -> Wren
         hi = hi.max(d);
         lo = lo.min(d);
     }
-    if hi <= -lo {
+    let keep = if (hi + lo).abs() <= SIGN_TIE_TOL {
+        v.iter()
+            .find(|x| x.abs() > SIGN_COMPONENT_MIN)
+            .is_none_or(|&x| x > 0.0)
+    } else {
+        hi < -lo
+    };
+    if keep {
         v
     } else {
         v.map(|x| -x)
     }
 }
+
+/// [`orthogonal_direction`]: `max_i e.w_i` and `max_i -e.w_i` (of the wrenches scaled to
+/// magnitudes in `[1, 2)`) closer than this are tied.
+const SIGN_TIE_TOL: f64 = 1e-12;
+
+/// [`orthogonal_direction`]: the tie's sign is set by the first component of the unit
+/// direction above this in magnitude (rounding leaves about `1e-16` in components that
+/// are zero).
+const SIGN_COMPONENT_MIN: f64 = 1e-6;
 
 /// `max_i e.(s w_i)`, in scaled units.
 fn max_dot_scaled(wrenches: &[Wrench], s: f64, e: &Wrench) -> f64 {
@@ -164,17 +193,17 @@ fn summary_of(prep: &Prepared, ray: Ray, tol: &Tolerances) -> Summary {
 }
 
 /// The fast path's factorisation and barycentric coordinates of `O`:
-/// `(lu, lambda, j = argmin lambda, z = 1 - 7 lambda_j)`.
+/// `(lu, lambda, j, z = 1 - 7 lambda_j)`, with `j` the lowest index whose `lambda_j` is
+/// within [`LAMBDA_TIE_TOL`] of the smallest.
 #[inline]
 fn fast_lambda(cols: &[Wrench; 7], max_abs: f64) -> Option<(Lu7, [f64; 7], usize, f64)> {
     let lu = Lu7::factor(cols, max_abs, FAST_LU_PIVOT)?;
     let lambda = lu.solve_e7();
-    let mut j = 0;
-    for i in 1..7 {
-        if lambda[i] < lambda[j] {
-            j = i;
-        }
-    }
+    let min = lambda.iter().fold(f64::INFINITY, |m, &l| m.min(l));
+    let j = lambda
+        .iter()
+        .position(|&l| l <= min + LAMBDA_TIE_TOL)
+        .unwrap_or(0);
     let z = (1.0 - 7.0 * lambda[j]).max(0.0);
     Some((lu, lambda, j, z))
 }

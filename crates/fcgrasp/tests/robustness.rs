@@ -17,7 +17,7 @@ use std::time::Duration;
 use fcgrasp::closure::{verify, ClosureOptions};
 use fcgrasp::geometry::{Format, LoadOptions, Neighbors, PointSet};
 use fcgrasp::lp::{default_backend, AnySolver};
-use fcgrasp::search::Neighborhood;
+use fcgrasp::search::{HeuristicKind, Neighborhood};
 use fcgrasp::wrench::{ContactModel, TorqueScale};
 use fcgrasp::{BudgetKind, Checker, Method, ObjectSource, Plan, PlanStatus, Planner};
 use proptest::prelude::*;
@@ -860,4 +860,82 @@ fn fuzzed_off_overflow_is_an_error() {
         n += 1;
     }
     assert!(n >= 1);
+}
+
+/// Exact ties do not depend on scale (hostile-input case 15): the box's faces give many
+/// grasps of equal index, and at x 1e-9, x 0.37, x 7.3 and x 1e3 they differ from x 1 only
+/// in rounding. The searches compare indices on a grid (`TIE_GRID`), and the closure
+/// test's degenerate choices (tied barycentric coordinates, pivots, the sign of a
+/// direction orthogonal to a rank-deficient set) are broken by index, so every method
+/// gives the same plan: status, grasp, iterations, nodes, and (outside the tree's union
+/// test, whose LP rounds may differ) closure tests.
+#[test]
+fn ties_are_broken_the_same_at_every_scale() {
+    let frictional = ContactModel::frictional(0.5, 8).unwrap();
+    let cases: &[(&str, ContactModel, Method, HeuristicKind, usize)] = &[
+        (
+            "portfolio",
+            ContactModel::Frictionless,
+            Method::Portfolio,
+            HeuristicKind::Po,
+            16,
+        ),
+        (
+            "portfolio mu",
+            frictional,
+            Method::Portfolio,
+            HeuristicKind::Po,
+            16,
+        ),
+        (
+            "local",
+            ContactModel::Frictionless,
+            Method::Local,
+            HeuristicKind::Po,
+            16,
+        ),
+        (
+            "local po-pq",
+            ContactModel::Frictionless,
+            Method::Local,
+            HeuristicKind::PoMinusPq,
+            16,
+        ),
+        ("local mu", frictional, Method::Local, HeuristicKind::Po, 0),
+        (
+            "tree",
+            ContactModel::Frictionless,
+            Method::Tree,
+            HeuristicKind::Po,
+            16,
+        ),
+    ];
+    for &(name, model, method, heuristic, probes) in cases {
+        let plan = |factor: f64| {
+            Planner::new(scaled_box(factor))
+                .contact_model(model)
+                .method(method)
+                .heuristic(heuristic)
+                .probes(probes)
+                .seed(0)
+                .max_nodes(Some(400))
+                .record_trace(false)
+                .plan()
+                .unwrap()
+        };
+        let reference = plan(1.0);
+        for factor in [1e-9, 0.37, 7.3, 1e3] {
+            let p = plan(factor);
+            assert_eq!(p.status, reference.status, "{name} x {factor}");
+            assert_eq!(p.grasp, reference.grasp, "{name} x {factor}");
+            assert_eq!(p.iterations, reference.iterations, "{name} x {factor}");
+            assert_eq!(
+                p.nodes_expanded, reference.nodes_expanded,
+                "{name} x {factor}"
+            );
+            if method != Method::Tree {
+                assert_eq!(p.fc_tests, reference.fc_tests, "{name} x {factor}");
+            }
+        }
+    }
 }

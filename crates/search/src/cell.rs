@@ -7,8 +7,8 @@ use fcgrasp_wrench::Wrench;
 use rayon::prelude::*;
 
 use crate::filter::FeasibilityFilter;
-use crate::heuristic::Heuristic;
-use crate::local::{pick, Scored};
+use crate::heuristic::{tie_key, Heuristic, TIE_GRID};
+use crate::local::{pick, po_after_move, Scored};
 use crate::options::{Par, Problem, PAR_MIN_WORK};
 
 /// Points per rayon task in [`best_cell_move`].
@@ -23,10 +23,13 @@ const CELL_CHUNK: usize = 2048;
 /// When the heuristic is non-decreasing in `||PO||` ([`Heuristic::increasing_in_po`], true
 /// for `||PO||`) candidates are ranked by the squared norm itself and only the winner's
 /// index is computed (no square root, division or index call per point: about 2x faster
-/// scans); otherwise by the index. Either way the order is total: the key, then the
-/// lowest finger, then the lowest point, so the result does not depend on the chunking or
-/// the thread count. (With the squared key, two candidates whose squared norms differ but
-/// whose indices round to the same value go to the smaller norm, not the lower finger.)
+/// scans); otherwise by the index. Either way the key is compared on the
+/// [`TIE_GRID`] (the squared key as `||S||^2 / k^2`, the square
+/// of `||PO||`, so both live in the normalised wrench space and ties do not depend on the
+/// object's scale) and the order is total: the key's cell, then the lowest finger, then the
+/// lowest point, so the result does not depend on the chunking or the thread count. (With
+/// the squared key, two candidates whose squared indices fall in different cells but whose
+/// indices fall in the same one go to the smaller norm, not the lower finger.)
 pub(crate) fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
     problem: &Problem<'_, F>,
     heuristic: &H,
@@ -37,7 +40,9 @@ pub(crate) fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
 ) -> Option<Scored> {
     let table = problem.table;
     let squared = heuristic.increasing_in_po();
-    // Returns the best candidate of `points` for finger `f` with its key in `index`.
+    // `||S||^2 / k^2 / TIE_GRID` by one product per point (monotone in `||S||^2`).
+    let to_grid = 1.0 / (k * k) / TIE_GRID;
+    // Returns the best candidate of `points` for finger `f` with its key's cell in `index`.
     let scan = |f: usize, points: &[u32]| -> Option<Scored> {
         let sg = table.sum(grasp[f]);
         let mut base = *sum;
@@ -53,9 +58,9 @@ pub(crate) fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
             }
             let acc = squared_norm_paired(&v);
             let key = if squared {
-                acc
+                (acc * to_grid).round()
             } else {
-                heuristic.index(acc.sqrt() / k, None)
+                tie_key(heuristic.index(acc.sqrt() / k, None))
             };
             // Ties keep the earlier (lower) point; infinite and NaN keys never win.
             if key.is_nan() || key >= best_key {
@@ -97,13 +102,12 @@ pub(crate) fn best_cell_move<H: Heuristic, F: FeasibilityFilter + ?Sized>(
         })
     };
     best.map(|b| {
-        if squared {
-            Scored {
-                index: heuristic.index(b.index.sqrt() / k, None),
-                ..b
-            }
-        } else {
-            b
+        // The scan kept the winner's grid cell; its index is recomputed by the accepted
+        // move's own arithmetic.
+        let po = po_after_move(table, grasp, sum, k, b.finger as usize, b.point as usize);
+        Scored {
+            index: heuristic.index(po, None),
+            ..b
         }
     })
 }

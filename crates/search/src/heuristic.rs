@@ -4,10 +4,32 @@ use fcgrasp_closure::Summary;
 use fcgrasp_math::vec6::dot;
 use fcgrasp_wrench::Wrench;
 
+/// The width of a tie: indices whose [`tie_key`]s are equal are ties, broken by the lowest
+/// finger, then the lowest point (or the earliest start or child).
+///
+/// Indices live in the normalised wrench space (forces of normal component 1, torques
+/// divided by the torque scale, by default the object's radius), so an object scaled by
+/// any factor has the same indices up to rounding. Exact ties (the faces of a box, the
+/// rings of a revolved object) then differ only in their last bits, and a plain `<` would
+/// break them by rounding noise: the box at x 1e-9 got another grasp than at x 1. On a grid
+/// of 2^-30 (about 9.3e-10, far above the noise of about 1e-15 and far below any
+/// difference a search should act on) the tie is seen as one, at every scale.
+pub const TIE_GRID: f64 = 1.0 / (1u64 << 30) as f64;
+
+/// The cell of `x` on the [`TIE_GRID`]: `round(x / TIE_GRID)`, a monotone key (division by
+/// a power of two is exact). The searches compare indices only through it. The cells are
+/// centred on the grid's points, so the values that exact ties cluster at (0 above all:
+/// `||PO|| - ||PQ||` of a grasp whose ray exits where it starts) lie mid-cell, and noise
+/// of either sign keeps them in one.
+#[inline]
+pub fn tie_key(x: f64) -> f64 {
+    (x / TIE_GRID).round()
+}
+
 /// A performance index: smaller means closer to form-closure.
 ///
 /// The search evaluates the index of every candidate grasp each iteration and takes the
-/// strictly smallest. `po` is `||PO||`, the distance from the centroid `P` of the
+/// strictly smallest (on the [`TIE_GRID`]). `po` is `||PO||`, the distance from the centroid `P` of the
 /// candidate's primitive wrenches to the origin, computed incrementally from per-point
 /// wrench sums (no LP). When [`needs_closure_test`](Self::needs_closure_test) is true, the
 /// search also runs the closure test on every candidate and passes its [`Summary`].

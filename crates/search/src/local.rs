@@ -15,7 +15,7 @@ use rayon::prelude::*;
 
 use crate::cell::best_cell_move;
 use crate::filter::FeasibilityFilter;
-use crate::heuristic::Heuristic;
+use crate::heuristic::{tie_key, Heuristic};
 use crate::initial::check_problem;
 use crate::seed::start_seed;
 
@@ -56,9 +56,10 @@ pub(crate) struct Scored {
 }
 
 impl Scored {
-    /// The strict total order: smaller index, then lower finger, then lower point.
+    /// The strict total order: smaller index on the [`TIE_GRID`](crate::heuristic::TIE_GRID),
+    /// then lower finger, then lower point.
     fn better_than(&self, other: &Scored) -> bool {
-        match self.index.total_cmp(&other.index) {
+        match tie_key(self.index).total_cmp(&tie_key(other.index)) {
             std::cmp::Ordering::Less => true,
             std::cmp::Ordering::Greater => false,
             std::cmp::Ordering::Equal => (self.finger, self.point) < (other.finger, other.point),
@@ -141,7 +142,10 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 return Ok(r);
             }
             let index = heuristic.index(s.po, Some(&s));
-            if best.as_ref().is_none_or(|(b, _)| index < *b) {
+            if best
+                .as_ref()
+                .is_none_or(|(b, _)| tie_key(index) < tie_key(*b))
+            {
                 best = Some((index, g));
             }
         }
@@ -250,7 +254,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 && problem.filter.grasp_filter().is_none();
             let best = if cell_fast {
                 best_cell_move(problem, heuristic, options.par, &grasp, &sum, k)
-                    .filter(|b| b.index < index)
+                    .filter(|b| improves(b.index, index))
             } else if reached_fc {
                 self.collect_candidates(problem, &grasp, neighborhood);
                 self.best_form_closure_candidate(
@@ -276,7 +280,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                     &mut fc_tests,
                     &|_| true,
                 )?;
-                best.filter(|b| b.index < index)
+                best.filter(|b| improves(b.index, index))
             };
             let Some(best) = best else {
                 return Ok(done!(end_status));
@@ -437,7 +441,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                     bounded = false;
                     break;
                 };
-                if lb < cutoff {
+                if improves(lb, cutoff) {
                     ranked.push((lb, f, p));
                 }
             }
@@ -452,7 +456,11 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             }
             return Ok(best);
         };
-        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+        ranked.sort_by(|a, b| {
+            tie_key(a.0)
+                .total_cmp(&tie_key(b.0))
+                .then((a.1, a.2).cmp(&(b.1, b.2)))
+        });
         let mut best: Option<Scored> = None;
         let mut start = 0;
         let mut batch = BOUND_BATCH;
@@ -461,7 +469,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             // Candidates whose bound cannot beat the best in the total order are done.
             let (lb, f, p) = ranked[start];
             if let Some(b) = &best {
-                let beaten = match lb.total_cmp(&b.index) {
+                let beaten = match tie_key(lb).total_cmp(&tie_key(b.index)) {
                     std::cmp::Ordering::Greater => true,
                     std::cmp::Ordering::Equal => (f, p) > (b.finger, b.point),
                     std::cmp::Ordering::Less => false,
@@ -498,7 +506,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         let table = problem.table;
         if heuristic.needs_closure_test() {
             // The summaries already say which candidates are form-closure: keep those.
-            let accept = |c: &Scored| c.index < index && c.form_closure == Some(true);
+            let accept = |c: &Scored| improves(c.index, index) && c.form_closure == Some(true);
             return self.best_candidate(
                 problem, heuristic, options, grasp, sum, k, index, fc_tests, &accept,
             );
@@ -510,7 +518,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             .filter_map(|&(f, p)| {
                 let po = po_after_move(table, grasp, sum, k, f as usize, p as usize);
                 let idx = heuristic.index(po, None);
-                (idx < index).then_some(Scored {
+                improves(idx, index).then_some(Scored {
                     index: idx,
                     finger: f,
                     point: p,
@@ -519,8 +527,8 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             })
             .collect();
         ranked.sort_by(|a, b| {
-            a.index
-                .total_cmp(&b.index)
+            tie_key(a.index)
+                .total_cmp(&tie_key(b.index))
                 .then((a.finger, a.point).cmp(&(b.finger, b.point)))
         });
         let mut trial = grasp.to_vec();
@@ -559,6 +567,14 @@ pub const BOUND_DIRECTIONS: usize = 4;
 /// The first batch of closure tests in a branch-and-bound step (see
 /// [`Heuristic::lower_bound`]); later batches double.
 pub const BOUND_BATCH: usize = 8;
+
+/// Does a move to index `new` improve on `current`? Only by a whole
+/// [`TIE_GRID`](crate::heuristic::TIE_GRID) cell: a move within the tie of the current index
+/// is no move, at any scale.
+#[inline]
+pub(crate) fn improves(new: f64, current: f64) -> bool {
+    tie_key(new) < tie_key(current)
+}
 
 /// `||PO||` of `grasp` (whose wrenches sum to `sum`, `k` of them) after finger `f` moves to
 /// point `p`: the same arithmetic as the incremental update of an accepted move, so the

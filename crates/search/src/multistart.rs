@@ -4,7 +4,7 @@ use fcgrasp_lp::LpSolver;
 use rayon::prelude::*;
 
 use crate::filter::FeasibilityFilter;
-use crate::heuristic::Heuristic;
+use crate::heuristic::{tie_key, Heuristic};
 use crate::local::{LocalSearch, Par, Problem, SearchError, SearchOptions, SearchResult, Status};
 
 pub use crate::seed::start_seed;
@@ -100,7 +100,7 @@ where
         fc_tests += r.fc_tests;
         timed_out |= r.status == Status::TimeLimit;
         fc = r.status == Status::FormClosure;
-        if fc || r.index < best.index {
+        if fc || tie_key(r.index) < tie_key(best.index) {
             (start, best) = (i + 1, r);
         }
     }

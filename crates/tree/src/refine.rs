@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use fcgrasp_math::vec6::dot;
+use fcgrasp_search::heuristic::tie_key;
 use fcgrasp_search::{PointMask, SearchResult};
 use fcgrasp_wrench::{Wrench, WrenchTable};
 
@@ -246,8 +247,8 @@ pub(crate) fn refine(
             break;
         }
     }
-    // Best first: smallest h; ties keep enumeration order (stable sort).
-    children.sort_by(|a, b| a.h.total_cmp(&b.h));
+    // Best first: smallest h on the tie grid; ties keep enumeration order (stable sort).
+    children.sort_by(|a, b| tie_key(a.h).total_cmp(&tie_key(b.h)));
     for c in &mut children {
         c.id = *next_id;
         *next_id += 1;
