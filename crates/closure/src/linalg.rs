@@ -123,11 +123,14 @@ pub(crate) struct Ldl {
 pub(crate) const PIVOT_TIE_FRACTION: f64 = 1e-2;
 
 /// [`Ldl::null_direction`]'s tie: Schur diagonals within `threshold * NULL_TIE_FRACTION`
-/// (about `1e-20 trace(G)`) of the smallest are tied, and the lowest index wins. Directions
-/// that are null up to rounding leave Schur diagonals near `eps^2 trace(G)`, far below it;
-/// a diagonal that is small but real (`1e-14 trace(G)`) is not tied with them, so the
-/// direction keeps its accuracy.
-pub(crate) const NULL_TIE_FRACTION: f64 = 1e-8;
+/// (about `1e-15 trace(G)`) of the smallest are tied, and the lowest index wins. The Schur
+/// diagonals of directions that are null up to rounding are that rounding, of the order of
+/// `eps trace(G)`, and differ between an object and the same object scaled; a tie any
+/// narrower (`1e-20 trace(G)` was tried) let the box's tree take other branches at other
+/// scales. Any of the tied directions is null to the rank threshold, so the verdict's
+/// certificate holds with each (its `max_dot` can be larger, e.g. 5e-12 instead of 3e-20
+/// for the sphere's rank-2 grasp in docs/cli.md).
+pub(crate) const NULL_TIE_FRACTION: f64 = 1e-3;
 
 /// Diagonally pivoted `G = Pi L D L^T Pi^T` of a symmetric positive semidefinite `G`,
 /// stopping at the first step whose largest remaining diagonal entry (the next pivot) is

@@ -146,17 +146,23 @@ fn millimetres_and_metres_agree() {
 /// A box of half-sizes 50 x 30 x 20 (a 5 x 5 grid on each face, kept off the edges),
 /// every coordinate times `factor`.
 fn scaled_box(factor: f64) -> PointSet {
+    grid_box(factor, 5, -0.8, 0.4)
+}
+
+/// A box of half-sizes 50 x 30 x 20 with a `grid` x `grid` grid on each face, at
+/// `lo + step i` of the half-sizes, every coordinate times `factor`.
+fn grid_box(factor: f64, grid: usize, lo: f64, step: f64) -> PointSet {
     let half = [50.0, 30.0, 20.0];
     let (mut positions, mut normals) = (Vec::new(), Vec::new());
     for axis in 0..3 {
         for sign in [-1.0, 1.0] {
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-            for i in 0..5 {
-                for j in 0..5 {
+            for i in 0..grid {
+                for j in 0..grid {
                     let mut p = [0.0; 3];
                     p[axis] = sign * half[axis];
-                    p[u] = half[u] * (-0.8 + 0.4 * i as f64);
-                    p[v] = half[v] * (-0.8 + 0.4 * j as f64);
+                    p[u] = half[u] * (lo + step * i as f64);
+                    p[v] = half[v] * (lo + step * j as f64);
                     let mut n = [0.0; 3];
                     n[axis] = sign;
                     positions.push(p.map(|x| x * factor));
@@ -937,5 +943,29 @@ fn ties_are_broken_the_same_at_every_scale() {
                 assert_eq!(p.fc_tests, reference.fc_tests, "{name} x {factor}");
             }
         }
+    }
+    // The tree alone to the end on a 3 x 3 grid per face (about 49 000 nodes): its
+    // children follow the separating hyperplanes of rank-deficient local minima, whose
+    // choice among null directions once followed the rounding.
+    let tree = |factor: f64| {
+        Planner::new(grid_box(factor, 3, -0.6, 0.6))
+            .contact_model(ContactModel::Frictionless)
+            .method(Method::Tree)
+            .seed(0)
+            .max_nodes(Some(200_000))
+            .record_trace(false)
+            .plan()
+            .unwrap()
+    };
+    let reference = tree(1.0);
+    assert_eq!(reference.status, PlanStatus::FormClosure);
+    for factor in [1e-9, 0.37, 7.3] {
+        let p = tree(factor);
+        assert_eq!(p.grasp, reference.grasp, "tree x {factor}");
+        assert_eq!(
+            p.nodes_expanded, reference.nodes_expanded,
+            "tree x {factor}"
+        );
+        assert_eq!(p.iterations, reference.iterations, "tree x {factor}");
     }
 }
