@@ -1,0 +1,321 @@
+//! The Ferrari-Canny epsilons: the L1 one over the convex hull of every primitive wrench,
+//! the L-infinity one over the Minkowski sum of the contacts' hulls with the origin, each
+//! computed by [`crate::hull::expand`] and checked by [`verify_l1`] / [`verify_linf`].
+
+use fcgrasp_math::vec6::{dot, norm};
+use fcgrasp_wrench::Wrench;
+
+use crate::hull::{expand, simplex, Outcome, Support, STOP_ABSOLUTE, STOP_RELATIVE};
+use crate::verify::{check_polytope, Vertex};
+use crate::QualityError;
+
+/// One epsilon, with the certificate of its value.
+///
+/// `value` is exact to the search's stopping rule: `lower <= epsilon <= upper`, with
+/// `upper - lower <= max(1e-12 upper, 1e-14 R)` (`R` the wrench set's radius) when
+/// `converged`. `value` is `upper` when the origin is inside (`lower > 0`), else 0.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Epsilon<V> {
+    /// The epsilon.
+    pub value: f64,
+    /// A proven lower bound: the ball of this radius about the origin lies in the set
+    /// (0 when the origin is not inside).
+    pub lower: f64,
+    /// A proven upper bound: the set's support value in `direction`.
+    pub upper: f64,
+    /// False when a cap on the work stopped the search before the bounds met.
+    pub converged: bool,
+    /// The certificate.
+    pub certificate: EpsilonCertificate<V>,
+}
+
+/// The proof of an [`Epsilon`]'s bounds, checkable without the algorithm.
+///
+/// - Upper bound: `direction` is a unit vector with `max_{x in K} direction.x = upper`.
+/// - Lower bound (when `lower > 0`): the polytope with these `vertices` (points of `K`) and
+///   these `facets` (6 vertex indices each) has every facet's hyperplane supporting the
+///   vertices at distance at least `lower` from the origin, and every ridge (5 of a facet's
+///   vertices) shared by exactly two facets. The facets then cover the polytope's boundary
+///   (a closed 5-cycle in the boundary 5-sphere is all of it), so the polytope, which lies
+///   in `K`, holds the ball of radius `lower`.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct EpsilonCertificate<V> {
+    /// The unit direction attaining `upper`.
+    pub direction: Wrench,
+    /// The inner polytope's vertices (empty when `lower` is 0).
+    pub vertices: Vec<V>,
+    /// Its facets, as indices into `vertices`.
+    pub facets: Vec<[u32; 6]>,
+}
+
+/// The L1 set: the convex hull of the wrenches. A point is named by its index.
+struct Hull<'a> {
+    wrenches: &'a [Wrench],
+    radius: f64,
+}
+
+impl Support for Hull<'_> {
+    type Key = u32;
+    fn support(&self, u: &Wrench) -> (Wrench, u32) {
+        let mut best = (0u32, f64::NEG_INFINITY);
+        for (i, w) in self.wrenches.iter().enumerate() {
+            let d = dot(u, w);
+            if d > best.1 {
+                best = (i as u32, d);
+            }
+        }
+        (self.wrenches[best.0 as usize], best.0)
+    }
+    fn radius(&self) -> f64 {
+        self.radius
+    }
+}
+
+/// The L-infinity set: the Minkowski sum over contacts of `conv({0} U W_c)`. A point is
+/// named by one choice per contact: 0 for the origin, `j + 1` for the contact's wrench `j`.
+struct Sum<'a> {
+    contacts: &'a [Vec<Wrench>],
+    radius: f64,
+}
+
+impl Support for Sum<'_> {
+    type Key = Vec<u16>;
+    fn support(&self, u: &Wrench) -> (Wrench, Vec<u16>) {
+        let mut x = [0.0; 6];
+        let mut key = Vec::with_capacity(self.contacts.len());
+        for ws in self.contacts {
+            let mut best = (0u16, 0.0f64);
+            for (j, w) in ws.iter().enumerate() {
+                let d = dot(u, w);
+                if d > best.1 {
+                    best = ((j + 1) as u16, d);
+                }
+            }
+            if best.0 > 0 {
+                let w = &ws[best.0 as usize - 1];
+                for i in 0..6 {
+                    x[i] += w[i];
+                }
+            }
+            key.push(best.0);
+        }
+        (x, key)
+    }
+    fn radius(&self) -> f64 {
+        self.radius
+    }
+}
+
+/// `max ||w||` over `ws` (0 when empty).
+fn max_norm(ws: &[Wrench]) -> f64 {
+    ws.iter().map(norm).fold(0.0, f64::max)
+}
+
+fn checked(ws: &[Wrench]) -> Result<(), QualityError> {
+    if ws.is_empty() {
+        return Err(QualityError::Empty);
+    }
+    if ws.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(QualityError::NotFinite);
+    }
+    Ok(())
+}
+
+fn finish<V>(outcome: Outcome<V>) -> Epsilon<V> {
+    match outcome {
+        Outcome::Flat { direction, value } => Epsilon {
+            value: 0.0,
+            lower: 0.0,
+            upper: value.max(0.0),
+            converged: true,
+            certificate: EpsilonCertificate {
+                direction,
+                vertices: Vec::new(),
+                facets: Vec::new(),
+            },
+        },
+        Outcome::Polytope {
+            lower,
+            upper,
+            direction,
+            keys,
+            facets,
+            converged,
+        } => {
+            if lower > 0.0 {
+                Epsilon {
+                    value: upper,
+                    lower,
+                    upper,
+                    converged,
+                    certificate: EpsilonCertificate {
+                        direction,
+                        vertices: keys,
+                        facets,
+                    },
+                }
+            } else {
+                Epsilon {
+                    value: 0.0,
+                    lower: 0.0,
+                    upper: upper.max(0.0),
+                    converged,
+                    certificate: EpsilonCertificate {
+                        direction,
+                        vertices: Vec::new(),
+                        facets: Vec::new(),
+                    },
+                }
+            }
+        }
+    }
+}
+
+/// The L1 epsilon (Ferrari-Canny Q1) of the primitive wrenches `wrenches` of a grasp: the
+/// radius of the largest ball about the origin inside their convex hull, 0 when the origin
+/// is not inside it. The certificate names wrenches by their index in `wrenches`.
+pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<Epsilon<u32>, QualityError> {
+    checked(wrenches)?;
+    if wrenches.len() > u32::MAX as usize {
+        return Err(QualityError::TooMany);
+    }
+    let set = Hull {
+        wrenches,
+        radius: max_norm(wrenches),
+    };
+    if !(set.radius > 0.0) {
+        return Err(QualityError::Zero);
+    }
+    Ok(finish(simplex(wrenches).unwrap_or_else(|| expand(&set))))
+}
+
+/// The L-infinity epsilon of a grasp whose contact `c` has the primitive wrenches
+/// `contacts[c]`: the radius of the largest ball about the origin inside the Minkowski
+/// sum over contacts of `conv({0} U contacts[c])` (the wrenches the grasp can resist when
+/// each contact's force is at most 1 in its own cone), 0 when the origin is not inside.
+/// The certificate names a point of the sum by one choice per contact (0 the origin,
+/// `j + 1` the contact's wrench `j`).
+pub fn epsilon_linf(contacts: &[Vec<Wrench>]) -> Result<Epsilon<Vec<u16>>, QualityError> {
+    if contacts.is_empty() {
+        return Err(QualityError::Empty);
+    }
+    for ws in contacts {
+        checked(ws)?;
+        if ws.len() >= u16::MAX as usize {
+            return Err(QualityError::TooMany);
+        }
+    }
+    let radius: f64 = contacts.iter().map(|ws| max_norm(ws)).sum();
+    if !(radius > 0.0) {
+        return Err(QualityError::Zero);
+    }
+    let set = Sum { contacts, radius };
+    Ok(finish(expand(&set)))
+}
+
+/// Relative slack of [`verify_l1`] and [`verify_linf`], times the set's radius: a value is
+/// accepted when its certificate holds to this.
+pub const VERIFY_TOLERANCE: f64 = 1e-11;
+
+/// Checks an L1 epsilon's certificate against `wrenches`, without the search: the
+/// direction's support value is `upper`, the polytope's facets support its vertices, lie
+/// at least `lower` from the origin and close up (every ridge in exactly two facets), and
+/// `value` lies between the bounds. Bounds are checked to [`VERIFY_TOLERANCE`] times the
+/// set's radius.
+pub fn verify_l1(wrenches: &[Wrench], eps: &Epsilon<u32>) -> Result<(), QualityError> {
+    checked(wrenches)?;
+    let radius = max_norm(wrenches);
+    let u = &eps.certificate.direction;
+    let h = wrenches
+        .iter()
+        .map(|w| dot(u, w))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let points: Result<Vec<Vertex>, QualityError> = eps
+        .certificate
+        .vertices
+        .iter()
+        .map(|&i| {
+            wrenches
+                .get(i as usize)
+                .copied()
+                .ok_or(QualityError::Certificate("a vertex index is out of range"))
+        })
+        .collect();
+    check_epsilon(eps, h, radius, &points?)
+}
+
+/// Checks an L-infinity epsilon's certificate against `contacts` (see [`verify_l1`]).
+pub fn verify_linf(contacts: &[Vec<Wrench>], eps: &Epsilon<Vec<u16>>) -> Result<(), QualityError> {
+    for ws in contacts {
+        checked(ws)?;
+    }
+    let radius: f64 = contacts.iter().map(|ws| max_norm(ws)).sum();
+    let u = &eps.certificate.direction;
+    let h: f64 = contacts
+        .iter()
+        .map(|ws| ws.iter().map(|w| dot(u, w)).fold(0.0, f64::max))
+        .sum();
+    let mut points = Vec::with_capacity(eps.certificate.vertices.len());
+    for key in &eps.certificate.vertices {
+        if key.len() != contacts.len() {
+            return Err(QualityError::Certificate(
+                "a vertex has the wrong number of choices",
+            ));
+        }
+        let mut x = [0.0; 6];
+        for (ws, &j) in contacts.iter().zip(key) {
+            if j > 0 {
+                let w = ws
+                    .get(j as usize - 1)
+                    .ok_or(QualityError::Certificate("a vertex choice is out of range"))?;
+                for i in 0..6 {
+                    x[i] += w[i];
+                }
+            }
+        }
+        points.push(x);
+    }
+    check_epsilon(eps, h, radius, &points)
+}
+
+fn check_epsilon<V>(
+    eps: &Epsilon<V>,
+    support: f64,
+    radius: f64,
+    points: &[Vertex],
+) -> Result<(), QualityError> {
+    let tol = VERIFY_TOLERANCE * radius;
+    let u = &eps.certificate.direction;
+    if !((norm(u) - 1.0).abs() <= 1e-9) {
+        return Err(QualityError::Certificate(
+            "the direction is not a unit vector",
+        ));
+    }
+    if !((support.max(0.0) - eps.upper).abs() <= tol) {
+        return Err(QualityError::Certificate(
+            "the direction's support value is not the upper bound",
+        ));
+    }
+    if !(eps.lower <= eps.value + tol && eps.value <= eps.upper + tol) {
+        return Err(QualityError::Certificate(
+            "the value is not between its bounds",
+        ));
+    }
+    if eps.converged {
+        let gap = (STOP_RELATIVE * eps.upper.abs()).max(STOP_ABSOLUTE * radius);
+        if eps.value > 0.0 && !(eps.upper - eps.lower <= gap + tol) {
+            return Err(QualityError::Certificate("the bounds do not meet"));
+        }
+        if eps.value == 0.0 && !(eps.upper <= gap + tol) {
+            return Err(QualityError::Certificate(
+                "a zero epsilon's direction has a positive support value",
+            ));
+        }
+    }
+    if eps.lower > 0.0 {
+        check_polytope(points, &eps.certificate.facets, eps.lower, tol)?;
+    }
+    Ok(())
+}
