@@ -65,6 +65,22 @@ pub fn grasp(g: &[usize]) -> String {
         .join(", ")
 }
 
+/// One line describing a grasp's quality and the settings it was measured with.
+pub fn quality(q: &fcgrasp::QualityReport) -> String {
+    let settings = match (q.friction, q.cone_sides) {
+        (Some(mu), Some(m)) => format!("mu {}, {m} cone sides, ", num(mu)),
+        _ => "frictionless, ".to_owned(),
+    };
+    format!(
+        "epsilon_l1 {}, epsilon_linf {}, min singular value {}, isotropy {} ({settings}torque scale {})",
+        num(q.epsilon_l1),
+        num(q.epsilon_linf),
+        num(q.min_singular_value),
+        num(q.isotropy),
+        num(q.torque_scale)
+    )
+}
+
 /// One line describing a certificate.
 pub fn certificate(c: &Certificate) -> String {
     match c {

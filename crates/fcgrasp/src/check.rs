@@ -5,7 +5,11 @@ use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::AnySolver;
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 
+use fcgrasp_geometry::Vec3;
+use fcgrasp_quality::{contact_wrenches, quality, Quality};
+
 use crate::error::Error;
+use crate::measure::QualityReport;
 use crate::report::CheckReport;
 use fcgrasp_search::check_points;
 use fcgrasp_search::SearchError;
@@ -27,6 +31,8 @@ use fcgrasp_search::SearchError;
 /// let report = checker.check(&[0, 100, 200, 300, 400, 500, 600])?;
 /// assert!(!report.verdict.form_closure);
 /// assert!(report.verdict.rank < 6);
+/// // Not form-closure: every epsilon is 0.
+/// assert_eq!(report.quality.unwrap().epsilon_l1, 0.0);
 /// // Indices are checked.
 /// assert!(checker.check(&[0, 0, 1]).unwrap_err().is_input_error());
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -36,6 +42,10 @@ pub struct Checker {
     points: usize,
     table: WrenchTable,
     tester: ClosureTester<AnySolver>,
+    /// The points' positions and outward normals, for the quality's wrenches.
+    contacts: Vec<(Vec3, Vec3)>,
+    model: ContactModel,
+    quality: bool,
 }
 
 impl Checker {
@@ -63,7 +73,18 @@ impl Checker {
             points: set.len(),
             table,
             tester: ClosureTester::with_options(solver, options),
+            contacts: (0..set.len())
+                .map(|i| (set.position(i), set.normal(i)))
+                .collect(),
+            model,
+            quality: true,
         })
+    }
+
+    /// Whether [`check`](Self::check) measures the grasp's quality (the default, true).
+    pub fn with_quality(mut self, on: bool) -> Self {
+        self.quality = on;
+        self
     }
 
     /// The wrench table.
@@ -85,9 +106,30 @@ impl Checker {
         Ok(self.tester.test_grasp(&self.table, grasp)?)
     }
 
-    /// The report `fcgrasp check` prints for `grasp` (validated first).
+    /// Every quality of `grasp` (validated first), with certificates, measured with the
+    /// checker's contact model and torque scale.
+    pub fn quality(&self, grasp: &[usize]) -> Result<Quality, Error> {
+        self.validate(grasp)?;
+        let rho = self.table.rho();
+        let contacts = grasp
+            .iter()
+            .map(|&i| {
+                let (p, n) = self.contacts[i];
+                contact_wrenches(p, n, self.model, rho)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(quality(&contacts)?)
+    }
+
+    /// The report `fcgrasp check` prints for `grasp` (validated first), with its quality
+    /// unless [`with_quality`](Self::with_quality) turned it off.
     pub fn check(&mut self, grasp: &[usize]) -> Result<CheckReport, Error> {
         let verdict = self.verdict(grasp)?;
-        Ok(CheckReport::new(grasp, &verdict))
+        let mut report = CheckReport::new(grasp, &verdict);
+        if self.quality {
+            let q = self.quality(grasp)?;
+            report.quality = Some(QualityReport::new(&q, self.model, self.table.rho()));
+        }
+        Ok(report)
     }
 }

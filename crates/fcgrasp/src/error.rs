@@ -4,6 +4,7 @@ use fcgrasp_closure::ClosureError;
 use fcgrasp_geometry::GeometryError;
 use fcgrasp_kinematics::KinematicsError;
 use fcgrasp_lp::BackendError;
+use fcgrasp_quality::QualityError;
 use fcgrasp_search::SearchError;
 use fcgrasp_tree::TreeError;
 use fcgrasp_wrench::WrenchError;
@@ -48,7 +49,7 @@ impl Error {
             ErrorKind::Closure(e) => e.is_input_error(),
             ErrorKind::Search(e) => e.is_input_error(),
             ErrorKind::Tree(e) => e.is_input_error(),
-            ErrorKind::ThreadPool(_) => false,
+            ErrorKind::ThreadPool(_) | ErrorKind::Quality(_) => false,
         }
     }
 }
@@ -78,6 +79,9 @@ pub enum ErrorKind {
     /// Loading a hand or computing joint angles.
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
+    /// A grasp quality (wrenches it cannot measure, or a certificate that failed).
+    #[error(transparent)]
+    Quality(#[from] QualityError),
     /// A setting or argument that cannot be used.
     #[error("{what}: {message}")]
     InvalidInput {
@@ -117,4 +121,5 @@ from_lower!(
     SearchError => Search,
     TreeError => Tree,
     KinematicsError => Kinematics,
+    QualityError => Quality,
 );

@@ -56,18 +56,21 @@ pub use fcgrasp_closure as closure;
 pub use fcgrasp_geometry as geometry;
 pub use fcgrasp_kinematics as kinematics;
 pub use fcgrasp_lp as lp;
+pub use fcgrasp_quality as quality;
 pub use fcgrasp_search as search;
 pub use fcgrasp_tree as tree;
 pub use fcgrasp_wrench as wrench;
 
 mod check;
 mod error;
+mod measure;
 mod object;
 mod planner;
 pub mod report;
 
 pub use check::Checker;
 pub use error::{Error, ErrorKind};
+pub use measure::{grasp_quality, grasp_wrenches, QualityReport};
 pub use object::{builtin_mesh, ObjectSource, BUILTIN_PREFIX};
 pub use planner::{
     ExhaustiveSettings, Method, Planner, DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS,

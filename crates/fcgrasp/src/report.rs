@@ -7,6 +7,7 @@ use fcgrasp_closure::{Certificate, Verdict};
 use fcgrasp_search::TraceStep;
 use fcgrasp_tree::TreeTraceStep;
 
+use crate::measure::QualityReport;
 use crate::planner::Method;
 #[cfg(doc)]
 use crate::planner::{ExhaustiveSettings, Planner};
@@ -24,14 +25,18 @@ pub struct CheckReport {
     /// `null` in the JSON when the ray never leaves the hull or is infinite.
     #[serde(flatten)]
     pub verdict: Verdict,
+    /// The grasp's quality (absent when not asked for).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quality: Option<QualityReport>,
 }
 
 impl CheckReport {
-    /// The report of `verdict` for `grasp`.
+    /// The report of `verdict` for `grasp`, without a quality.
     pub fn new(grasp: &[usize], verdict: &Verdict) -> Self {
         CheckReport {
             grasp: grasp.to_vec(),
             verdict: verdict.clone(),
+            quality: None,
         }
     }
 }
@@ -274,6 +279,9 @@ pub struct Plan {
     /// order) that put the fingertip on its contact.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joint_angles: Option<Vec<Vec<f64>>>,
+    /// The quality of `grasp` (absent when there is no grasp).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub quality: Option<QualityReport>,
     /// Wall time of the search, in seconds (the only field that varies between runs).
     pub elapsed_seconds: f64,
     /// The grasp's full verdict, for library users (not serialised).

@@ -45,6 +45,11 @@ pub struct Args {
     /// Print one JSON document instead of a summary.
     #[arg(long)]
     pub json: bool,
+
+    /// Leave out the quality (epsilons and singular values), which costs up to a few
+    /// hundred microseconds a grasp.
+    #[arg(long)]
+    pub no_quality: bool,
 }
 
 /// Runs the subcommand.
@@ -52,7 +57,8 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     let model = a.model.contact_model()?;
     let solver = a.model.solver()?;
     let (_, loaded) = a.object.load()?;
-    let mut checker = Checker::new(&loaded.set, model, a.model.torque_scale, solver)?;
+    let mut checker =
+        Checker::new(&loaded.set, model, a.model.torque_scale, solver)?.with_quality(!a.no_quality);
     match &a.grasps {
         Some(path) => {
             let grasps = read_grasps(path)?;
@@ -151,5 +157,8 @@ fn text(r: &CheckReport) -> String {
         "certificate            {}",
         output::certificate(&v.certificate)
     );
+    if let Some(q) = &r.quality {
+        let _ = writeln!(s, "quality                {}", output::quality(q));
+    }
     s
 }

@@ -382,6 +382,9 @@ pub fn text(p: &Plan) -> String {
     if let Some(c) = &p.certificate {
         let _ = writeln!(s, "certificate     {}", output::certificate(c));
     }
+    if let Some(q) = &p.quality {
+        let _ = writeln!(s, "quality         {}", output::quality(q));
+    }
     let _ = writeln!(s, "elapsed         {} s", num(p.elapsed_seconds));
     s
 }

@@ -20,6 +20,7 @@ use fcgrasp_wrench::WrenchTable;
 
 use super::{ExhaustiveSettings, FilterChoice, Method, Planner};
 use crate::error::{Error, ErrorKind};
+use crate::measure::{grasp_quality, QualityReport};
 use crate::report::{
     cap, local_trace, tree_trace, BudgetKind, ContactReport, ExhaustiveReport, Plan, PlanStatus,
 };
@@ -142,6 +143,7 @@ impl Planner {
             trace_omitted: 0,
             certificate: None,
             joint_angles: None,
+            quality: None,
             elapsed_seconds: 0.0,
             verdict: None,
         }
@@ -170,6 +172,10 @@ impl Planner {
                 Method::Local => self.in_pool(|| self.run_local(&prepared, start))??,
             }
         };
+        if let Some(g) = &plan.grasp {
+            let q = grasp_quality(&self.set, g, self.model, rho)?;
+            plan.quality = Some(QualityReport::new(&q, self.model, rho));
+        }
         plan.elapsed_seconds = start.elapsed().as_secs_f64();
         Ok(plan)
     }
