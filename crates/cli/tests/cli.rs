@@ -176,19 +176,37 @@ impl Files {
     }
 }
 
-/// stdout with the `elapsed_seconds` values cut out (the only field that varies).
+/// stdout with the timings cut out (the only fields that vary): `elapsed_seconds`, and the
+/// `seconds` of the improvement path's steps.
 fn without_elapsed(s: &str) -> String {
-    let key = "\"elapsed_seconds\":";
-    let mut out = String::new();
-    let mut rest = s;
-    while let Some(i) = rest.find(key) {
-        out.push_str(&rest[..i + key.len()]);
-        rest = &rest[i + key.len()..];
-        let end = rest.find([',', '}']).unwrap_or(rest.len());
-        rest = &rest[end..];
+    let mut s = s.to_owned();
+    for key in ["\"elapsed_seconds\":", "\"seconds\":"] {
+        let mut out = String::new();
+        let mut rest = s.as_str();
+        while let Some(i) = rest.find(key) {
+            out.push_str(&rest[..i + key.len()]);
+            rest = &rest[i + key.len()..];
+            let end = rest.find([',', '}']).unwrap_or(rest.len());
+            rest = &rest[end..];
+        }
+        out.push_str(rest);
+        s = out;
     }
-    out.push_str(rest);
-    out
+    s
+}
+
+/// A plan's JSON with its timings nulled (see [`without_elapsed`]).
+fn null_timings(v: &mut Value) {
+    v["elapsed_seconds"] = Value::Null;
+    if let Some(path) = v
+        .get_mut("improvement")
+        .and_then(|i| i.get_mut("path"))
+        .and_then(Value::as_array_mut)
+    {
+        for step in path {
+            step["seconds"] = Value::Null;
+        }
+    }
 }
 
 fn grasp_of(v: &Value) -> Vec<usize> {
@@ -623,6 +641,9 @@ fn plan_json_has_every_field() {
         "max_depth",
         "trace",
         "certificate",
+        "quality",
+        "objective",
+        "improvement",
         "elapsed_seconds",
         "method",
         "found_by",
@@ -662,7 +683,20 @@ fn plan_json_has_every_field() {
     let trace = v["trace"].as_array().unwrap();
     let last = trace.last().unwrap();
     assert_eq!(last["form_closure"], true);
-    assert_eq!(grasp_of(last), grasp);
+    // The trace ends at the first form-closure grasp, where the epsilon search starts; its
+    // path ends at the plan's grasp, every step raising the epsilon.
+    let path = v["improvement"]["path"].as_array().unwrap();
+    assert_eq!(grasp_of(last), grasp_of(&path[0]));
+    assert_eq!(grasp_of(path.last().unwrap()), grasp);
+    for w in path.windows(2) {
+        assert!(w[1]["epsilon"].as_f64().unwrap() > w[0]["epsilon"].as_f64().unwrap());
+    }
+    assert_eq!(
+        path.last().unwrap()["epsilon"].as_f64().unwrap(),
+        v["quality"]["epsilon_l1"].as_f64().unwrap()
+    );
+    assert_eq!(v["objective"], "epsilon-l1");
+    assert_eq!(v["improvement"]["status"], "local_optimum");
     for step in trace {
         for key in ["iteration", "grasp", "po", "pq", "form_closure"] {
             assert!(step.get(key).is_some(), "{key} missing in {step}");
@@ -1346,8 +1380,8 @@ fn batch_runs_resumes_and_shards() {
     ]);
     let mut a = by_entry(2)["plan"].clone();
     let mut b = direct;
-    a["elapsed_seconds"] = Value::Null;
-    b["elapsed_seconds"] = Value::Null;
+    null_timings(&mut a);
+    null_timings(&mut b);
     assert_eq!(a, b);
 
     // A rerun skips what is done.

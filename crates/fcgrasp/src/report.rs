@@ -14,6 +14,36 @@ use crate::planner::{ExhaustiveSettings, Planner};
 use fcgrasp_geometry::{Loaded, PointSet};
 use serde::Serialize;
 
+/// How a plan's epsilon search went from the first form-closure grasp to the final one.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ImprovementReport {
+    /// `local_optimum` (no single-finger move increases the epsilon), `move_limit` or
+    /// `time_limit`.
+    pub status: &'static str,
+    /// Moves made.
+    pub moves: usize,
+    /// Exact epsilons computed.
+    pub evaluations: usize,
+    /// Candidate moves screened by their bound.
+    pub screened: usize,
+    /// The first form-closure grasp, then each grasp moved to: its epsilon, the exact
+    /// epsilons computed so far, and the seconds since the plan started.
+    pub path: Vec<ImprovementStep>,
+}
+
+/// One grasp of an [`ImprovementReport`]'s path.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ImprovementStep {
+    /// The grasp.
+    pub grasp: Vec<usize>,
+    /// Its epsilon (of the plan's objective).
+    pub epsilon: f64,
+    /// Exact epsilons computed up to it.
+    pub evaluations: usize,
+    /// Seconds from the start of the plan.
+    pub seconds: f64,
+}
+
 /// The answer of `fcgrasp check` for one grasp: the grasp and its verdict, whose fields
 /// (`form_closure`, `po`, `pq`, `rank`, `facet`, `separating_hyperplane`, `certificate`)
 /// sit beside `grasp` in the JSON (see [`Verdict`] and [`fcgrasp_closure::Certificate`]).
@@ -282,6 +312,12 @@ pub struct Plan {
     /// The quality of `grasp` (absent when there is no grasp).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub quality: Option<QualityReport>,
+    /// What the plan optimised once it had a form-closure grasp.
+    pub objective: &'static str,
+    /// How the epsilon search improved the first form-closure grasp (absent with the
+    /// `first` objective, or without a form-closure grasp).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub improvement: Option<ImprovementReport>,
     /// Wall time of the search, in seconds (the only field that varies between runs).
     pub elapsed_seconds: f64,
     /// The grasp's full verdict, for library users (not serialised).

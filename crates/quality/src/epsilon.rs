@@ -123,6 +123,31 @@ fn checked(ws: &[Wrench]) -> Result<(), QualityError> {
     Ok(())
 }
 
+/// A facet hyperplane of an epsilon's inner polytope: `normal.x = offset` with unit outward
+/// `normal`. Its offset bounds the support value in that direction of every set holding
+/// the polytope, which is what a search uses to reject grasps early.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plane {
+    /// The unit outward normal.
+    pub normal: Wrench,
+    /// The offset: the signed distance from the origin.
+    pub offset: f64,
+}
+
+/// The planes of `outcome` (empty when flat or degenerate).
+fn planes_of<V>(outcome: &Outcome<V>) -> Vec<Plane> {
+    match outcome {
+        Outcome::Flat { direction, value } => vec![Plane {
+            normal: *direction,
+            offset: *value,
+        }],
+        Outcome::Polytope { planes, .. } => planes
+            .iter()
+            .map(|&(normal, offset)| Plane { normal, offset })
+            .collect(),
+    }
+}
+
 fn finish<V>(outcome: Outcome<V>) -> Epsilon<V> {
     match outcome {
         Outcome::Flat { direction, value } => Epsilon {
@@ -143,6 +168,7 @@ fn finish<V>(outcome: Outcome<V>) -> Epsilon<V> {
             keys,
             facets,
             converged,
+            ..
         } => {
             if lower > 0.0 {
                 Epsilon {
@@ -177,6 +203,13 @@ fn finish<V>(outcome: Outcome<V>) -> Epsilon<V> {
 /// radius of the largest ball about the origin inside their convex hull, 0 when the origin
 /// is not inside it. The certificate names wrenches by their index in `wrenches`.
 pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<Epsilon<u32>, QualityError> {
+    Ok(epsilon_l1_with_planes(wrenches)?.0)
+}
+
+/// [`epsilon_l1`] with the facet hyperplanes of its inner polytope.
+pub fn epsilon_l1_with_planes(
+    wrenches: &[Wrench],
+) -> Result<(Epsilon<u32>, Vec<Plane>), QualityError> {
     checked(wrenches)?;
     if wrenches.len() > u32::MAX as usize {
         return Err(QualityError::TooMany);
@@ -188,7 +221,9 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<Epsilon<u32>, QualityError> {
     if !(set.radius > 0.0) {
         return Err(QualityError::Zero);
     }
-    Ok(finish(simplex(wrenches).unwrap_or_else(|| expand(&set))))
+    let outcome = simplex(wrenches).unwrap_or_else(|| expand(&set));
+    let planes = planes_of(&outcome);
+    Ok((finish(outcome), planes))
 }
 
 /// The L-infinity epsilon of a grasp whose contact `c` has the primitive wrenches
@@ -198,6 +233,13 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<Epsilon<u32>, QualityError> {
 /// The certificate names a point of the sum by one choice per contact (0 the origin,
 /// `j + 1` the contact's wrench `j`).
 pub fn epsilon_linf(contacts: &[Vec<Wrench>]) -> Result<Epsilon<Vec<u16>>, QualityError> {
+    Ok(epsilon_linf_with_planes(contacts)?.0)
+}
+
+/// [`epsilon_linf`] with the facet hyperplanes of its inner polytope.
+pub fn epsilon_linf_with_planes(
+    contacts: &[Vec<Wrench>],
+) -> Result<(Epsilon<Vec<u16>>, Vec<Plane>), QualityError> {
     if contacts.is_empty() {
         return Err(QualityError::Empty);
     }
@@ -212,7 +254,9 @@ pub fn epsilon_linf(contacts: &[Vec<Wrench>]) -> Result<Epsilon<Vec<u16>>, Quali
         return Err(QualityError::Zero);
     }
     let set = Sum { contacts, radius };
-    Ok(finish(expand(&set)))
+    let outcome = expand(&set);
+    let planes = planes_of(&outcome);
+    Ok((finish(outcome), planes))
 }
 
 /// Relative slack of [`verify_l1`] and [`verify_linf`], times the set's radius: a value is

@@ -136,6 +136,8 @@ pub(crate) enum Outcome<K> {
         direction: Wrench,
         keys: Vec<K>,
         facets: Vec<[u32; 6]>,
+        /// Each facet's unit outward normal and offset, in the order of `facets`.
+        planes: Vec<(Wrench, f64)>,
         converged: bool,
     },
 }
@@ -284,6 +286,11 @@ pub(crate) fn expand<S: Support>(set: &S) -> Outcome<S::Key> {
                     .filter(|f| f.alive)
                     .map(|f| f.vertices)
                     .collect(),
+                planes: facets
+                    .iter()
+                    .filter(|f| f.alive)
+                    .map(|f| (f.normal, f.offset))
+                    .collect(),
                 converged: !capped,
             };
         }
@@ -362,6 +369,7 @@ pub(crate) fn expand<S: Support>(set: &S) -> Outcome<S::Key> {
                     direction: u,
                     keys,
                     facets: Vec::new(),
+                    planes: Vec::new(),
                     converged: false,
                 };
             };
@@ -405,6 +413,7 @@ pub(crate) fn expand<S: Support>(set: &S) -> Outcome<S::Key> {
                 direction: u,
                 keys,
                 facets: Vec::new(),
+                planes: Vec::new(),
                 converged: false,
             };
         }
@@ -555,6 +564,7 @@ pub(crate) fn simplex(ws: &[Wrench]) -> Option<Outcome<u32>> {
     }
     // Row j of R = M^-1 is a[j][7..14]: r_j = its first 6 entries, rho_j the last.
     let mut best = (0usize, f64::INFINITY, [0.0; 6]);
+    let mut planes = Vec::with_capacity(7);
     for (j, row) in a.iter().enumerate() {
         let r = &row[7..13];
         let len = r.iter().map(|x| x * x).sum::<f64>().sqrt();
@@ -562,8 +572,10 @@ pub(crate) fn simplex(ws: &[Wrench]) -> Option<Outcome<u32>> {
             return None;
         }
         let offset = row[13] / len;
+        let normal: Wrench = std::array::from_fn(|i| -r[i] / len);
+        planes.push((normal, offset));
         if offset < best.1 {
-            best = (j, offset, std::array::from_fn(|i| -r[i] / len));
+            best = (j, offset, normal);
         }
     }
     let (_, lower, direction) = best;
@@ -590,6 +602,7 @@ pub(crate) fn simplex(ws: &[Wrench]) -> Option<Outcome<u32>> {
         direction,
         keys: (0..7).collect(),
         facets,
+        planes,
         converged: true,
     })
 }

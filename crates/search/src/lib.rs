@@ -47,6 +47,7 @@ mod initial;
 pub mod local;
 pub mod multistart;
 mod options;
+pub mod polish;
 mod seed;
 
 pub use allowed::{AllowedSets, PointMask};
@@ -58,3 +59,6 @@ pub use local::{
     Problem, SearchError, SearchOptions, SearchResult, Status, TraceStep, DEFAULT_MAX_ITERATIONS,
 };
 pub use multistart::{multi_start, MultiStartResult};
+pub use polish::{
+    polish, Objective, PolishOptions, PolishResult, PolishStatus, PolishStep, QualityTable,
+};

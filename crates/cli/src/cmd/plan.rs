@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use fcgrasp::search::{HeuristicKind, Neighborhood};
+use fcgrasp::search::{HeuristicKind, Neighborhood, Objective};
 use fcgrasp::{Method, Plan, PlanStatus, Planner};
 
 use crate::args::{parse_time_limit, HandArgs, ModelArgs, ObjectArgs, RunArgs};
@@ -53,6 +53,23 @@ pub struct SearchArgs {
     /// form-closure.
     #[arg(long)]
     pub local_optimal: bool,
+
+    /// What to optimise once a form-closure grasp is found: epsilon-l1 (the Ferrari-Canny
+    /// epsilon; the first form-closure grasp is improved by single-finger moves until none
+    /// increases it, within the time limit), epsilon-linf, or first (the thesis's first
+    /// form-closure grasp, as found).
+    #[arg(
+        long,
+        value_name = "first|epsilon-l1|epsilon-linf",
+        default_value = "epsilon-l1"
+    )]
+    pub objective: Objective,
+
+    /// The epsilon search's moves: graph (a finger to a neighbouring point), cell (to any
+    /// point it may take; slower, often a higher epsilon) or auto (graph, then the rest of
+    /// the cell when no neighbour improves).
+    #[arg(long, value_name = "graph|cell|auto", default_value = "auto")]
+    pub improve_neighborhood: Neighborhood,
 
     /// Local-search starts: per tree node, or in all with --method local.
     #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1_000_000), allow_negative_numbers = true)]
@@ -138,6 +155,8 @@ pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Pla
         .method(s.method)
         .heuristic(s.heuristic)
         .local_optimal(s.local_optimal)
+        .objective(s.objective)
+        .improve_neighborhood(s.improve_neighborhood)
         .starts(s.starts as usize)
         .probes(s.probes as usize)
         .max_iterations(s.max_iterations)
@@ -384,6 +403,21 @@ pub fn text(p: &Plan) -> String {
     }
     if let Some(q) = &p.quality {
         let _ = writeln!(s, "quality         {}", output::quality(q));
+    }
+    if let Some(i) = &p.improvement {
+        if let (Some(first), Some(last)) = (i.path.first(), i.path.last()) {
+            let _ = writeln!(
+                s,
+                "improvement     {} {} -> {} in {} moves ({} epsilons, {}), first grasp {}",
+                p.objective,
+                num(first.epsilon),
+                num(last.epsilon),
+                i.moves,
+                i.evaluations,
+                i.status.replace('_', " "),
+                output::grasp(&first.grasp)
+            );
+        }
     }
     let _ = writeln!(s, "elapsed         {} s", num(p.elapsed_seconds));
     s

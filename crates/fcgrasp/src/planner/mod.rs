@@ -10,7 +10,9 @@ use fcgrasp_closure::ClosureOptions;
 use fcgrasp_geometry::PointSet;
 use fcgrasp_kinematics::{FilterOptions, Hand};
 use fcgrasp_lp::AnySolver;
-use fcgrasp_search::{Cancel, FeasibilityFilter, HeuristicKind, Neighborhood, Par, SearchOptions};
+use fcgrasp_search::{
+    Cancel, FeasibilityFilter, HeuristicKind, Neighborhood, Objective, Par, SearchOptions,
+};
 use fcgrasp_tree::TreeOptions;
 use fcgrasp_wrench::{ContactModel, TorqueScale};
 use serde::Serialize;
@@ -145,6 +147,10 @@ pub struct Planner {
     /// serve the local method too (its starts and every start's probes); the deadline is
     /// set per run from `tree.time_limit`.
     tree: TreeOptions,
+    /// What to optimise once a form-closure grasp is found.
+    objective: Objective,
+    /// The candidates of the epsilon search's moves.
+    improve_neighborhood: Neighborhood,
 }
 
 impl Planner {
@@ -176,7 +182,27 @@ impl Planner {
                 trace_cap: Some(DEFAULT_TRACE_CAP),
                 ..TreeOptions::default()
             },
+            objective: Objective::default(),
+            improve_neighborhood: Neighborhood::Auto,
         }
+    }
+
+    /// What the plan optimises once it has a form-closure grasp: the L1 epsilon (the
+    /// default), the L-infinity epsilon, or nothing ([`Objective::First`], the thesis's
+    /// first form-closure grasp). With an epsilon, the first grasp is improved by
+    /// single-finger moves ([`fcgrasp_search::polish`]) until none increases the epsilon,
+    /// within the time limit.
+    pub fn objective(mut self, objective: Objective) -> Self {
+        self.objective = objective;
+        self
+    }
+
+    /// The candidates of the epsilon search's moves: a finger's graph neighbours (`graph`),
+    /// every allowed point of its cell (`cell`), or the neighbours and, when none
+    /// improves, the rest of the cell (`auto`, the default).
+    pub fn improve_neighborhood(mut self, neighborhood: Neighborhood) -> Self {
+        self.improve_neighborhood = neighborhood;
+        self
     }
 
     /// The object.

@@ -5,11 +5,14 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use fcgrasp_closure::ClosureTester;
 use fcgrasp_closure::Verdict;
 use fcgrasp_kinematics::HandFilter;
+use fcgrasp_quality::QualityError;
+use fcgrasp_search::polish::DEFAULT_MAX_MOVES;
 use fcgrasp_search::{
-    multi_start, AllowedSets, FeasibilityFilter, HeuristicKind, NoFilter, Par, Problem,
-    SearchError, SearchOptions, Status,
+    multi_start, polish, AllowedSets, FeasibilityFilter, HeuristicKind, NoFilter, Objective, Par,
+    PolishOptions, PolishStatus, Problem, QualityTable, SearchError, SearchOptions, Status,
 };
 use fcgrasp_tree::{
     answer_without_search, exhaustive, search_space, Budget, ExhaustiveOptions, Member,
@@ -22,7 +25,8 @@ use super::{ExhaustiveSettings, FilterChoice, Method, Planner};
 use crate::error::{Error, ErrorKind};
 use crate::measure::{grasp_quality, QualityReport};
 use crate::report::{
-    cap, local_trace, tree_trace, BudgetKind, ContactReport, ExhaustiveReport, Plan, PlanStatus,
+    cap, local_trace, tree_trace, BudgetKind, ContactReport, ExhaustiveReport, ImprovementReport,
+    ImprovementStep, Plan, PlanStatus,
 };
 
 /// The filter of one run.
@@ -144,6 +148,8 @@ impl Planner {
             certificate: None,
             joint_angles: None,
             quality: None,
+            objective: self.objective.name(),
+            improvement: None,
             elapsed_seconds: 0.0,
             verdict: None,
         }
@@ -172,12 +178,82 @@ impl Planner {
                 Method::Local => self.in_pool(|| self.run_local(&prepared, start))??,
             }
         };
+        if plan.status == PlanStatus::FormClosure && self.objective != Objective::First {
+            self.improve(&prepared, &mut plan, start)?;
+        }
         if let Some(g) = &plan.grasp {
             let q = grasp_quality(&self.set, g, self.model, rho)?;
             plan.quality = Some(QualityReport::new(&q, self.model, rho));
         }
         plan.elapsed_seconds = start.elapsed().as_secs_f64();
         Ok(plan)
+    }
+
+    /// Improves a form-closure plan's grasp by the epsilon search, and reports the grasp
+    /// it ends at (contacts, verdict, certificate, joint angles) and the path to it.
+    fn improve(&self, prepared: &Prepared, plan: &mut Plan, start: Instant) -> Result<(), Error> {
+        let Some(first) = plan.grasp.clone() else {
+            return Ok(());
+        };
+        let table = QualityTable::new(&self.set, self.model, prepared.table.rho())?;
+        let allowed = AllowedSets::all(self.set.len(), first.len());
+        let options = PolishOptions {
+            objective: self.objective,
+            neighborhood: self.improve_neighborhood,
+            max_moves: DEFAULT_MAX_MOVES,
+            par: self.tree.search.par,
+            deadline: self.tree.time_limit.and_then(|t| start.checked_add(t)),
+            cancel: self.tree.search.cancel,
+        };
+        let offset = start.elapsed().as_secs_f64();
+        let r = self.in_pool(|| {
+            polish(
+                &self.set,
+                &table,
+                &allowed,
+                prepared.filter.get(),
+                &first,
+                &options,
+            )
+        })??;
+        if r.grasp != first {
+            let mut tester = ClosureTester::with_options(self.solver, self.tree.search.closure);
+            let verdict = tester.test_grasp(&prepared.table, &r.grasp)?;
+            if !verdict.form_closure {
+                // A positive epsilon is form-closure; a verdict that disagrees is a
+                // failure inside fcgrasp, not an answer.
+                return Err(ErrorKind::Quality(QualityError::Certificate(
+                    "a grasp of positive epsilon failed the closure test",
+                ))
+                .into());
+            }
+            plan.certificate = Some(verdict.certificate.clone());
+            plan.verdict = Some(verdict);
+            plan.contacts = ContactReport::of(&self.set, &r.grasp);
+            plan.joint_angles = prepared.filter.joint_angles(Some(&r.grasp))?;
+            plan.grasp = Some(r.grasp.clone());
+        }
+        plan.improvement = Some(ImprovementReport {
+            status: match r.status {
+                PolishStatus::LocalOptimum => "local_optimum",
+                PolishStatus::MoveLimit => "move_limit",
+                PolishStatus::TimeLimit => "time_limit",
+            },
+            moves: r.moves,
+            evaluations: r.evaluations,
+            screened: r.screened,
+            path: r
+                .path
+                .iter()
+                .map(|s| ImprovementStep {
+                    grasp: s.grasp.clone(),
+                    epsilon: s.epsilon,
+                    evaluations: s.evaluations,
+                    seconds: offset + s.seconds,
+                })
+                .collect(),
+        });
+        Ok(())
     }
 
     /// The tree's options for a run that started at `start`: the time limit less the
