@@ -1549,7 +1549,9 @@ fn plan_output_paths_and_pipes() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("form_closure"));
     assert!(
-        err.contains("wrote convergence.svg, view_front.svg, view_top.svg, view_iso.svg into"),
+        err.contains(
+            "wrote convergence.svg, quality.svg, view_front.svg, view_top.svg, view_iso.svg into"
+        ),
         "{err}"
     );
     // `| head`: the reader is gone before the answer is printed.
@@ -1591,6 +1593,7 @@ fn plan_writes_plots_and_the_viewer() {
     assert_eq!(code, 0, "{err}");
     for name in [
         "convergence.svg",
+        "quality.svg",
         "view_front.svg",
         "view_top.svg",
         "view_iso.svg",

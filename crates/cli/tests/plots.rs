@@ -81,6 +81,8 @@ fn convergence() -> Convergence {
         po_minus_pq,
         local_minima: vec![4],
         title: "Convergence".into(),
+        epsilon: vec![],
+        objective: "epsilon-l1".into(),
     }
 }
 
@@ -261,6 +263,32 @@ fn writes_four_well_formed_deterministic_files() {
     assert!(text.contains("Sphere &amp; &lt;friends&gt; (front view)"));
 }
 
+/// With an improvement path, `quality.svg` follows `convergence.svg`: one line through
+/// one marker per grasp of the path.
+#[test]
+fn the_quality_plot_draws_the_improvement_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(Some((0.5, 8)), true);
+    let mut c = convergence();
+    c.epsilon = vec![0.002, 0.01, 0.03, 0.031];
+    let paths = write_plots(dir.path(), &s, &c).unwrap();
+    let names: Vec<_> = paths
+        .iter()
+        .map(|p| p.file_name().unwrap().to_str().unwrap().to_owned())
+        .collect();
+    assert_eq!(&names[..2], ["convergence.svg", "quality.svg"]);
+    let svg = std::fs::read_to_string(&paths[1]).unwrap();
+    check(
+        &svg,
+        &[
+            ("polyline", vec![("stroke", PO)], 1),
+            ("circle", vec![("fill", PO)], 4),
+        ],
+    );
+    c.epsilon = vec![f64::NAN];
+    assert!(write_plots(dir.path(), &s, &c).is_err());
+}
+
 #[test]
 fn convergence_plot_has_both_curves_the_zero_line_and_the_minima() {
     let c = convergence();
@@ -320,6 +348,8 @@ fn convergence_plot_has_both_curves_the_zero_line_and_the_minima() {
         po_minus_pq: vec![Some(-0.1)],
         local_minima: vec![],
         title: "one".into(),
+        epsilon: vec![],
+        objective: "epsilon-l1".into(),
     };
     check(
         &convergence_svg(&one).unwrap(),

@@ -231,6 +231,8 @@ fn convergence() -> Convergence {
         po,
         local_minima: vec![5],
         title: "Convergence".into(),
+        epsilon: vec![],
+        objective: "epsilon-l1".into(),
     }
 }
 

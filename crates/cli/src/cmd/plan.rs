@@ -135,8 +135,9 @@ pub struct Args {
     pub json: bool,
 
     /// Write SVG pictures into DIR: convergence.svg (||PO|| and ||PO|| - ||PQ|| against the
-    /// iteration, local minima marked) and view_front/top/iso.svg (the object, the
-    /// contacts with their forces or friction cones, the fingers' trajectories).
+    /// iteration, local minima marked), quality.svg (the epsilon along the improvement
+    /// path) and view_front/top/iso.svg (the object, the contacts with their forces or
+    /// friction cones, the fingers' trajectories).
     #[arg(long, value_name = "DIR")]
     pub plot: Option<std::path::PathBuf>,
 
@@ -312,6 +313,21 @@ fn pictures(
             }
         }
     }
+    // The epsilon search's moves continue the trajectories from the first form-closure
+    // grasp, where the trace ends.
+    if let Some(i) = &plan.improvement {
+        for s in i.path.iter().skip(1) {
+            for (f, &p) in s.grasp.iter().enumerate() {
+                let Some(traj) = trajectories.get_mut(group_start + f) else {
+                    continue;
+                };
+                let q = set.position(p);
+                if traj.path.last() != Some(&q) {
+                    traj.path.push(q);
+                }
+            }
+        }
+    }
     let mut fingers = Vec::new();
     if let (Some(hand), Some(angles)) = (a.hand.load()?, &plan.joint_angles) {
         for (finger, q) in hand.fingers().iter().zip(angles) {
@@ -342,6 +358,12 @@ fn pictures(
         po_minus_pq: plan.trace.iter().map(|t| t.pq.map(|q| t.po - q)).collect(),
         local_minima,
         title: format!("{name}: convergence"),
+        epsilon: plan
+            .improvement
+            .iter()
+            .flat_map(|i| i.path.iter().map(|s| s.epsilon))
+            .collect(),
+        objective: plan.objective.to_owned(),
     };
     let scene = render::Scene {
         points: set.positions().to_vec(),

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use serde_json::{json, Value};
 
-use super::plot::convergence_svg;
+use super::plot::{convergence_svg, quality_svg};
 use super::{drawn_points, extent, finger_colour, glyph, Convergence, RenderError, Scene};
 use super::{GLYPH_FRACTION, VIEWS};
 
@@ -154,6 +154,12 @@ pub fn render_html(scene: &Scene, convergence: &Convergence) -> Result<String, R
     );
     page.push_str("<div id=\"legend\"></div>\n<h2>Convergence</h2>\n");
     page.push_str(&format!("<div id=\"convergence\">\n{svg}</div>\n"));
+    if !convergence.epsilon.is_empty() {
+        let q = quality_svg(convergence)?;
+        page.push_str(&format!(
+            "<h2>Quality</h2>\n<div id=\"quality\">\n{q}</div>\n"
+        ));
+    }
     page.push_str("<output id=\"render-status\" hidden>pending</output>\n");
     page.push_str(&format!(
         "<script id=\"scene-data\" type=\"application/json\">{data}</script>\n"

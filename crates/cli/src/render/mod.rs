@@ -103,6 +103,11 @@ pub struct Convergence {
     pub local_minima: Vec<usize>,
     /// The plot's title.
     pub title: String,
+    /// The epsilon of each grasp of the epsilon search's path, from the first form-closure
+    /// grasp (empty without an improvement).
+    pub epsilon: Vec<f64>,
+    /// The objective the epsilon is of (`epsilon-l1`, `epsilon-linf`).
+    pub objective: String,
 }
 
 /// Why a picture could not be made.
@@ -349,6 +354,9 @@ impl Convergence {
             || self.po_minus_pq.iter().flatten().any(|x| !x.is_finite())
         {
             return Err(invalid("a convergence value is not finite"));
+        }
+        if self.epsilon.iter().any(|x| !x.is_finite()) {
+            return Err(invalid("an epsilon of the improvement path is not finite"));
         }
         if let Some(&k) = self.local_minima.iter().find(|&&k| k >= self.po.len()) {
             return Err(invalid(format!(

@@ -59,12 +59,69 @@ pub fn write_plots(
     let path = dir.join("convergence.svg");
     write_file(&path, &convergence_svg(convergence)?)?;
     written.push(path);
+    if !convergence.epsilon.is_empty() {
+        let path = dir.join("quality.svg");
+        write_file(&path, &quality_svg(convergence)?)?;
+        written.push(path);
+    }
     for view in &VIEWS {
         let path = dir.join(format!("view_{}.svg", view.name));
         write_file(&path, &view_svg(scene, view)?)?;
         written.push(path);
     }
     Ok(written)
+}
+
+/// The epsilon of each grasp along the epsilon search's path, against the move, as an SVG
+/// document.
+pub fn quality_svg(conv: &Convergence) -> Result<String, RenderError> {
+    conv.validate()?;
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, CONVERGENCE_SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let last = i32::try_from(conv.epsilon.len().saturating_sub(1))
+            .unwrap_or(i32::MAX)
+            .max(1);
+        let hi = conv.epsilon.iter().copied().fold(0.0f64, f64::max);
+        let hi = if hi > 0.0 { 1.05 * hi } else { 1.0 };
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{}: {}", conv.title, conv.objective),
+                ("sans-serif", 20),
+            )
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0..last, 0.0..hi)
+            .map_err(plot_err)?;
+        let y_label = |v: &f64| tick_label(*v, hi);
+        chart
+            .configure_mesh()
+            .x_desc("move (0: the first form-closure grasp)")
+            .y_desc(conv.objective.as_str())
+            .max_light_lines(4)
+            .y_label_formatter(&y_label)
+            .draw()
+            .map_err(plot_err)?;
+        let step = |k: usize| i32::try_from(k).unwrap_or(i32::MAX);
+        chart
+            .draw_series(LineSeries::new(
+                conv.epsilon.iter().enumerate().map(|(k, &v)| (step(k), v)),
+                PO_COLOUR.stroke_width(2),
+            ))
+            .map_err(plot_err)?;
+        chart
+            .draw_series(
+                conv.epsilon
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| Circle::new((step(k), v), 3, PO_COLOUR.filled())),
+            )
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(buf)
 }
 
 /// The convergence plot as an SVG document (see the module docs of `render`).
