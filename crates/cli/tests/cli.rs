@@ -1349,7 +1349,7 @@ fn batch_runs_resumes_and_shards() {
              \n\
              {{\"object\": \"builtin:sphere\", \"friction\": -1}}\n\
              not json\n\
-             {{\"object\": {:?}, \"method\": \"local\", \"neighborhood\": \"graph\", \"local_optimal\": false}}\n",
+             {{\"object\": {:?}, \"method\": \"local\", \"neighborhood\": \"graph\", \"local_optimal\": false, \"objective\": \"first\"}}\n",
             f.path("some.txt")
         ),
     );
@@ -1367,6 +1367,11 @@ fn batch_runs_resumes_and_shards() {
     assert!(by_entry(5)["error"].as_str().unwrap().contains("friction"));
     assert!(by_entry(6)["error"].as_str().unwrap().contains("JSON"));
     assert_eq!(by_entry(7)["plan"]["method"], "local");
+    // A manifest entry takes the objective like any flag.
+    assert_eq!(by_entry(7)["plan"]["objective"], "first");
+    assert!(by_entry(7)["plan"].get("improvement").is_none());
+    assert_eq!(by_entry(2)["plan"]["objective"], "epsilon-l1");
+    assert_eq!(by_entry(2)["plan"]["improvement"]["status"], "local_optimum");
     // The plan in a result line is what `plan --json` prints.
     let direct = json(&[
         "plan",
