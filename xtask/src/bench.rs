@@ -18,6 +18,8 @@ mod hard;
 mod peers;
 mod plot;
 mod provenance;
+mod quality;
+mod robust;
 mod scaling;
 mod tail;
 mod venv;
@@ -344,6 +346,14 @@ pub enum Topic {
     /// `bench tail`: the planner's time distributions per family (section 8 of
     /// `docs/performance.md`, spliced in; quick: printed only).
     Tail,
+    /// `bench quality`: our epsilons against scipy's hull and Dex-Net's
+    /// `ferrari_canny_L1`, time and values (section 9 of `docs/performance.md`, spliced
+    /// in; quick: printed only).
+    Quality,
+    /// `bench robust`: the whole default plan (first grasp, then the epsilon search) per
+    /// family, and the ellipsoid's epsilons (section 10 of `docs/performance.md` and
+    /// `docs/img/quality_epsilon_time.svg`, spliced in; quick: printed only).
+    Robust,
 }
 
 impl Topic {
@@ -356,6 +366,8 @@ impl Topic {
             "scaling" => Some(Topic::Scaling),
             "hard" => Some(Topic::Hard),
             "tail" => Some(Topic::Tail),
+            "quality" => Some(Topic::Quality),
+            "robust" => Some(Topic::Robust),
             _ => None,
         }
     }
@@ -369,6 +381,8 @@ impl Topic {
             Topic::Scaling => " scaling",
             Topic::Hard => " hard",
             Topic::Tail => " tail",
+            Topic::Quality => " quality",
+            Topic::Robust => " robust",
         }
     }
 }
@@ -389,7 +403,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             "--quick" => mode.quick = true,
             "--no-peers" => mode.peers = false,
             other => bail!(
-                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling, hard, tail; \
+                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling, hard, tail, quality, robust; \
                  or --quick, --no-peers)"
             ),
         }
@@ -421,6 +435,27 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             if !mode.quick {
                 tail::splice(&root, &s)?;
                 eprintln!("bench: wrote the tail section into docs/performance.md");
+            }
+            return Ok(());
+        }
+        Topic::Quality => {
+            let s = quality::quality(&root, &mode)?;
+            s.print();
+            if !mode.quick {
+                quality::splice(&root, &s)?;
+                eprintln!("bench: wrote the grasp-quality section into docs/performance.md");
+            }
+            return Ok(());
+        }
+        Topic::Robust => {
+            let s = robust::robust(&root, &mode)?;
+            s.print();
+            if !mode.quick {
+                robust::splice(&root, &s)?;
+                eprintln!(
+                    "bench: wrote the planning-for-quality section into docs/performance.md and {}",
+                    robust::PICTURE
+                );
             }
             return Ok(());
         }
@@ -462,6 +497,12 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
     let tail = tail::tail(&root, &mode)?;
     tail.print();
     sections.push(tail);
+    let quality = quality::quality(&root, &mode)?;
+    quality.print();
+    sections.push(quality);
+    let robust = robust::robust(&root, &mode)?;
+    robust.print();
+    sections.push(robust);
     write_performance_doc(&root, &command, &mode, &sections, started.elapsed())?;
     // Real objects and scaling: full mode writes docs/real-objects.md, docs/complexity.md
     // and the plots; quick mode runs tiny versions that print only, and skips them when

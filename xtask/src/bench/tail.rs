@@ -37,7 +37,7 @@ use super::{fmt_time, Dist, Mode, Section, Table};
 
 mod degenerate;
 
-use degenerate::degenerate;
+pub(super) use degenerate::degenerate;
 
 /// The section's title in docs/performance.md.
 pub const TITLE: &str = "8. The planner's tail";
@@ -55,14 +55,14 @@ const METHODS: [&str; 4] = [
 
 /// A contact configuration.
 #[derive(Debug, Clone, Copy)]
-struct Config {
-    label: &'static str,
-    model: ContactModel,
-    fingers: usize,
+pub(super) struct Config {
+    pub(super) label: &'static str,
+    pub(super) model: ContactModel,
+    pub(super) fingers: usize,
 }
 
 /// The four configurations.
-fn configs() -> anyhow::Result<Vec<Config>> {
+pub(super) fn configs() -> anyhow::Result<Vec<Config>> {
     let c = |mu, m| ContactModel::frictional(mu, m).context("contact model");
     Ok(vec![
         Config {
@@ -109,10 +109,10 @@ struct Run {
 
 /// One object of a family, run in every configuration or only in `only` (an index into
 /// [`configs`]).
-struct Instance {
-    label: String,
-    set: PointSet,
-    only: Option<usize>,
+pub(super) struct Instance {
+    pub(super) label: String,
+    pub(super) set: PointSet,
+    pub(super) only: Option<usize>,
 }
 
 /// The runs of one family: `runs[method]`, plus per configuration the proofs' times of the
@@ -348,7 +348,7 @@ fn median(v: Vec<f64>) -> f64 {
 /// the one configuration where a random grasp is form-closure about once in 10^4 to 10^6
 /// tries (chosen from a scan of thresholds -0.3 to 0.3 over the four configurations with
 /// 200 000 draws each; the table of the section gives the measured rates).
-fn rare() -> anyhow::Result<Vec<Instance>> {
+pub(super) fn rare() -> anyhow::Result<Vec<Instance>> {
     let mut out = Vec::new();
     for (name, t, config) in RARE {
         let base = object(name)?;
@@ -371,6 +371,38 @@ const RARE: [(&str, f64, usize); 4] = [
     ("revolved", 0.1, 1),
     ("airfoil", 0.05, 3),
 ];
+
+/// The built-in family: the five built-in objects as generated.
+pub(super) fn builtin() -> anyhow::Result<Vec<Instance>> {
+    fcgrasp_geometry::generators::NAMES
+        .iter()
+        .map(|n| {
+            Ok(Instance {
+                label: (*n).to_string(),
+                set: object(n)?,
+                only: None,
+            })
+        })
+        .collect()
+}
+
+/// The YCB family, as `bench ycb` loads the meshes (quick mode: a few), and a note for
+/// the section when the meshes could not be had (the family is then empty).
+pub(super) fn ycb(root: &Path, mode: &Mode) -> (Vec<Instance>, String) {
+    match super::ycb_meshes::objects(root, mode) {
+        Ok(list) => (
+            list.into_iter()
+                .map(|(label, set)| Instance {
+                    label,
+                    set,
+                    only: None,
+                })
+                .collect(),
+            String::new(),
+        ),
+        Err(e) => (Vec::new(), format!("The YCB family was skipped: {e:#}. ")),
+    }
+}
 
 /// The fraction of `draws` seeded random grasps that are form-closure.
 fn fc_rate(set: &PointSet, c: &Config, draws: u64) -> anyhow::Result<(u64, u64)> {
@@ -396,32 +428,8 @@ pub fn tail(root: &Path, mode: &Mode) -> anyhow::Result<Section> {
     } else {
         (200, 3, 50, 50, 1_000_000)
     };
-    let builtin: Vec<Instance> = fcgrasp_geometry::generators::NAMES
-        .iter()
-        .map(|n| {
-            Ok(Instance {
-                label: (*n).to_string(),
-                set: object(n)?,
-                only: None,
-            })
-        })
-        .collect::<anyhow::Result<_>>()?;
-    let mut ycb = Vec::new();
-    let mut ycb_note = String::new();
-    match super::ycb_meshes::objects(root, mode) {
-        Ok(list) => {
-            for (name, set) in list {
-                ycb.push(Instance {
-                    label: name,
-                    set,
-                    only: None,
-                });
-            }
-        }
-        Err(e) => {
-            ycb_note = format!("The YCB family was skipped: {e:#}. ");
-        }
-    }
+    let builtin = builtin()?;
+    let (ycb, ycb_note) = ycb(root, mode);
     let rare = rare()?;
     let degenerate = degenerate()?;
     let mut rates = Table::new(&[

@@ -117,7 +117,7 @@ fn regular(k: usize, r: f64) -> Vec<[f64; 2]> {
 }
 
 /// The degenerate family.
-pub(super) fn degenerate() -> anyhow::Result<Vec<Instance>> {
+pub(in crate::bench) fn degenerate() -> anyhow::Result<Vec<Instance>> {
     let rect = [[-50.0, -30.0], [50.0, -30.0], [50.0, 30.0], [-50.0, 30.0]];
     let bracket = [
         [0.0, 0.0],
