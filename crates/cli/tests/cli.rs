@@ -1371,7 +1371,10 @@ fn batch_runs_resumes_and_shards() {
     assert_eq!(by_entry(7)["plan"]["objective"], "first");
     assert!(by_entry(7)["plan"].get("improvement").is_none());
     assert_eq!(by_entry(2)["plan"]["objective"], "epsilon-l1");
-    assert_eq!(by_entry(2)["plan"]["improvement"]["status"], "local_optimum");
+    assert_eq!(
+        by_entry(2)["plan"]["improvement"]["status"],
+        "local_optimum"
+    );
     // The plan in a result line is what `plan --json` prints.
     let direct = json(&[
         "plan",
