@@ -141,15 +141,60 @@ fn planes_of<V>(outcome: &Outcome<V>) -> Vec<Plane> {
             normal: *direction,
             offset: *value,
         }],
-        Outcome::Polytope { planes, .. } => planes
+        Outcome::Polytope { planes, .. } | Outcome::Below { planes, .. } => planes
             .iter()
             .map(|&(normal, offset)| Plane { normal, offset })
             .collect(),
     }
 }
 
+/// What [`epsilon_l1_reaching`] and [`epsilon_linf_reaching`] find.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reaching<V> {
+    /// The epsilon, with the facet hyperplanes of its inner polytope (it may still be below
+    /// the floor: the search stops early only when it can prove that).
+    Value(Epsilon<V>, Vec<Plane>),
+    /// The epsilon is below the floor: the set's support value in the unit `direction` is
+    /// `upper`, below it. `planes` are the inner polytope's facets when the search stopped.
+    Below {
+        /// The support value in `direction`, an upper bound on the epsilon.
+        upper: f64,
+        /// The unit direction.
+        direction: Wrench,
+        /// The facets of the inner polytope so far.
+        planes: Vec<Plane>,
+    },
+}
+
+fn reaching<V>(outcome: Outcome<V>) -> Reaching<V> {
+    let planes = planes_of(&outcome);
+    match outcome {
+        Outcome::Below {
+            upper, direction, ..
+        } => Reaching::Below {
+            upper,
+            direction,
+            planes,
+        },
+        other => Reaching::Value(finish(other), planes),
+    }
+}
+
 fn finish<V>(outcome: Outcome<V>) -> Epsilon<V> {
     match outcome {
+        Outcome::Below {
+            upper, direction, ..
+        } => Epsilon {
+            value: 0.0,
+            lower: 0.0,
+            upper: upper.max(0.0),
+            converged: false,
+            certificate: EpsilonCertificate {
+                direction,
+                vertices: Vec::new(),
+                facets: Vec::new(),
+            },
+        },
         Outcome::Flat { direction, value } => Epsilon {
             value: 0.0,
             lower: 0.0,
@@ -210,6 +255,36 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> Result<Epsilon<u32>, QualityError> {
 pub fn epsilon_l1_with_planes(
     wrenches: &[Wrench],
 ) -> Result<(Epsilon<u32>, Vec<Plane>), QualityError> {
+    match epsilon_l1_reaching(wrenches, f64::NEG_INFINITY)? {
+        Reaching::Value(e, planes) => Ok((e, planes)),
+        // Unreachable with no floor; a zero epsilon with its direction is still true.
+        below @ Reaching::Below { .. } => Ok(below_as_value(below)),
+    }
+}
+
+fn below_as_value<V>(below: Reaching<V>) -> (Epsilon<V>, Vec<Plane>) {
+    match below {
+        Reaching::Value(e, planes) => (e, planes),
+        Reaching::Below {
+            upper,
+            direction,
+            planes,
+        } => (
+            finish(Outcome::Below {
+                upper,
+                direction,
+                planes: Vec::new(),
+            }),
+            planes,
+        ),
+    }
+}
+
+/// [`epsilon_l1_with_planes`] for a caller that needs the epsilon only when it reaches
+/// `floor`: the search stops at the first direction whose support value proves it does
+/// not ([`Reaching::Below`]). A search that ranks many grasps against the best so far
+/// skips most of each losing grasp's work this way.
+pub fn epsilon_l1_reaching(wrenches: &[Wrench], floor: f64) -> Result<Reaching<u32>, QualityError> {
     checked(wrenches)?;
     if wrenches.len() > u32::MAX as usize {
         return Err(QualityError::TooMany);
@@ -221,9 +296,9 @@ pub fn epsilon_l1_with_planes(
     if !(set.radius > 0.0) {
         return Err(QualityError::Zero);
     }
-    let outcome = simplex(wrenches).unwrap_or_else(|| expand(&set));
-    let planes = planes_of(&outcome);
-    Ok((finish(outcome), planes))
+    Ok(reaching(
+        simplex(wrenches).unwrap_or_else(|| expand(&set, floor)),
+    ))
 }
 
 /// The L-infinity epsilon of a grasp whose contact `c` has the primitive wrenches
@@ -240,6 +315,17 @@ pub fn epsilon_linf(contacts: &[Vec<Wrench>]) -> Result<Epsilon<Vec<u16>>, Quali
 pub fn epsilon_linf_with_planes(
     contacts: &[Vec<Wrench>],
 ) -> Result<(Epsilon<Vec<u16>>, Vec<Plane>), QualityError> {
+    Ok(below_as_value(epsilon_linf_reaching(
+        contacts,
+        f64::NEG_INFINITY,
+    )?))
+}
+
+/// [`epsilon_linf_with_planes`] stopping early below `floor`, as [`epsilon_l1_reaching`].
+pub fn epsilon_linf_reaching(
+    contacts: &[Vec<Wrench>],
+    floor: f64,
+) -> Result<Reaching<Vec<u16>>, QualityError> {
     if contacts.is_empty() {
         return Err(QualityError::Empty);
     }
@@ -254,9 +340,7 @@ pub fn epsilon_linf_with_planes(
         return Err(QualityError::Zero);
     }
     let set = Sum { contacts, radius };
-    let outcome = expand(&set);
-    let planes = planes_of(&outcome);
-    Ok((finish(outcome), planes))
+    Ok(reaching(expand(&set, floor)))
 }
 
 /// Relative slack of [`verify_l1`] and [`verify_linf`], times the set's radius: a value is

@@ -140,6 +140,14 @@ pub(crate) enum Outcome<K> {
         planes: Vec<(Wrench, f64)>,
         converged: bool,
     },
+    /// The search was asked only whether the epsilon reaches a floor, and it does not: the
+    /// set's support value in the unit `direction` is `upper`, below the floor. `planes`
+    /// are the polytope's facets when it stopped.
+    Below {
+        upper: f64,
+        direction: Wrench,
+        planes: Vec<(Wrench, f64)>,
+    },
 }
 
 /// A facet offset ordered for the min-heap of facets by offset.
@@ -175,7 +183,11 @@ const PENCIL_RESIDUAL: f64 = 1e-13;
 /// `s_F = a_F.p - b_F > 0` and `s_G = a_G.p - b_G <= 0`, `a = -s_G a_F + s_F a_G`,
 /// `b = -s_G b_F + s_F b_G`, normalised (six multiply-adds instead of a 6 x 6 solve). The
 /// result is checked on its 6 points and recomputed from them where rounding has grown.
-pub(crate) fn expand<S: Support>(set: &S) -> Outcome<S::Key> {
+///
+/// With a finite `floor`, the search stops as soon as some direction's support value (an
+/// upper bound on the epsilon) is below it ([`Outcome::Below`]): the caller only needs the
+/// epsilons that reach the floor.
+pub(crate) fn expand<S: Support>(set: &S, floor: f64) -> Outcome<S::Key> {
     let radius = set.radius();
     let flat_tol = STOP_ABSOLUTE * radius;
     // The initial simplex: 7 affinely independent support points, each the farthest from
@@ -252,7 +264,7 @@ pub(crate) fn expand<S: Support>(set: &S) -> Outcome<S::Key> {
     // Sub-ridges of the new facets (their 4 vertices other than p, 16 bits each,
     // ascending), with the facet and slot, pairing the new facets that meet.
     let mut links: Vec<(u64, u32, u8)> = Vec::new();
-    let mut table: Vec<(u64, u32, u8)> = Vec::new();
+    let mut table = LinkTable::default();
     loop {
         let nearest = loop {
             match heap.peek() {
@@ -269,6 +281,17 @@ pub(crate) fn expand<S: Support>(set: &S) -> Outcome<S::Key> {
         );
         let (p, key) = set.support(&u);
         let h = dot(&u, &p);
+        if h < floor {
+            return Outcome::Below {
+                upper: h,
+                direction: u,
+                planes: facets
+                    .iter()
+                    .filter(|f| f.alive)
+                    .map(|f| (f.normal, f.offset))
+                    .collect(),
+            };
+        }
         let stop = (STOP_RELATIVE * h.abs()).max(STOP_ABSOLUTE * radius);
         // Done when the facet supports the set, or when the set's support value is not
         // positive (the origin is not inside: epsilon is 0, `u` proves it).
@@ -420,29 +443,38 @@ pub(crate) fn expand<S: Support>(set: &S) -> Outcome<S::Key> {
     }
 }
 
+/// The open-addressing table of [`pair_links`], kept across a search's iterations: an
+/// entry belongs to the current pairing only when its stamp is the current one, so a new
+/// pairing needs no clearing.
+#[derive(Debug, Default)]
+struct LinkTable {
+    /// (sub-ridge key, facet or `u32::MAX` once paired, slot, stamp).
+    entries: Vec<(u64, u32, u8, u32)>,
+    stamp: u32,
+}
+
 /// Makes the new facets that share a sub-ridge neighbours, by an open-addressing table of
 /// the sub-ridges (each must occur exactly twice). False when one does not.
-fn pair_links(
-    links: &[(u64, u32, u8)],
-    table: &mut Vec<(u64, u32, u8)>,
-    facets: &mut [Facet],
-) -> bool {
-    const EMPTY: u64 = u64::MAX;
+fn pair_links(links: &[(u64, u32, u8)], table: &mut LinkTable, facets: &mut [Facet]) -> bool {
     if links.len() % 2 == 1 {
         return false;
     }
-    let size = (2 * links.len()).next_power_of_two().max(8);
-    table.clear();
-    table.resize(size, (EMPTY, 0, 0));
-    let mask = size - 1;
+    let need = (2 * links.len()).next_power_of_two().max(8);
+    if table.entries.len() < need {
+        table.entries = vec![(0, 0, 0, 0); need];
+        table.stamp = 0;
+    }
+    table.stamp += 1;
+    let stamp = table.stamp;
+    let mask = table.entries.len() - 1;
     let mut open = 0usize;
     for &(key, id, slot) in links {
         // Fibonacci hashing of the packed key.
         let mut i = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
         loop {
-            let (k, other, other_slot) = table[i];
-            if k == EMPTY {
-                table[i] = (key, id, slot);
+            let (k, other, other_slot, s) = table.entries[i];
+            if s != stamp {
+                table.entries[i] = (key, id, slot, stamp);
                 open += 1;
                 break;
             }
@@ -450,7 +482,7 @@ fn pair_links(
                 facets[id as usize].neighbors[slot as usize] = other;
                 facets[other as usize].neighbors[other_slot as usize] = id;
                 // Tombstone: a third occurrence finds the key already paired.
-                table[i].1 = u32::MAX;
+                table.entries[i].1 = u32::MAX;
                 open -= 1;
                 break;
             }

@@ -32,9 +32,13 @@ use std::collections::BinaryHeap;
 use std::time::Instant;
 
 use fcgrasp_geometry::PointSet;
+use fcgrasp_math::vec3::{self, Vec3};
 use fcgrasp_math::vec6::dot;
-use fcgrasp_quality::{contact_wrenches, epsilon_l1_with_planes, epsilon_linf_with_planes, Plane};
-use fcgrasp_wrench::{ContactModel, Wrench};
+use fcgrasp_quality::{
+    contact_wrenches, epsilon_l1_reaching, epsilon_l1_with_planes, epsilon_linf_reaching,
+    epsilon_linf_with_planes, Plane, Reaching,
+};
+use fcgrasp_wrench::{tangent_frame, ContactModel, Wrench};
 use rayon::prelude::*;
 
 use crate::allowed::AllowedSets;
@@ -97,30 +101,77 @@ pub const DEFAULT_MAX_MOVES: usize = 1000;
 /// screens in parallel.
 const PAR_SCREEN_WORK: usize = 1 << 16;
 
-/// Every point's primitive wrenches in the quality convention, `per_point` each.
+/// Every point's primitive wrenches in the quality convention, `per_point` each, and for
+/// frictional contacts the point's frame, from which [`QualityTable::support_bound`]
+/// bounds a support value without visiting every cone edge.
 #[derive(Debug, Clone)]
 pub struct QualityTable {
     per_point: usize,
     wrenches: Vec<Wrench>,
+    /// Per point: `r / rho`, the inward normal `v`, and the tangents `t1`, `t2`.
+    frames: Vec<[Vec3; 4]>,
+    mu: f64,
 }
+
+/// Cone edges per contact from which [`QualityTable::support_bound`] bounds by the
+/// circumscribed circular cone instead of visiting every edge.
+const CIRCLE_BOUND_EDGES: usize = 8;
 
 impl QualityTable {
     /// The table of `set` under `model` with torque scale `rho`.
     pub fn new(set: &PointSet, model: ContactModel, rho: f64) -> Result<Self, SearchError> {
         let per_point = model.wrenches_per_contact();
+        let mu = match model {
+            ContactModel::Frictionless => 0.0,
+            ContactModel::Frictional { mu, .. } => mu,
+        };
         let mut wrenches = Vec::with_capacity(set.len() * per_point);
+        let mut frames = Vec::with_capacity(if per_point > CIRCLE_BOUND_EDGES {
+            set.len()
+        } else {
+            0
+        });
         for i in 0..set.len() {
-            let ws = contact_wrenches(set.position(i), set.normal(i), model, rho).map_err(|e| {
-                SearchError::InvalidGrasp {
-                    reason: format!("point {i}: {e}"),
-                }
-            })?;
+            let bad = |e: String| SearchError::InvalidGrasp {
+                reason: format!("point {i}: {e}"),
+            };
+            let ws = contact_wrenches(set.position(i), set.normal(i), model, rho)
+                .map_err(|e| bad(e.to_string()))?;
             wrenches.extend_from_slice(&ws);
+            if per_point > CIRCLE_BOUND_EDGES {
+                let n = vec3::normalize(set.normal(i)).ok_or_else(|| bad("zero normal".into()))?;
+                let v = vec3::scale(n, -1.0);
+                let (t1, t2) = tangent_frame(v);
+                frames.push([vec3::scale(set.position(i), 1.0 / rho), v, t1, t2]);
+            }
         }
         Ok(QualityTable {
             per_point,
             wrenches,
+            frames,
+            mu,
         })
+    }
+
+    /// An upper bound on `max_j u.w_pj`, point `p`'s support value in direction `u`: the
+    /// value itself for up to [`CIRCLE_BOUND_EDGES`] edges, else the support of the
+    /// circular cone the edges are inscribed in. With `g = u_f + u_t x (r / rho)` (so that
+    /// `u.w = f.g` for the wrench of force `f`), the edges `v + mu (c_j t1 + s_j t2)` give
+    /// at most `v.g + mu sqrt((t1.g)^2 + (t2.g)^2)`; a relative slack of 1e-12 covers the
+    /// rounding, so the bound never falls below the value.
+    #[inline]
+    pub fn support_bound(&self, p: usize, u: &Wrench) -> f64 {
+        if self.frames.is_empty() {
+            return support(self.point(p), u);
+        }
+        let [r, v, t1, t2] = &self.frames[p];
+        let ut = [u[3], u[4], u[5]];
+        let c = vec3::cross(ut, *r);
+        let g = [u[0] + c[0], u[1] + c[1], u[2] + c[2]];
+        let (a, b, t) = (vec3::dot(*v, g), vec3::dot(*t1, g), vec3::dot(*t2, g));
+        let side = self.mu * (b * b + t * t).sqrt();
+        let value = a + side;
+        value + 1e-12 * (a.abs() + side + vec3::norm(g))
     }
 
     /// The wrenches of point `i`.
@@ -347,10 +398,9 @@ fn bound(
     start: f64,
     reject: f64,
 ) -> Option<f64> {
-    let ws = table.point(p as usize);
     let mut ub = start;
     for (d, u) in dirs.iter().enumerate().skip(from) {
-        let s = support(ws, u);
+        let s = table.support_bound(p as usize, u);
         let o = others[d * n + f as usize];
         ub = ub.min(if linf { o + s.max(0.0) } else { o.max(s) });
         if ub < reject {
@@ -358,6 +408,41 @@ fn bound(
         }
     }
     Some(ub)
+}
+
+/// [`grasp_epsilon`], stopping early when the epsilon is proven below `floor`: `None`
+/// then, with the facet planes of the search so far (whose normals still bound other
+/// candidates).
+pub fn grasp_epsilon_reaching(
+    table: &QualityTable,
+    objective: Objective,
+    grasp: &[usize],
+    floor: f64,
+) -> Result<(Option<f64>, Vec<Plane>), SearchError> {
+    let fail = |e: fcgrasp_quality::QualityError| SearchError::InvalidGrasp {
+        reason: e.to_string(),
+    };
+    let r = match objective {
+        Objective::EpsilonLinf => {
+            let contacts: Vec<Vec<Wrench>> =
+                grasp.iter().map(|&g| table.point(g).to_vec()).collect();
+            match epsilon_linf_reaching(&contacts, floor).map_err(fail)? {
+                Reaching::Value(e, planes) => (Some(e.value), planes),
+                Reaching::Below { planes, .. } => (None, planes),
+            }
+        }
+        _ => {
+            let all: Vec<Wrench> = grasp
+                .iter()
+                .flat_map(|&g| table.point(g).iter().copied())
+                .collect();
+            match epsilon_l1_reaching(&all, floor).map_err(fail)? {
+                Reaching::Value(e, planes) => (Some(e.value), planes),
+                Reaching::Below { planes, .. } => (None, planes),
+            }
+        }
+    };
+    Ok(r)
 }
 
 /// `max_j u.w_j` over `ws`.
@@ -566,7 +651,9 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                 trial[f] = p;
                 let allowed_whole = whole.is_none_or(|w| w.allows_grasp(&trial));
                 if allowed_whole {
-                    let (e, mut pl) = grasp_epsilon(table, objective, &trial)?;
+                    // The epsilon only matters when it can win: the search stops early
+                    // once it proves the candidate below `beat`.
+                    let (e, mut pl) = grasp_epsilon_reaching(table, objective, &trial, beat)?;
                     evaluations += 1;
                     pl.sort_by(|a, b| a.offset.total_cmp(&b.offset));
                     if dirs.len() < MAX_LEARNT_DIRECTIONS {
@@ -574,6 +661,10 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                             add_direction(table, &grasp, linf, q.normal, &mut dirs, &mut others);
                         }
                     }
+                    let Some(e) = e else {
+                        trial[f] = grasp[f];
+                        continue;
+                    };
                     let k = tie_key(e);
                     let wins = k > cur
                         && best
