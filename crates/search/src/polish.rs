@@ -584,7 +584,27 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
             }
             screened += candidates.len();
             let upto = dirs.len();
+            // Per finger, the directions that can reject one of its moves: those where the
+            // other fingers' support is below the threshold (elsewhere `max(o, s) >= o`),
+            // most promising first. A candidate is tried against them alone, and bounded
+            // by every direction only when it survives.
+            let rejecters: Vec<Vec<usize>> = (0..n)
+                .map(|f| {
+                    let mut ds: Vec<usize> = (0..upto)
+                        .filter(|&d| others[d * n + f] < threshold)
+                        .collect();
+                    ds.sort_by(|&a, &b| others[a * n + f].total_cmp(&others[b * n + f]));
+                    ds
+                })
+                .collect();
             let screen = |&(f, p): &(u32, u32)| -> Option<Bounded> {
+                for &d in &rejecters[f as usize] {
+                    let s = table.support_bound(p as usize, &dirs[d]);
+                    let o = others[d * n + f as usize];
+                    if (if linf { o + s.max(0.0) } else { o.max(s) }) < threshold {
+                        return None;
+                    }
+                }
                 let ub = bound(
                     table,
                     linf,
