@@ -597,31 +597,24 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                     ds
                 })
                 .collect();
+            // A survivor's bound is the rejecters' alone (valid, if looser); the other
+            // directions tighten it only when it is popped (`upto` 0), which most
+            // survivors never are.
             let screen = |&(f, p): &(u32, u32)| -> Option<Bounded> {
+                let mut ub = f64::INFINITY;
                 for &d in &rejecters[f as usize] {
                     let s = table.support_bound(p as usize, &dirs[d]);
                     let o = others[d * n + f as usize];
-                    if (if linf { o + s.max(0.0) } else { o.max(s) }) < threshold {
+                    ub = ub.min(if linf { o + s.max(0.0) } else { o.max(s) });
+                    if ub < threshold {
                         return None;
                     }
                 }
-                let ub = bound(
-                    table,
-                    linf,
-                    &dirs,
-                    &others,
-                    n,
-                    0,
-                    f,
-                    p,
-                    f64::INFINITY,
-                    threshold,
-                )?;
                 Some(Bounded {
                     ub,
                     finger: f,
                     point: p,
-                    upto,
+                    upto: if rejecters[f as usize].len() == upto { upto } else { 0 },
                 })
             };
             let work = candidates.len() * upto * table.per_point;
