@@ -614,7 +614,11 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                     ub,
                     finger: f,
                     point: p,
-                    upto: if rejecters[f as usize].len() == upto { upto } else { 0 },
+                    upto: if rejecters[f as usize].len() == upto {
+                        upto
+                    } else {
+                        0
+                    },
                 })
             };
             let work = candidates.len() * upto * table.per_point;
