@@ -433,7 +433,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             let s = tail::tail(&root, &mode)?;
             s.print();
             if !mode.quick {
-                tail::splice(&root, &s)?;
+                common::splice(&root, &s)?;
                 eprintln!("bench: wrote the tail section into docs/performance.md");
             }
             return Ok(());
@@ -442,7 +442,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             let s = quality::quality(&root, &mode)?;
             s.print();
             if !mode.quick {
-                quality::splice(&root, &s)?;
+                common::splice(&root, &s)?;
                 eprintln!("bench: wrote the grasp-quality section into docs/performance.md");
             }
             return Ok(());
@@ -451,7 +451,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             let s = robust::robust(&root, &mode)?;
             s.print();
             if !mode.quick {
-                robust::splice(&root, &s)?;
+                common::splice(&root, &s)?;
                 eprintln!(
                     "bench: wrote the planning-for-quality section into docs/performance.md and {}",
                     robust::PICTURE

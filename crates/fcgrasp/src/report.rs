@@ -17,8 +17,8 @@ use serde::Serialize;
 /// How a plan's epsilon search went from the first form-closure grasp to the final one.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ImprovementReport {
-    /// `local_optimum` (no single-finger move increases the epsilon), `move_limit` or
-    /// `time_limit`.
+    /// `local_optimum` (no single-finger move increases the epsilon), `move_limit`,
+    /// `time_limit`, or `unresolved` (the first grasp's epsilon could not be resolved).
     pub status: &'static str,
     /// Moves made.
     pub moves: usize,

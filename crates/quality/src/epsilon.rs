@@ -141,6 +141,7 @@ fn planes_of<V>(outcome: &Outcome<V>) -> Vec<Plane> {
             normal: *direction,
             offset: *value,
         }],
+        Outcome::GaveUp => Vec::new(),
         Outcome::Polytope { planes, .. } | Outcome::Below { planes, .. } => planes
             .iter()
             .map(|&(normal, offset)| Plane { normal, offset })
@@ -182,6 +183,18 @@ fn reaching<V>(outcome: Outcome<V>) -> Reaching<V> {
 
 fn finish<V>(outcome: Outcome<V>) -> Epsilon<V> {
     match outcome {
+        // Never passed here ([`resolved`] turns it into an error); claim nothing.
+        Outcome::GaveUp => Epsilon {
+            value: f64::NAN,
+            lower: 0.0,
+            upper: f64::INFINITY,
+            converged: false,
+            certificate: EpsilonCertificate {
+                direction: [0.0; 6],
+                vertices: Vec::new(),
+                facets: Vec::new(),
+            },
+        },
         Outcome::Below {
             upper, direction, ..
         } => Epsilon {
@@ -296,9 +309,23 @@ pub fn epsilon_l1_reaching(wrenches: &[Wrench], floor: f64) -> Result<Reaching<u
     if !(set.radius > 0.0) {
         return Err(QualityError::Zero);
     }
-    Ok(reaching(
-        simplex(wrenches).unwrap_or_else(|| expand(&set, floor)),
-    ))
+    let outcome = match simplex(wrenches) {
+        Some(outcome) => outcome,
+        None => resolved(|careful| expand(&set, floor, careful))?,
+    };
+    Ok(reaching(outcome))
+}
+
+/// The search's outcome, retried once in careful mode when the fast mode gives up;
+/// [`QualityError::Unresolved`] when both do (no value is better than a false one).
+fn resolved<K>(run: impl Fn(bool) -> Outcome<K>) -> Result<Outcome<K>, QualityError> {
+    match run(false) {
+        Outcome::GaveUp => match run(true) {
+            Outcome::GaveUp => Err(QualityError::Unresolved),
+            outcome => Ok(outcome),
+        },
+        outcome => Ok(outcome),
+    }
 }
 
 /// The L-infinity epsilon of a grasp whose contact `c` has the primitive wrenches
@@ -340,7 +367,7 @@ pub fn epsilon_linf_reaching(
         return Err(QualityError::Zero);
     }
     let set = Sum { contacts, radius };
-    Ok(reaching(expand(&set, floor)))
+    Ok(reaching(resolved(|careful| expand(&set, floor, careful))?))
 }
 
 /// Relative slack of [`verify_l1`] and [`verify_linf`], times the set's radius: a value is

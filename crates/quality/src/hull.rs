@@ -36,6 +36,9 @@ pub(crate) const STOP_RELATIVE: f64 = 1e-12;
 /// See [`STOP_RELATIVE`].
 pub(crate) const STOP_ABSOLUTE: f64 = 1e-14;
 
+/// The visibility tolerance of [`expand`]'s careful mode, times the set's radius.
+pub(crate) const CAREFUL_VISIBILITY: f64 = 1e-11;
+
 /// Iterations (support points added) before the search gives up with the bounds it has
 /// (reached by the L1 epsilon only beyond 20 000 wrenches, since it adds each at most
 /// once). Vertex indices then fit in 16 bits, which the facet pairing packs.
@@ -140,6 +143,9 @@ pub(crate) enum Outcome<K> {
         planes: Vec<(Wrench, f64)>,
         converged: bool,
     },
+    /// Rounding broke the polytope (a degenerate new facet, or a horizon that does not close
+    /// up): no bound is claimed. The callers retry once in careful mode, then report it.
+    GaveUp,
     /// The search was asked only whether the epsilon reaches a floor, and it does not: the
     /// set's support value in the unit `direction` is `upper`, below the floor. `planes`
     /// are the polytope's facets when it stopped.
@@ -187,7 +193,11 @@ const PENCIL_RESIDUAL: f64 = 1e-13;
 /// With a finite `floor`, the search stops as soon as some direction's support value (an
 /// upper bound on the epsilon) is below it ([`Outcome::Below`]): the caller only needs the
 /// epsilons that reach the floor.
-pub(crate) fn expand<S: Support>(set: &S, floor: f64) -> Outcome<S::Key> {
+///
+/// `careful` computes every new facet from its vertices (no pencil) and takes a wider
+/// visibility tolerance ([`CAREFUL_VISIBILITY`] of the radius): slower, for the rare set on
+/// which the fast mode gives up.
+pub(crate) fn expand<S: Support>(set: &S, floor: f64, careful: bool) -> Outcome<S::Key> {
     let radius = set.radius();
     let flat_tol = STOP_ABSOLUTE * radius;
     // The initial simplex: 7 affinely independent support points, each the farthest from
@@ -324,7 +334,11 @@ pub(crate) fn expand<S: Support>(set: &S, floor: f64) -> Outcome<S::Key> {
         seen.insert(key);
         // The visible region: a walk from the nearest facet (which p is beyond by more
         // than `stop`) over neighbours beyond whose hyperplane p lies.
-        let vis_tol = 0.5 * stop;
+        let vis_tol = if careful {
+            (0.5 * stop).max(CAREFUL_VISIBILITY * radius)
+        } else {
+            0.5 * stop
+        };
         visible.clear();
         horizon.clear();
         stack.clear();
@@ -371,7 +385,8 @@ pub(crate) fn expand<S: Support>(set: &S, floor: f64) -> Outcome<S::Key> {
             let a: Wrench = std::array::from_fn(|i| -s_g * ff.normal[i] + s_f * gg.normal[i]);
             let b = -s_g * ff.offset + s_f * gg.offset;
             let len = dot(&a, &a).sqrt();
-            let mut plane = (len > 0.0 && len.is_finite()).then(|| (a.map(|x| x / len), b / len));
+            let mut plane =
+                (!careful && len > 0.0 && len.is_finite()).then(|| (a.map(|x| x / len), b / len));
             if let Some((a, b)) = plane {
                 let worst = v
                     .iter()
@@ -384,17 +399,8 @@ pub(crate) fn expand<S: Support>(set: &S, floor: f64) -> Outcome<S::Key> {
             let Some((normal, offset)) =
                 plane.or_else(|| plane_from_points(&points, &v, &interior))
             else {
-                // A degenerate new facet would leave a hole: stop with the support value
-                // (the bounds of the polytope before are gone with its visible facets).
-                return Outcome::Polytope {
-                    lower: f64::NEG_INFINITY,
-                    upper: h,
-                    direction: u,
-                    keys,
-                    facets: Vec::new(),
-                    planes: Vec::new(),
-                    converged: false,
-                };
+                // A degenerate new facet would leave a hole.
+                return Outcome::GaveUp;
             };
             let id = facets.len() as u32;
             let mut neighbors = [u32::MAX; 6];
@@ -428,17 +434,8 @@ pub(crate) fn expand<S: Support>(set: &S, floor: f64) -> Outcome<S::Key> {
         alive += facets.len() - first_new as usize;
         // New facets meet across the ridges through p: pair them by their 4 other vertices.
         if !pair_links(&links, &mut table, &mut facets) {
-            // The horizon is not a closed cycle (rounding made the visible region odd):
-            // give up with the support value.
-            return Outcome::Polytope {
-                lower: f64::NEG_INFINITY,
-                upper: h,
-                direction: u,
-                keys,
-                facets: Vec::new(),
-                planes: Vec::new(),
-                converged: false,
-            };
+            // The horizon is not a closed cycle (rounding made the visible region odd).
+            return Outcome::GaveUp;
         }
     }
 }
@@ -637,4 +634,63 @@ pub(crate) fn simplex(ws: &[Wrench]) -> Option<Outcome<u32>> {
         planes,
         converged: true,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Points(Vec<Wrench>);
+
+    impl Support for Points {
+        type Key = u32;
+        fn support(&self, u: &Wrench) -> (Wrench, u32) {
+            let mut best = (0usize, f64::NEG_INFINITY);
+            for (i, w) in self.0.iter().enumerate() {
+                let d = dot(u, w);
+                if d > best.1 {
+                    best = (i, d);
+                }
+            }
+            (self.0[best.0], best.0 as u32)
+        }
+        fn radius(&self) -> f64 {
+            self.0.iter().map(|w| dot(w, w).sqrt()).fold(0.0, f64::max)
+        }
+    }
+
+    /// The careful mode (every facet from its vertices, a wider visibility tolerance), the
+    /// fallback when the fast mode gives up, finds the same epsilons.
+    #[test]
+    fn the_careful_mode_agrees_with_the_fast_one() {
+        // A small deterministic generator (no rand dependency in the library's tests).
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut compared = 0;
+        for k in [8, 12, 20, 40] {
+            for _ in 0..10 {
+                let set = Points((0..k).map(|_| std::array::from_fn(|_| next())).collect());
+                let lower = |o: Outcome<u32>| match o {
+                    Outcome::Polytope { lower, .. } => Some(lower),
+                    _ => None,
+                };
+                let (a, b) = (
+                    lower(expand(&set, f64::NEG_INFINITY, false)),
+                    lower(expand(&set, f64::NEG_INFINITY, true)),
+                );
+                if let (Some(a), Some(b)) = (a, b) {
+                    if a > 0.0 || b > 0.0 {
+                        assert!((a - b).abs() <= 1e-9 * a.abs().max(b.abs()), "{a} vs {b}");
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert!(compared > 5, "{compared} sets with the origin inside");
+    }
 }

@@ -111,6 +111,10 @@ pub enum QualityError {
     /// More wrenches than a certificate can index.
     #[error("too many wrenches for a certificate to index")]
     TooMany,
+    /// Rounding defeated the hull search twice (in its fast and its careful mode) on a
+    /// nearly degenerate set: no value is given rather than a wrong one.
+    #[error("the epsilon could not be resolved: rounding broke the hull search on a nearly degenerate wrench set")]
+    Unresolved,
     /// The singular value decomposition did not converge.
     #[error("the singular value decomposition did not converge")]
     NoConvergence,

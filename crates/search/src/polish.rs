@@ -115,7 +115,7 @@ pub struct QualityTable {
 
 /// Cone edges per contact from which [`QualityTable::support_bound`] bounds by the
 /// circumscribed circular cone instead of visiting every edge.
-const CIRCLE_BOUND_EDGES: usize = 8;
+pub const CIRCLE_BOUND_EDGES: usize = 8;
 
 impl QualityTable {
     /// The table of `set` under `model` with torque scale `rho`.
@@ -238,6 +238,9 @@ pub enum PolishStatus {
     MoveLimit,
     /// The deadline passed (or the cancel flag was set).
     TimeLimit,
+    /// The start's epsilon could not be resolved (`fcgrasp_quality::QualityError::Unresolved`:
+    /// rounding defeated the hull search on a nearly degenerate set): no move was made.
+    Unresolved,
 }
 
 /// One grasp of the search's path.
@@ -412,7 +415,8 @@ fn bound(
 
 /// [`grasp_epsilon`], stopping early when the epsilon is proven below `floor`: `None`
 /// then, with the facet planes of the search so far (whose normals still bound other
-/// candidates).
+/// candidates). `None` also when the epsilon cannot be resolved
+/// (`QualityError::Unresolved`): the search then never takes that grasp.
 pub fn grasp_epsilon_reaching(
     table: &QualityTable,
     objective: Objective,
@@ -422,13 +426,17 @@ pub fn grasp_epsilon_reaching(
     let fail = |e: fcgrasp_quality::QualityError| SearchError::InvalidGrasp {
         reason: e.to_string(),
     };
+    let unresolved =
+        |e: &fcgrasp_quality::QualityError| matches!(e, fcgrasp_quality::QualityError::Unresolved);
     let r = match objective {
         Objective::EpsilonLinf => {
             let contacts: Vec<Vec<Wrench>> =
                 grasp.iter().map(|&g| table.point(g).to_vec()).collect();
-            match epsilon_linf_reaching(&contacts, floor).map_err(fail)? {
-                Reaching::Value(e, planes) => (Some(e.value), planes),
-                Reaching::Below { planes, .. } => (None, planes),
+            match epsilon_linf_reaching(&contacts, floor) {
+                Ok(Reaching::Value(e, planes)) => (Some(e.value), planes),
+                Ok(Reaching::Below { planes, .. }) => (None, planes),
+                Err(e) if unresolved(&e) => (None, Vec::new()),
+                Err(e) => return Err(fail(e)),
             }
         }
         _ => {
@@ -436,9 +444,11 @@ pub fn grasp_epsilon_reaching(
                 .iter()
                 .flat_map(|&g| table.point(g).iter().copied())
                 .collect();
-            match epsilon_l1_reaching(&all, floor).map_err(fail)? {
-                Reaching::Value(e, planes) => (Some(e.value), planes),
-                Reaching::Below { planes, .. } => (None, planes),
+            match epsilon_l1_reaching(&all, floor) {
+                Ok(Reaching::Value(e, planes)) => (Some(e.value), planes),
+                Ok(Reaching::Below { planes, .. }) => (None, planes),
+                Err(e) if unresolved(&e) => (None, Vec::new()),
+                Err(e) => return Err(fail(e)),
             }
         }
     };
@@ -469,7 +479,26 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
     let (mut epsilon, mut planes) = if objective == Objective::First {
         (0.0, Vec::new())
     } else {
-        grasp_epsilon(table, objective, &grasp)?
+        match grasp_epsilon_reaching(table, objective, &grasp, f64::NEG_INFINITY)? {
+            (Some(e), planes) => (e, planes),
+            (None, _) => {
+                let path = vec![PolishStep {
+                    grasp: grasp.clone(),
+                    epsilon: f64::NAN,
+                    evaluations: 1,
+                    seconds: begin.elapsed().as_secs_f64(),
+                }];
+                return Ok(PolishResult {
+                    grasp,
+                    epsilon: f64::NAN,
+                    status: PolishStatus::Unresolved,
+                    moves: 0,
+                    evaluations: 1,
+                    screened: 0,
+                    path,
+                });
+            }
+        }
     };
     let mut evaluations = usize::from(objective != Objective::First);
     let mut screened = 0usize;

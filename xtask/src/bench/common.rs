@@ -66,3 +66,53 @@ pub(super) fn outcome_name(o: &Outcome) -> String {
 /// The safety time limit of every tree run (not reached in the recorded runs unless the
 /// table says "budget").
 pub(super) const TREE_TIME_LIMIT: Duration = Duration::from_secs(60);
+
+/// Writes `section` into docs/performance.md: in place of the section with its title (up to
+/// the next `## ` heading), before the first section with a higher number, or at the end.
+pub(super) fn splice(root: &std::path::Path, section: &super::Section) -> anyhow::Result<()> {
+    let path = root.join("docs/performance.md");
+    let doc =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let new = splice_text(&doc, &section.title, &section.markdown_text());
+    std::fs::write(&path, new).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The number of a `## N. Title` heading.
+fn section_number(heading: &str) -> Option<u32> {
+    heading
+        .strip_prefix("## ")?
+        .split('.')
+        .next()?
+        .trim()
+        .parse()
+        .ok()
+}
+
+/// `doc` with the section titled `title` replaced by (or, in number order, given) `text`.
+pub(super) fn splice_text(doc: &str, title: &str, text: &str) -> String {
+    let heading = format!("## {title}\n");
+    let doc = match doc.find(&heading) {
+        Some(a) => {
+            let rest = &doc[a + heading.len()..];
+            let b = rest
+                .find("\n## ")
+                .map_or(doc.len(), |i| a + heading.len() + i + 1);
+            format!("{}{}", &doc[..a], &doc[b..])
+        }
+        None => doc.to_string(),
+    };
+    let ours = section_number(&heading).unwrap_or(u32::MAX);
+    let mut at = None;
+    let mut offset = 0;
+    for line in doc.split_inclusive('\n') {
+        if section_number(line).is_some_and(|n| n > ours) {
+            at = Some(offset);
+            break;
+        }
+        offset += line.len();
+    }
+    match at {
+        Some(a) => format!("{}{}{}", &doc[..a], text, &doc[a..]),
+        None => format!("{}\n\n{}", doc.trim_end(), text),
+    }
+}

@@ -875,59 +875,9 @@ pub fn robust(root: &Path, mode: &Mode) -> anyhow::Result<Section> {
     Ok(s)
 }
 
-/// Writes `section` into docs/performance.md: the section of the same title (up to the
-/// next `## ` heading) is taken out, and the new one goes before the first numbered
-/// section of a higher number, or at the end (so the sections stay in order whichever
-/// topic wrote its section first).
-pub fn splice(root: &Path, section: &Section) -> anyhow::Result<()> {
-    let path = root.join("docs/performance.md");
-    let doc =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let new = splice_text(&doc, &section.markdown_text());
-    std::fs::write(&path, new).with_context(|| format!("writing {}", path.display()))
-}
-
-/// The number of a `## N. Title` heading.
-fn section_number(heading: &str) -> Option<u32> {
-    heading
-        .strip_prefix("## ")?
-        .split('.')
-        .next()?
-        .trim()
-        .parse()
-        .ok()
-}
-
-fn splice_text(doc: &str, text: &str) -> String {
-    let heading = format!("## {TITLE}\n");
-    let doc = match doc.find(&heading) {
-        Some(a) => {
-            let rest = &doc[a + heading.len()..];
-            let b = rest
-                .find("\n## ")
-                .map_or(doc.len(), |i| a + heading.len() + i + 1);
-            format!("{}{}", &doc[..a], &doc[b..])
-        }
-        None => doc.to_string(),
-    };
-    let ours = section_number(&heading).unwrap_or(u32::MAX);
-    let mut at = None;
-    let mut offset = 0;
-    for line in doc.split_inclusive('\n') {
-        if section_number(line).is_some_and(|n| n > ours) {
-            at = Some(offset);
-            break;
-        }
-        offset += line.len();
-    }
-    match at {
-        Some(a) => format!("{}{}{}", &doc[..a], text, &doc[a..]),
-        None => format!("{}\n\n{}", doc.trim_end(), text),
-    }
-}
-
 #[cfg(test)]
 mod tests {
+    use super::super::common::splice_text;
     use super::*;
 
     #[test]
@@ -953,17 +903,17 @@ mod tests {
         let new = format!("## {TITLE}\n\nnew\n\n");
         let doc = "# P\n\n## 8. A\n\na\n\n## 9. B\n\nb\n";
         assert_eq!(
-            splice_text(doc, &new),
+            splice_text(doc, TITLE, &new),
             format!("# P\n\n## 8. A\n\na\n\n## 9. B\n\nb\n\n{new}")
         );
         let doc = format!("# P\n\n## 8. A\n\na\n\n## {TITLE}\n\nold\n\n## 9. B\n\nb\n");
         assert_eq!(
-            splice_text(&doc, &new),
+            splice_text(&doc, TITLE, &new),
             format!("# P\n\n## 8. A\n\na\n\n## 9. B\n\nb\n\n{new}")
         );
         let doc = "# P\n\n## 8. A\n\na\n\n## 11. C\n\nc\n";
         assert_eq!(
-            splice_text(doc, &new),
+            splice_text(doc, TITLE, &new),
             format!("# P\n\n## 8. A\n\na\n\n{new}## 11. C\n\nc\n")
         );
     }

@@ -672,24 +672,3 @@ pub fn tail(root: &Path, mode: &Mode) -> anyhow::Result<Section> {
     }
     Ok(s)
 }
-
-/// Writes `section` into docs/performance.md, replacing the section of the same title
-/// (up to the next `## ` heading) or appending it.
-pub fn splice(root: &Path, section: &Section) -> anyhow::Result<()> {
-    let path = root.join("docs/performance.md");
-    let doc =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let heading = format!("## {TITLE}\n");
-    let text = section.markdown_text();
-    let new = match doc.find(&heading) {
-        Some(a) => {
-            let rest = &doc[a + heading.len()..];
-            let b = rest
-                .find("\n## ")
-                .map_or(doc.len(), |i| a + heading.len() + i + 1);
-            format!("{}{}{}", &doc[..a], text, &doc[b..])
-        }
-        None => format!("{}\n{}", doc.trim_end(), text),
-    };
-    std::fs::write(&path, new).with_context(|| format!("writing {}", path.display()))
-}

@@ -190,7 +190,7 @@ impl Planner {
     /// What the plan optimises once it has a form-closure grasp: the L1 epsilon (the
     /// default), the L-infinity epsilon, or nothing ([`Objective::First`], the thesis's
     /// first form-closure grasp). With an epsilon, the first grasp is improved by
-    /// single-finger moves ([`fcgrasp_search::polish`]) until none increases the epsilon,
+    /// single-finger moves ([`fcgrasp_search::polish()`]) until none increases the epsilon,
     /// within the time limit.
     pub fn objective(mut self, objective: Objective) -> Self {
         self.objective = objective;

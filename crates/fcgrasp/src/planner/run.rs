@@ -182,8 +182,14 @@ impl Planner {
             self.improve(&prepared, &mut plan, start)?;
         }
         if let Some(g) = &plan.grasp {
-            let q = grasp_quality(&self.set, g, self.model, rho)?;
-            plan.quality = Some(QualityReport::new(&q, self.model, rho));
+            // A quality that cannot be resolved (a nearly degenerate set that defeats the
+            // hull search) is left out rather than reported wrong; other failures are
+            // errors.
+            match grasp_quality(&self.set, g, self.model, rho) {
+                Ok(q) => plan.quality = Some(QualityReport::new(&q, self.model, rho)),
+                Err(e) if matches!(e.kind(), ErrorKind::Quality(QualityError::Unresolved)) => {}
+                Err(e) => return Err(e),
+            }
         }
         plan.elapsed_seconds = start.elapsed().as_secs_f64();
         Ok(plan)
@@ -238,6 +244,7 @@ impl Planner {
                 PolishStatus::LocalOptimum => "local_optimum",
                 PolishStatus::MoveLimit => "move_limit",
                 PolishStatus::TimeLimit => "time_limit",
+                PolishStatus::Unresolved => "unresolved",
             },
             moves: r.moves,
             evaluations: r.evaluations,
