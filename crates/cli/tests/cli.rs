@@ -761,6 +761,59 @@ fn plan_json_has_every_field() {
 }
 
 #[test]
+fn plan_min_epsilon_finds_a_grasp_above_the_floor_or_proves_none() {
+    let base = ["plan", "builtin:sphere", "--friction", "0.5", "--json"];
+    let default = json(&base);
+    let best = default["quality"]["epsilon_l1"].as_f64().unwrap();
+    assert!(default.get("min_epsilon").is_none());
+    // Below the default plan's epsilon: a grasp that reaches the floor.
+    let floor = format!("{}", 0.9 * best);
+    let v = json(&[&base[..], &["--min-epsilon", &floor]].concat());
+    assert_eq!(v["status"], "form_closure", "{v}");
+    assert_eq!(v["min_epsilon"].as_f64().unwrap(), 0.9 * best);
+    assert!(
+        v["quality"]["epsilon_l1"].as_f64().unwrap() >= 0.9 * best,
+        "{v}"
+    );
+    // Out of reach (every wrench of a unit-normal grasp is within about 1.2 of the
+    // origin): a proof, not a failure.
+    let v = json(&[&base[..], &["--min-epsilon", "10", "--method", "tree"]].concat());
+    assert_eq!(v["status"], "no_solution", "{v}");
+    let reason = v["reason"].as_str().unwrap();
+    assert!(reason.contains("epsilon_l1 >= 10"), "{reason}");
+    assert!(v.get("grasp").is_none_or(Value::is_null), "{v}");
+    // The text summary states the floor.
+    let (code, out, err) = fcgrasp(&[
+        "plan",
+        "builtin:sphere",
+        "--friction",
+        "0.5",
+        "--min-epsilon",
+        &floor,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("min epsilon     epsilon_l1 >= "), "{out}");
+    // Settings it cannot honour are refused.
+    for (args, needle) in [
+        (&["--min-epsilon", "0"][..], "positive"),
+        (&["--min-epsilon", "-1"][..], "positive"),
+        (&["--min-epsilon", "inf"][..], "positive"),
+        (&["--min-epsilon", "x"][..], "min-epsilon"),
+        (
+            &["--min-epsilon", "0.01", "--method", "local"][..],
+            "complete method",
+        ),
+        (
+            &["--min-epsilon", "0.01", "--objective", "epsilon-linf"][..],
+            "epsilon-l1",
+        ),
+    ] {
+        let all = [&["plan", "builtin:sphere", "--friction", "0.5"][..], args].concat();
+        check_error(&all, 2, needle);
+    }
+}
+
+#[test]
 fn plan_budgets() {
     let v = check_plan(
         "builtin:airfoil",
@@ -1349,7 +1402,8 @@ fn batch_runs_resumes_and_shards() {
              \n\
              {{\"object\": \"builtin:sphere\", \"friction\": -1}}\n\
              not json\n\
-             {{\"object\": {:?}, \"method\": \"local\", \"neighborhood\": \"graph\", \"local_optimal\": false, \"objective\": \"first\"}}\n",
+             {{\"object\": {:?}, \"method\": \"local\", \"neighborhood\": \"graph\", \"local_optimal\": false, \"objective\": \"first\"}}\n\
+             {{\"object\": \"builtin:sphere\", \"friction\": 0.5, \"min_epsilon\": 10, \"no_trace\": true}}\n",
             f.path("some.txt")
         ),
     );
@@ -1359,7 +1413,7 @@ fn batch_runs_resumes_and_shards() {
     assert_eq!(code, 0, "{err}");
     assert!(stdout.is_empty());
     let lines = result_lines(&out);
-    assert_eq!(lines.len(), 5);
+    assert_eq!(lines.len(), 6);
     let by_entry = |e: u64| lines.iter().find(|l| l["entry"] == e).unwrap().clone();
     assert_eq!(by_entry(2)["plan"]["status"], "form_closure");
     assert_eq!(by_entry(2)["object"], "builtin:sphere");
@@ -1371,6 +1425,9 @@ fn batch_runs_resumes_and_shards() {
     assert_eq!(by_entry(7)["plan"]["objective"], "first");
     assert!(by_entry(7)["plan"].get("improvement").is_none());
     assert_eq!(by_entry(2)["plan"]["objective"], "epsilon-l1");
+    // And the quality floor.
+    assert_eq!(by_entry(8)["plan"]["status"], "no_solution");
+    assert_eq!(by_entry(8)["plan"]["min_epsilon"], 10.0);
     assert_eq!(
         by_entry(2)["plan"]["improvement"]["status"],
         "local_optimum"
@@ -1395,7 +1452,7 @@ fn batch_runs_resumes_and_shards() {
     // A rerun skips what is done.
     let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", out_s]);
     assert_eq!(code, 0, "{err}");
-    assert_eq!(result_lines(&out).len(), 5);
+    assert_eq!(result_lines(&out).len(), 6);
 
     // An interrupted write (a partial last line) is cut off and the entry redone.
     let text = std::fs::read_to_string(&out).unwrap();
@@ -1406,10 +1463,10 @@ fn batch_runs_resumes_and_shards() {
     let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", out_s, "--jobs", "2"]);
     assert_eq!(code, 0, "{err}");
     let lines = result_lines(&out);
-    assert_eq!(lines.len(), 5);
+    assert_eq!(lines.len(), 6);
     let mut entries: Vec<u64> = lines.iter().map(|l| l["entry"].as_u64().unwrap()).collect();
     entries.sort_unstable();
-    assert_eq!(entries, [2, 3, 5, 6, 7]);
+    assert_eq!(entries, [2, 3, 5, 6, 7, 8]);
 
     // Shards split the entries by position and cover them all.
     let mut all = Vec::new();
@@ -1431,7 +1488,7 @@ fn batch_runs_resumes_and_shards() {
         );
     }
     all.sort_unstable();
-    assert_eq!(all, [2, 3, 5, 6, 7]);
+    assert_eq!(all, [2, 3, 5, 6, 7, 8]);
 
     check_error(
         &["batch", &manifest, "--out", out_s, "--shard", "3/3"],

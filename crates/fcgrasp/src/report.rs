@@ -314,6 +314,9 @@ pub struct Plan {
     pub quality: Option<QualityReport>,
     /// What the plan optimised once it had a form-closure grasp.
     pub objective: &'static str,
+    /// The floor on the grasp's epsilon_l1 the plan was asked for (absent without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_epsilon: Option<f64>,
     /// How the epsilon search improved the first form-closure grasp (absent with the
     /// `first` objective, or without a form-closure grasp).
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -43,6 +43,7 @@ fn thesis_run<F: FeasibilityFilter>(
         fingers,
         filter,
         heuristic: &HeuristicKind::Po,
+        min_epsilon: None,
     };
     let r = TreeSearch::new(Builtin)
         .run(&problem, &options, seed)
@@ -207,6 +208,7 @@ fn tree_agrees_with_exhaustive_under_the_hand() {
                     fingers,
                     filter: &filter,
                     heuristic: &HeuristicKind::Po,
+                    min_epsilon: None,
                 },
                 &options,
                 trial,

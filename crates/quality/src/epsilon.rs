@@ -5,7 +5,9 @@
 use fcgrasp_math::vec6::{dot, norm};
 use fcgrasp_wrench::Wrench;
 
-use crate::hull::{expand, simplex, Outcome, Support, STOP_ABSOLUTE, STOP_RELATIVE};
+use crate::hull::{
+    expand, simplex, Outcome, Support, MAX_ITERATIONS, STOP_ABSOLUTE, STOP_RELATIVE,
+};
 use crate::verify::{check_polytope, Vertex};
 use crate::QualityError;
 
@@ -311,9 +313,73 @@ pub fn epsilon_l1_reaching(wrenches: &[Wrench], floor: f64) -> Result<Reaching<u
     }
     let outcome = match simplex(wrenches) {
         Some(outcome) => outcome,
-        None => resolved(|careful| expand(&set, floor, careful))?,
+        None => resolved(|careful| expand(&set, floor, careful, MAX_ITERATIONS))?,
     };
     Ok(reaching(outcome))
+}
+
+/// A proof that an L1 epsilon is below a floor: the wrench set's support value in the unit
+/// `direction` is `upper`, below the floor. Check it by `max_i direction.w_i < floor` over
+/// the wrenches ([`verify_below`]), without the algorithm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Below {
+    /// The support value in `direction`: an upper bound on the epsilon.
+    pub upper: f64,
+    /// The unit direction.
+    pub direction: Wrench,
+}
+
+/// Tries to prove that the L1 epsilon of `wrenches` is below `floor` with at most
+/// `max_points` support points of the expanding search: `Some` is the proof, `None` says
+/// only that none was found within the budget (the epsilon may still be below `floor`).
+///
+/// This is the cheap test of a search that prunes whole sets of grasps (a grasp's hull lies
+/// inside the hull of any superset of its wrenches, so its epsilon is at most theirs): most
+/// sets whose epsilon is below the floor show it within a few dozen support points, and a
+/// set whose epsilon reaches it costs the budget, not a full hull.
+pub fn epsilon_l1_below(
+    wrenches: &[Wrench],
+    floor: f64,
+    max_points: usize,
+) -> Result<Option<Below>, QualityError> {
+    checked(wrenches)?;
+    if wrenches.len() > u32::MAX as usize {
+        return Err(QualityError::TooMany);
+    }
+    let set = Hull {
+        wrenches,
+        radius: max_norm(wrenches),
+    };
+    if !(set.radius > 0.0) {
+        return Err(QualityError::Zero);
+    }
+    let below = match expand(&set, floor, false, max_points) {
+        Outcome::Below {
+            upper, direction, ..
+        }
+        | Outcome::Polytope {
+            upper, direction, ..
+        } => (upper < floor).then_some(Below { upper, direction }),
+        Outcome::Flat { direction, value } => (value < floor).then_some(Below {
+            upper: value,
+            direction,
+        }),
+        Outcome::GaveUp => None,
+    };
+    // Claim only what the wrenches confirm (the search's value is recomputed here).
+    Ok(below.filter(|b| verify_below(wrenches, b, floor)))
+}
+
+/// Checks a [`Below`] proof against `wrenches` and `floor`: its direction is a unit vector
+/// (to 1e-9) and every wrench has `direction.w` at most `upper`, itself below `floor`.
+pub fn verify_below(wrenches: &[Wrench], below: &Below, floor: f64) -> bool {
+    let unit = (norm(&below.direction) - 1.0).abs() <= 1e-9;
+    let h = wrenches
+        .iter()
+        .map(|w| dot(&below.direction, w))
+        .fold(f64::NEG_INFINITY, f64::max);
+    unit && h <= below.upper && below.upper < floor
 }
 
 /// The search's outcome, retried once in careful mode when the fast mode gives up;
@@ -367,7 +433,9 @@ pub fn epsilon_linf_reaching(
         return Err(QualityError::Zero);
     }
     let set = Sum { contacts, radius };
-    Ok(reaching(resolved(|careful| expand(&set, floor, careful))?))
+    Ok(reaching(resolved(|careful| {
+        expand(&set, floor, careful, MAX_ITERATIONS)
+    })?))
 }
 
 /// Relative slack of [`verify_l1`] and [`verify_linf`], times the set's radius: a value is

@@ -197,7 +197,16 @@ const PENCIL_RESIDUAL: f64 = 1e-13;
 /// `careful` computes every new facet from its vertices (no pencil) and takes a wider
 /// visibility tolerance ([`CAREFUL_VISIBILITY`] of the radius): slower, for the rare set on
 /// which the fast mode gives up.
-pub(crate) fn expand<S: Support>(set: &S, floor: f64, careful: bool) -> Outcome<S::Key> {
+///
+/// At most `max_points` support points are added (and never more than [`MAX_ITERATIONS`]):
+/// a capped search returns the bounds it has, unconverged.
+pub(crate) fn expand<S: Support>(
+    set: &S,
+    floor: f64,
+    careful: bool,
+    max_points: usize,
+) -> Outcome<S::Key> {
+    let max_points = max_points.min(MAX_ITERATIONS);
     let radius = set.radius();
     let flat_tol = STOP_ABSOLUTE * radius;
     // The initial simplex: 7 affinely independent support points, each the farthest from
@@ -307,7 +316,7 @@ pub(crate) fn expand<S: Support>(set: &S, floor: f64, careful: bool) -> Outcome<
         // positive (the origin is not inside: epsilon is 0, `u` proves it).
         let done = h - d <= stop || h <= 0.0;
         let capped = !done
-            && (seen.contains(&key) || iteration as usize >= MAX_ITERATIONS || alive >= MAX_FACETS);
+            && (seen.contains(&key) || iteration as usize >= max_points || alive >= MAX_FACETS);
         if done || capped {
             return Outcome::Polytope {
                 lower: d,
@@ -680,8 +689,8 @@ mod tests {
                     _ => None,
                 };
                 let (a, b) = (
-                    lower(expand(&set, f64::NEG_INFINITY, false)),
-                    lower(expand(&set, f64::NEG_INFINITY, true)),
+                    lower(expand(&set, f64::NEG_INFINITY, false, MAX_ITERATIONS)),
+                    lower(expand(&set, f64::NEG_INFINITY, true, MAX_ITERATIONS)),
                 );
                 if let (Some(a), Some(b)) = (a, b) {
                     if a > 0.0 || b > 0.0 {

@@ -87,9 +87,9 @@ mod verify;
 mod wrenches;
 
 pub use epsilon::{
-    epsilon_l1, epsilon_l1_reaching, epsilon_l1_with_planes, epsilon_linf, epsilon_linf_reaching,
-    epsilon_linf_with_planes, verify_l1, verify_linf, Epsilon, EpsilonCertificate, Plane, Reaching,
-    VERIFY_TOLERANCE,
+    epsilon_l1, epsilon_l1_below, epsilon_l1_reaching, epsilon_l1_with_planes, epsilon_linf,
+    epsilon_linf_reaching, epsilon_linf_with_planes, verify_below, verify_l1, verify_linf, Below,
+    Epsilon, EpsilonCertificate, Plane, Reaching, VERIFY_TOLERANCE,
 };
 pub use spectrum::{spectrum, verify_spectrum, Spectrum, SPECTRUM_TOLERANCE};
 pub use wrenches::contact_wrenches;

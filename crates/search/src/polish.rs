@@ -207,6 +207,9 @@ pub struct PolishOptions {
     pub deadline: Option<Instant>,
     /// Stop as at the deadline once this flag is set.
     pub cancel: Option<Cancel>,
+    /// Stop as soon as the epsilon reaches this value ([`PolishStatus::Reached`]): a search
+    /// for any grasp of at least this quality (`--min-epsilon`) needs no more.
+    pub target: Option<f64>,
 }
 
 impl Default for PolishOptions {
@@ -218,6 +221,7 @@ impl Default for PolishOptions {
             par: Par::Seq,
             deadline: None,
             cancel: None,
+            target: None,
         }
     }
 }
@@ -238,6 +242,8 @@ pub enum PolishStatus {
     MoveLimit,
     /// The deadline passed (or the cancel flag was set).
     TimeLimit,
+    /// The epsilon reached [`PolishOptions::target`].
+    Reached,
     /// The start's epsilon could not be resolved (`fcgrasp_quality::QualityError::Unresolved`:
     /// rounding defeated the hull search on a nearly degenerate set): no move was made.
     Unresolved,
@@ -535,6 +541,17 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
     let whole = filter.grasp_filter();
     let mut moves = 0usize;
     loop {
+        if options.target.is_some_and(|t| epsilon >= t) {
+            return finish(
+                grasp,
+                epsilon,
+                PolishStatus::Reached,
+                moves,
+                evaluations,
+                screened,
+                path,
+            );
+        }
         if moves >= options.max_moves {
             return finish(
                 grasp,

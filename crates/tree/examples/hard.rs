@@ -111,6 +111,7 @@ fn main() {
                         fingers,
                         filter: &NoFilter,
                         heuristic: &HeuristicKind::Po,
+                        min_epsilon: None,
                     },
                     &options,
                     seed,

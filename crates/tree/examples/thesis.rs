@@ -91,6 +91,7 @@ fn main() {
                         fingers,
                         filter: &NoFilter,
                         heuristic: &h,
+                        min_epsilon: None,
                     },
                     &options,
                     seed,

@@ -36,6 +36,7 @@
 //!     fingers: 3,
 //!     filter: &NoFilter,
 //!     heuristic: &HeuristicKind::Po,
+//!     min_epsilon: None,
 //! };
 //! let r = TreeSearch::new(Builtin).run(&problem, &options, 0).unwrap();
 //! assert!(matches!(r.outcome, Outcome::NoSolution(_)));
@@ -51,6 +52,7 @@
 
 pub mod exhaustive;
 pub mod portfolio;
+pub mod quality;
 pub mod refine;
 pub mod tree;
 pub mod union;
@@ -60,6 +62,7 @@ pub use portfolio::{
     Member, Portfolio, PortfolioOptions, PortfolioResult, PortfolioStats, Shares, HEAD_START,
     TREE_LEAD, UNION_AFTER,
 };
+pub use quality::{MinEpsilon, EPSILON_SLACK, UNION_EPSILON_POINTS};
 pub use refine::Side;
 pub use tree::{
     answer_without_search, Budget, Cell, NoSolutionReason, NodeRecord, NodeResult, Outcome,

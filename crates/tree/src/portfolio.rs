@@ -44,6 +44,7 @@ use std::time::Instant;
 
 use fcgrasp_closure::{screen, ClosureOptions, ClosureTester, Summary, Verdict};
 use fcgrasp_lp::LpSolver;
+use fcgrasp_quality::{epsilon_l1_reaching, QualityError, Reaching};
 use fcgrasp_search::filter::allows_grasp;
 use fcgrasp_search::local::LP_WORK;
 use fcgrasp_search::multistart::start_seed;
@@ -55,6 +56,7 @@ use fcgrasp_wrench::Wrench;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::quality::{allowed_union_below, raise, MinEpsilon, RaiseSpace, Raised};
 use crate::tree::{
     answer_without_search, Budget, NoSolutionReason, Outcome, Started, TreeError, TreeOptions,
     TreeProblem, TreeRun, TreeSearch, TreeStats, TreeTraceStep,
@@ -84,6 +86,14 @@ pub const UNION_AFTER: usize = 64;
 /// (built-in) and from 11.9 to 9.9 ms (YCB), the proofs' median from 129 to 126 us (they
 /// mostly end at the root's union test).
 pub const TREE_LEAD: u64 = 64;
+
+/// The work of one exact epsilon in closure-test units: the wrenches per contact. Measured
+/// (docs/performance.md, `cargo xtask bench quality` and `bench closure`): `epsilon_l1`
+/// took 0.96 us against 0.77 us for the closure test with 7 frictionless contacts (1
+/// wrench each), and 123 us against 7.07 us with 4 x 20 (17 times).
+pub fn epsilon_work(per_point: usize) -> u64 {
+    per_point.max(1) as u64
+}
 
 /// Random draws per finger before a sample is given up (its fingers' allowed points are
 /// mostly taken by the other fingers); a given-up sample still counts one unit of work.
@@ -192,6 +202,9 @@ pub struct PortfolioStats {
     /// Closure tests of the root's union test (counted in the tree's work, not in
     /// `tree`).
     pub root_union_tests: usize,
+    /// With a quality floor: exact epsilons computed by the restarted local searches'
+    /// epsilon searches.
+    pub local_epsilon_evaluations: usize,
     /// Work per member in closure-test units: sampling, local, tree.
     pub work: [u64; 3],
 }
@@ -354,7 +367,9 @@ impl<S: LpSolver + Clone> Portfolio<S> {
             fingers,
             filter,
             heuristic,
+            min_epsilon,
         } = *problem;
+        let eps_work = epsilon_work(table.per_point());
         let closure = options.tree.search.closure;
         if *self.tester.options() != closure {
             self.tester = ClosureTester::with_options(self.tester.solver().clone(), closure);
@@ -446,6 +461,13 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                     let outcome = Outcome::NoSolution(NoSolutionReason::NoSpanningUnion);
                     return Ok(finish(run, outcome, Some(Member::Tree), stats, Vec::new()));
                 }
+                if let Some(goal) = &min_epsilon {
+                    stats.work[2] += eps_work;
+                    if allowed_union_below(goal, fingers, filter)?.is_some() {
+                        let outcome = Outcome::NoSolution(NoSolutionReason::UnionBelowEpsilon);
+                        return Ok(finish(run, outcome, Some(Member::Tree), stats, Vec::new()));
+                    }
+                }
             }
             // Pick the member: the head start, then the smallest work per share.
             let in_head = sampler.is_some() && stats.samples < options.head_start;
@@ -505,6 +527,13 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                         .summary_and_verdict(&self.wrenches)
                         .map_err(SearchError::from)?;
                     if let Some(found) = verdict.filter(|v| v.form_closure) {
+                        if let Some(goal) = &min_epsilon {
+                            // A sample counts only when its epsilon reaches the floor.
+                            stats.work[0] += eps_work;
+                            if !reaches(goal, &s.grasp)? {
+                                continue;
+                            }
+                        }
                         let trace = if options.tree.search.record_trace {
                             vec![sample_step(&s.grasp, &found, &summary, heuristic)]
                         } else {
@@ -540,9 +569,33 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                     stats.work[1] += (r.fc_tests as u64 + r.iterations as u64 * scan).max(1);
                     match r.status {
                         Status::FormClosure => {
+                            let (grasp, verdict) = match &min_epsilon {
+                                None => (r.grasp, r.verdict),
+                                Some(goal) => {
+                                    // Raise the epsilon to the floor from here, or go on.
+                                    let space = RaiseSpace {
+                                        set,
+                                        table,
+                                        allowed: problem.allowed,
+                                        filter,
+                                        deadline,
+                                        cancel: options.tree.search.cancel,
+                                    };
+                                    let (raised, evaluations) =
+                                        raise(&space, goal, &r.grasp, &mut self.tester)?;
+                                    stats.local_epsilon_evaluations += evaluations;
+                                    stats.work[1] += evaluations as u64 * eps_work;
+                                    match raised {
+                                        Raised::Reached { grasp, verdict } => (grasp, verdict),
+                                        Raised::Short { .. } | Raised::NotClosure { .. } => {
+                                            continue
+                                        }
+                                    }
+                                }
+                            };
                             let outcome = Outcome::FormClosure {
-                                grasp: r.grasp,
-                                verdict: Box::new(r.verdict),
+                                grasp,
+                                verdict: Box::new(verdict),
                             };
                             return Ok(finish(run, outcome, Some(member), stats, r.trace));
                         }
@@ -586,7 +639,10 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                     let after = tree_run.stats();
                     let tests = (after.fc_tests - before.fc_tests) as u64;
                     let moves = (after.iterations - before.iterations) as u64;
-                    stats.work[2] += (tests + moves * scan).max(1);
+                    let epsilons = (after.epsilon_evaluations - before.epsilon_evaluations
+                        + after.epsilon_union_tests
+                        - before.epsilon_union_tests) as u64;
+                    stats.work[2] += (tests + moves * scan + epsilons * eps_work).max(1);
                     if let Some(outcome) = step {
                         let winner = match outcome {
                             Outcome::BudgetExhausted(_) => None,
@@ -597,6 +653,21 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                 }
             }
         }
+    }
+}
+
+/// Does the sampled form-closure `grasp` reach the floor? An epsilon the hull search cannot
+/// resolve does not count.
+fn reaches(goal: &MinEpsilon<'_>, grasp: &[usize]) -> Result<bool, TreeError> {
+    let ws: Vec<Wrench> = grasp
+        .iter()
+        .flat_map(|&g| goal.table.point(g).iter().copied())
+        .collect();
+    let threshold = goal.threshold();
+    match epsilon_l1_reaching(&ws, threshold) {
+        Ok(Reaching::Value(e, _)) => Ok(e.value >= threshold),
+        Ok(Reaching::Below { .. }) | Err(QualityError::Unresolved) => Ok(false),
+        Err(e) => Err(e.into()),
     }
 }
 

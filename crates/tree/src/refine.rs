@@ -1,13 +1,15 @@
 //! Refining a node's cells by a separating hyperplane, and the children that satisfy the
-//! existence condition (thesis sections 4.2 and 4.3, generalised to any `n`).
+//! existence condition (thesis sections 4.2 and 4.3, generalised to any `n`); with a
+//! quality floor, also by a direction below it (`crate::quality`).
 
 use std::sync::Arc;
 
-use fcgrasp_math::vec6::dot;
+use fcgrasp_math::vec6::{dot, norm};
 use fcgrasp_search::heuristic::tie_key;
-use fcgrasp_search::{PointMask, SearchResult};
+use fcgrasp_search::PointMask;
 use fcgrasp_wrench::{Wrench, WrenchTable};
 
+use crate::quality::MinEpsilon;
 use crate::tree::{Cell, TreeStats};
 
 /// Where a point's primitive wrenches lie relative to the separating hyperplane
@@ -65,18 +67,13 @@ pub(crate) struct Part {
 }
 
 /// Splits `cell` into its non-empty classes, in the order Minus, Plus, Both, On.
-pub(crate) fn refine_cell(
-    cell: &PointMask,
-    table: &WrenchTable,
-    e: &Wrench,
-    tau: f64,
-) -> Vec<Part> {
+pub(crate) fn refine_cell(cell: &PointMask, classify: &dyn Fn(usize) -> Side) -> Vec<Part> {
     // Two passes: classify and count, then fill lists of the exact sizes. The cell's
     // points are ascending, so each class's list is too (no sort).
     let sides: Vec<Side> = cell
         .points()
         .iter()
-        .map(|&p| Side::classify(table.point(p as usize), e, tau))
+        .map(|&p| classify(p as usize))
         .collect();
     let mut counts = [0usize; 4];
     for &side in &sides {
@@ -173,14 +170,41 @@ pub(crate) struct Frame {
     /// Whether the wrenches of all this node's points positively span R^6, once known
     /// (tested at this node, or by its first child with the same union).
     pub(crate) union_spans: Option<bool>,
+    /// Whether the union test of a quality floor left this node's points open (found no
+    /// direction below the floor), once known, as for `union_spans`.
+    pub(crate) union_may_reach: Option<bool>,
 }
 
-/// Refines every cell of a node by the local minimum's separating hyperplane and lists the
-/// children that satisfy the existence condition, best (smallest `h`) first.
+/// What refines a node's cells.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Split<'a> {
+    /// A local minimum's separating hyperplane `e` (eq. 4.1, in the closure table's
+    /// wrenches). With a quality goal the points are classified in the quality
+    /// convention's wrenches against the unit `e`, with the goal's threshold as the sides'
+    /// tolerance: a grasp that counts has wrenches beyond it on both sides.
+    Separating {
+        /// The hyperplane's normal.
+        e: Wrench,
+        /// The quality floor, if any.
+        goal: Option<MinEpsilon<'a>>,
+    },
+    /// A unit direction below the goal's threshold at a form-closure grasp: the children
+    /// need one finger on a point whose support value in it exceeds the threshold.
+    Quality {
+        /// The direction.
+        direction: Wrench,
+        /// The quality floor.
+        goal: MinEpsilon<'a>,
+    },
+}
+
+/// Refines every cell of a node by `split`, made at the node's search's last `grasp`, and
+/// lists the children that satisfy the existence condition, best (smallest `h`) first.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn refine(
     cells: Vec<Cell>,
-    result: &SearchResult,
+    split: Split<'_>,
+    grasp: &[usize],
     table: &WrenchTable,
     base_tolerance: f64,
     id: usize,
@@ -188,20 +212,54 @@ pub(crate) fn refine(
     next_id: &mut usize,
     stats: &mut TreeStats,
 ) -> Frame {
-    let e = result.verdict.separating_hyperplane;
-    // Every wrench of the local-minimum grasp has e.w <= its certificate's tolerance;
-    // raising tau to the largest of them puts every point of that grasp off the positive
-    // side, so no child contains it (termination).
-    let mut tau = base_tolerance;
-    for &g in &result.grasp {
-        for w in table.point(g) {
-            tau = tau.max(dot(w, &e));
+    // Every wrench of the grasp has e.w <= its certificate's tolerance; raising tau to the
+    // largest of them puts every point of that grasp off the positive side, so no child
+    // contains it (termination). Below a quality direction, every wrench of the grasp is
+    // at most its epsilon, below the threshold.
+    let unit = |e: &Wrench| {
+        let len = norm(e);
+        (len > 0.0 && len.is_finite()).then(|| e.map(|x| x / len))
+    };
+    let (classify, need_minus): (Box<dyn Fn(usize) -> Side + '_>, bool) = match split {
+        Split::Separating {
+            e,
+            goal: Some(goal),
+        } if unit(&e).is_some() => {
+            let u = unit(&e).unwrap_or(e);
+            let tau = raised_tolerance(base_tolerance, grasp, |p| goal.table.point(p), &u);
+            stats.max_tolerance = stats.max_tolerance.max(tau);
+            let t = tau.max(goal.threshold());
+            (
+                Box::new(move |p| Side::classify(goal.table.point(p), &u, t)),
+                true,
+            )
         }
-    }
-    stats.max_tolerance = stats.max_tolerance.max(tau);
+        Split::Separating { e, .. } => {
+            let tau = raised_tolerance(base_tolerance, grasp, |p| table.point(p), &e);
+            stats.max_tolerance = stats.max_tolerance.max(tau);
+            (
+                Box::new(move |p| Side::classify(table.point(p), &e, tau)),
+                true,
+            )
+        }
+        Split::Quality { direction, goal } => {
+            let t = goal.threshold();
+            (
+                Box::new(move |p| {
+                    let up = goal.table.point(p).iter().any(|w| dot(w, &direction) > t);
+                    if up {
+                        Side::Plus
+                    } else {
+                        Side::On
+                    }
+                }),
+                false,
+            )
+        }
+    };
     let parts: Vec<(Vec<Part>, Vec<usize>)> = cells
         .into_iter()
-        .map(|c| (refine_cell(&c.mask, table, &e, tau), c.fingers))
+        .map(|c| (refine_cell(&c.mask, &*classify), c.fingers))
         .collect();
     let splits: Vec<Vec<Vec<usize>>> = parts
         .iter()
@@ -216,7 +274,8 @@ pub(crate) fn refine(
     if splits.iter().all(|s| !s.is_empty()) {
         let mut choice = vec![0u32; splits.len()];
         'product: loop {
-            // The existence condition: some finger supplies a wrench strictly on each side.
+            // The existence condition: some finger supplies a wrench strictly on each side
+            // (on the positive side only, for a quality direction).
             let (mut plus, mut minus) = (false, false);
             let mut counts = Vec::new();
             for (c, (ps, _)) in parts.iter().enumerate() {
@@ -229,7 +288,7 @@ pub(crate) fn refine(
                     }
                 }
             }
-            if plus && minus {
+            if plus && (minus || !need_minus) {
                 children.push(ChildSpec {
                     h: balance(counts.iter().copied()),
                     choice: choice.clone(),
@@ -261,7 +320,25 @@ pub(crate) fn refine(
         children,
         next: 0,
         union_spans: None,
+        union_may_reach: None,
     }
+}
+
+/// The side tolerance that puts every point of `grasp` off the positive side of `e`: the
+/// largest `e.w` over its wrenches, at least `base`.
+fn raised_tolerance<'t>(
+    base: f64,
+    grasp: &[usize],
+    wrenches: impl Fn(usize) -> &'t [Wrench],
+    e: &Wrench,
+) -> f64 {
+    let mut tau = base;
+    for &g in grasp {
+        for w in wrenches(g) {
+            tau = tau.max(dot(w, e));
+        }
+    }
+    tau
 }
 
 /// Pops the next child to visit (depth first), building its cells.

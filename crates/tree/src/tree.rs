@@ -3,7 +3,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use fcgrasp_closure::{ClosureOptions, Verdict};
+use fcgrasp_closure::{ClosureOptions, ClosureTester, Verdict};
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::LpSolver;
 use fcgrasp_search::multistart::start_seed;
@@ -13,7 +13,8 @@ use fcgrasp_search::{
 };
 use fcgrasp_wrench::{ContactModel, WrenchTable};
 
-use crate::refine::{next_child, refine, Frame, Pending};
+use crate::quality::{raise, union_below, MinEpsilon, RaiseSpace, Raised};
+use crate::refine::{next_child, refine, Frame, Pending, Split};
 use crate::union::UnionTest;
 
 /// The smallest side tolerance the tree uses: a point's wrench counts as strictly on a side
@@ -107,6 +108,10 @@ pub enum NoSolutionReason {
     /// positively span R^6, so no grasp drawn from them can (the union test of
     /// [`TreeOptions::prune_union`] applied to the root).
     NoSpanningUnion,
+    /// The primitive wrenches of all the points the fingers may take together have an L1
+    /// epsilon below the quality floor ([`TreeProblem::min_epsilon`]), so no grasp drawn
+    /// from them reaches it.
+    UnionBelowEpsilon,
 }
 
 impl std::fmt::Display for NoSolutionReason {
@@ -120,6 +125,7 @@ impl std::fmt::Display for NoSolutionReason {
             NoSolutionReason::NoFeasibleGrasp => write!(f, "no grasp meets the fingers' feasibility constraints"),
             NoSolutionReason::PerFingerOnly { nodes } => write!(f, "the whole search tree was explored, but in {nodes} nodes no grasp the search drew passed the whole-grasp filter: the proof covers the per-finger constraints only"),
             NoSolutionReason::NoSpanningUnion => write!(f, "the wrenches of all the allowed points together do not positively span R^6"),
+            NoSolutionReason::UnionBelowEpsilon => write!(f, "the wrenches of all the allowed points together have an epsilon_l1 below the floor"),
         }
     }
 }
@@ -172,6 +178,14 @@ pub struct TreeStats {
     pub fc_tests: usize,
     /// The largest separation tolerance used (see [`SIDE_TOLERANCE`]).
     pub max_tolerance: f64,
+    /// With a quality floor: union tests of the nodes' epsilon ([`crate::quality`]).
+    pub epsilon_union_tests: usize,
+    /// With a quality floor: nodes closed because their union's epsilon is below it.
+    pub epsilon_pruned: usize,
+    /// With a quality floor: nodes refined by a direction below it at a form-closure grasp.
+    pub quality_splits: usize,
+    /// With a quality floor: exact epsilons computed by the nodes' epsilon searches.
+    pub epsilon_evaluations: usize,
     /// Wall time.
     pub elapsed: Duration,
 }
@@ -199,6 +213,8 @@ pub enum NodeResult {
     Empty,
     /// The wrenches of all the node's points do not positively span R^6.
     Pruned,
+    /// The wrenches of all the node's points have an epsilon below the quality floor.
+    BelowEpsilon,
     /// The search stopped before this node was searched.
     Unvisited,
 }
@@ -290,6 +306,11 @@ pub enum TreeError {
     /// A local search failed (an LP backend error).
     #[error(transparent)]
     Search(#[from] SearchError),
+    /// The epsilon of a `--min-epsilon` search could not be computed (a nearly degenerate
+    /// wrench set that defeats the hull search: no grasp is counted or excluded on a value
+    /// that may be wrong).
+    #[error("quality: {0}")]
+    Quality(#[from] fcgrasp_quality::QualityError),
 }
 
 impl TreeError {
@@ -318,6 +339,11 @@ pub struct TreeProblem<'a, F: ?Sized, H> {
     pub filter: &'a F,
     /// The local search's index.
     pub heuristic: &'a H,
+    /// A floor on the L1 epsilon of the grasp to find (`None`: any form-closure grasp).
+    /// With one, `Outcome::FormClosure` is a grasp whose epsilon reaches
+    /// [`MinEpsilon::threshold`], and `Outcome::NoSolution` proves that none exists
+    /// ([`crate::quality`]).
+    pub min_epsilon: Option<MinEpsilon<'a>>,
 }
 
 impl<F: ?Sized, H> Clone for TreeProblem<'_, F, H> {
@@ -502,6 +528,8 @@ impl CappedTrace {
 pub struct TreeSearch<S: LpSolver + Clone> {
     search: LocalSearch<S>,
     union: UnionTest<S>,
+    /// Tests the grasps that reach a quality floor.
+    tester: ClosureTester<S>,
 }
 
 impl<S: LpSolver + Clone> TreeSearch<S> {
@@ -511,6 +539,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         let closure = ClosureOptions::default();
         TreeSearch {
             union: UnionTest::new(solver.clone(), closure),
+            tester: ClosureTester::with_options(solver.clone(), closure),
             search: LocalSearch::new(solver, closure),
         }
     }
@@ -559,9 +588,14 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             table,
             filter,
             heuristic,
+            min_epsilon,
             ..
         } = *problem;
         self.union.set_closure(options.search.closure);
+        if *self.tester.options() != options.search.closure {
+            self.tester =
+                ClosureTester::with_options(self.tester.solver().clone(), options.search.closure);
+        }
         let fingers = run.fingers;
         let n = set.len();
         let Pending {
@@ -644,6 +678,36 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             }
             union_spans = Some(true);
         }
+        let mut union_may_reach = None;
+        if let Some(goal) = &min_epsilon {
+            let known = if same_union {
+                stack.last().and_then(|f| f.union_may_reach)
+            } else {
+                None
+            };
+            let may_reach = match known {
+                Some(v) => v,
+                None => {
+                    stats.epsilon_union_tests += 1;
+                    let v = union_below(&cells, goal, n)?.is_none();
+                    if same_union {
+                        if let Some(f) = stack.last_mut() {
+                            f.union_may_reach = Some(v);
+                        }
+                    }
+                    v
+                }
+            };
+            if !may_reach {
+                stats.epsilon_pruned += 1;
+                record.result = NodeResult::BelowEpsilon;
+                if options.record_tree {
+                    nodes.push(record);
+                }
+                return Ok(None);
+            }
+            union_may_reach = Some(true);
+        }
         // The node's per-finger allowed sets.
         let mut masks: Vec<Option<Arc<PointMask>>> = vec![None; fingers];
         for c in &cells {
@@ -690,26 +754,74 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 });
             }
         }
+        let mut split = Split::Separating {
+            e: result.verdict.separating_hyperplane,
+            goal: min_epsilon,
+        };
+        let mut grasp = result.grasp;
         if fc {
-            record.result = NodeResult::FormClosure;
-            if options.record_tree {
-                nodes.push(record);
+            let Some(goal) = &min_epsilon else {
+                record.result = NodeResult::FormClosure;
+                if options.record_tree {
+                    nodes.push(record);
+                }
+                return Ok(Some(Outcome::FormClosure {
+                    grasp,
+                    verdict: Box::new(result.verdict),
+                }));
+            };
+            // The floor: raise the grasp's epsilon within the node, and split below it.
+            let space = RaiseSpace {
+                set,
+                table,
+                allowed: &allowed,
+                filter,
+                deadline: run.search_options.deadline,
+                cancel: run.search_options.cancel,
+            };
+            let (raised, evaluations) = raise(&space, goal, &grasp, &mut self.tester)?;
+            stats.epsilon_evaluations += evaluations;
+            match raised {
+                Raised::Reached { grasp, verdict } => {
+                    stats.fc_tests += 1;
+                    record.result = NodeResult::FormClosure;
+                    if options.record_tree {
+                        nodes.push(record);
+                    }
+                    return Ok(Some(Outcome::FormClosure {
+                        grasp,
+                        verdict: Box::new(verdict),
+                    }));
+                }
+                Raised::Short { grasp: g, below } => {
+                    stats.quality_splits += 1;
+                    split = Split::Quality {
+                        direction: below.direction,
+                        goal: *goal,
+                    };
+                    grasp = g;
+                }
+                Raised::NotClosure { grasp: g, verdict } => {
+                    stats.fc_tests += 1;
+                    split = Split::Separating {
+                        e: verdict.separating_hyperplane,
+                        goal: min_epsilon,
+                    };
+                    grasp = g;
+                }
             }
-            return Ok(Some(Outcome::FormClosure {
-                grasp: result.grasp,
-                verdict: Box::new(result.verdict),
-            }));
-        }
-        if result.status == Status::TimeLimit {
+        } else if result.status == Status::TimeLimit {
             if options.record_tree {
                 nodes.push(record);
             }
             return Ok(Some(Outcome::BudgetExhausted(Budget::Time)));
+        } else {
+            stats.local_minima += 1;
         }
-        stats.local_minima += 1;
         let mut frame = refine(
             cells,
-            &result,
+            split,
+            &grasp,
             table,
             options.side_tolerance,
             id,
@@ -718,6 +830,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
             stats,
         );
         frame.union_spans = union_spans;
+        frame.union_may_reach = union_may_reach;
         record.result = NodeResult::Refined {
             children: frame.children.len(),
         };

@@ -173,6 +173,7 @@ pub fn hard_instances(mode: &Mode) -> anyhow::Result<Section> {
                             fingers: inst.fingers,
                             filter: &NoFilter,
                             heuristic: &HeuristicKind::Po,
+                            min_epsilon: None,
                         },
                         &options,
                         0,

@@ -236,6 +236,7 @@ fn run_one(family: &Family, n: usize, seed: u64) -> anyhow::Result<(usize, Run)>
                 fingers: family.fingers,
                 filter: &NoFilter,
                 heuristic: &HeuristicKind::Po,
+                min_epsilon: None,
             },
             &options,
             seed,

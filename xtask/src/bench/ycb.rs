@@ -134,6 +134,7 @@ fn run_one(
             fingers: config.fingers,
             filter: &NoFilter,
             heuristic: &HeuristicKind::Po,
+            min_epsilon: None,
         },
         &options,
         seed,

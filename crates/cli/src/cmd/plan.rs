@@ -65,6 +65,13 @@ pub struct SearchArgs {
     )]
     pub objective: Objective,
 
+    /// A grasp counts only when its epsilon_l1 (in the quality convention, as the plan's
+    /// quality reports it) is at least X: the answer is such a grasp, or no_solution with
+    /// the proof that none exists. For --method portfolio or tree, with --objective
+    /// epsilon-l1 or first.
+    #[arg(long, value_name = "X", value_parser = parse_min_epsilon, allow_negative_numbers = true)]
+    pub min_epsilon: Option<f64>,
+
     /// The epsilon search's moves: graph (a finger to a neighbouring point), cell (to any
     /// point it may take; slower, often a higher epsilon) or auto (graph, then the rest of
     /// the cell when no neighbour improves).
@@ -101,6 +108,15 @@ pub struct SearchArgs {
     /// the rest); full: every step (a long tree search's can take gigabytes).
     #[arg(long, value_name = "capped|full", default_value = "capped")]
     pub trace: TraceMode,
+}
+
+/// `--min-epsilon`: a positive finite number.
+fn parse_min_epsilon(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x > 0.0 && x.is_finite() => Ok(x),
+        Ok(x) => Err(format!("{x} is not a positive finite epsilon")),
+        Err(e) => Err(format!("{s:?}: {e}")),
+    }
 }
 
 /// How much of the trace `plan` keeps.
@@ -158,6 +174,7 @@ pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Pla
         .local_optimal(s.local_optimal)
         .objective(s.objective)
         .improve_neighborhood(s.improve_neighborhood)
+        .min_epsilon(s.min_epsilon)
         .starts(s.starts as usize)
         .probes(s.probes as usize)
         .max_iterations(s.max_iterations)
@@ -422,6 +439,9 @@ pub fn text(p: &Plan) -> String {
     );
     if let Some(c) = &p.certificate {
         let _ = writeln!(s, "certificate     {}", output::certificate(c));
+    }
+    if let Some(x) = p.min_epsilon {
+        let _ = writeln!(s, "min epsilon     epsilon_l1 >= {}", num(x));
     }
     if let Some(q) = &p.quality {
         let _ = writeln!(s, "quality         {}", output::quality(q));

@@ -151,6 +151,8 @@ pub struct Planner {
     objective: Objective,
     /// The candidates of the epsilon search's moves.
     improve_neighborhood: Neighborhood,
+    /// A floor on the plan's L1 epsilon.
+    min_epsilon: Option<f64>,
 }
 
 impl Planner {
@@ -184,6 +186,7 @@ impl Planner {
             },
             objective: Objective::default(),
             improve_neighborhood: Neighborhood::Auto,
+            min_epsilon: None,
         }
     }
 
@@ -202,6 +205,18 @@ impl Planner {
     /// improves, the rest of the cell (`auto`, the default).
     pub fn improve_neighborhood(mut self, neighborhood: Neighborhood) -> Self {
         self.improve_neighborhood = neighborhood;
+        self
+    }
+
+    /// A floor `X` on the plan's Ferrari-Canny L1 epsilon (`--min-epsilon`): a grasp counts
+    /// only when its epsilon reaches `X` (to the relative [`fcgrasp_tree::EPSILON_SLACK`]),
+    /// and the search answers such a grasp or a proof that none exists (`no_solution`):
+    /// the tree closes the nodes whose points' wrenches together have an epsilon below
+    /// `X`, and splits below it (`fcgrasp_tree::quality`). For the complete methods only
+    /// (`portfolio`, `tree`), with the `epsilon-l1` or `first` objective; `X` must be
+    /// positive and finite. In the quality convention's units, like the plan's `quality`.
+    pub fn min_epsilon(mut self, floor: Option<f64>) -> Self {
+        self.min_epsilon = floor;
         self
     }
 

@@ -15,7 +15,7 @@ use fcgrasp_search::{
     PolishOptions, PolishStatus, Problem, QualityTable, SearchError, SearchOptions, Status,
 };
 use fcgrasp_tree::{
-    answer_without_search, exhaustive, search_space, Budget, ExhaustiveOptions, Member,
+    answer_without_search, exhaustive, search_space, Budget, ExhaustiveOptions, Member, MinEpsilon,
     NoSolutionReason, Outcome, Portfolio, PortfolioOptions, TreeOptions, TreeProblem, TreeSearch,
     TreeStats,
 };
@@ -61,6 +61,8 @@ struct Prepared {
     filter: ActiveFilter,
     /// The answer without a search, when there is one (too few fingers).
     trivial: Option<NoSolutionReason>,
+    /// The object's wrenches in the quality convention, with a quality floor.
+    quality: Option<QualityTable>,
 }
 
 impl Planner {
@@ -101,11 +103,36 @@ impl Planner {
             }
         };
         let table = WrenchTable::new(&self.set, self.model, self.torque_scale)?;
+        let quality = match self.min_epsilon {
+            None => None,
+            Some(x) => {
+                if !(x > 0.0 && x.is_finite()) {
+                    return Err(Error::invalid(
+                        "min_epsilon",
+                        format!("{x} is not a positive finite epsilon"),
+                    ));
+                }
+                if self.method == Method::Local {
+                    return Err(Error::invalid(
+                        "min_epsilon",
+                        "needs a complete method (portfolio or tree): the local search cannot prove that no grasp reaches the floor",
+                    ));
+                }
+                if self.objective == Objective::EpsilonLinf {
+                    return Err(Error::invalid(
+                        "min_epsilon",
+                        "bounds epsilon_l1, which the epsilon-linf objective's moves may lower: use the epsilon-l1 or first objective",
+                    ));
+                }
+                Some(QualityTable::new(&self.set, self.model, table.rho())?)
+            }
+        };
         Ok(Prepared {
             fingers,
             table,
             filter,
             trivial,
+            quality,
         })
     }
 
@@ -149,6 +176,7 @@ impl Planner {
             joint_angles: None,
             quality: None,
             objective: self.objective.name(),
+            min_epsilon: self.min_epsilon,
             improvement: None,
             elapsed_seconds: 0.0,
             verdict: None,
@@ -201,7 +229,14 @@ impl Planner {
         let Some(first) = plan.grasp.clone() else {
             return Ok(());
         };
-        let table = QualityTable::new(&self.set, self.model, prepared.table.rho())?;
+        let built;
+        let table = match &prepared.quality {
+            Some(t) => t,
+            None => {
+                built = QualityTable::new(&self.set, self.model, prepared.table.rho())?;
+                &built
+            }
+        };
         let allowed = AllowedSets::all(self.set.len(), first.len());
         let options = PolishOptions {
             objective: self.objective,
@@ -210,12 +245,13 @@ impl Planner {
             par: self.tree.search.par,
             deadline: self.tree.time_limit.and_then(|t| start.checked_add(t)),
             cancel: self.tree.search.cancel,
+            target: None,
         };
         let offset = start.elapsed().as_secs_f64();
         let r = self.in_pool(|| {
             polish(
                 &self.set,
-                &table,
+                table,
                 &allowed,
                 prepared.filter.get(),
                 &first,
@@ -244,6 +280,7 @@ impl Planner {
                 PolishStatus::LocalOptimum => "local_optimum",
                 PolishStatus::MoveLimit => "move_limit",
                 PolishStatus::TimeLimit => "time_limit",
+                PolishStatus::Reached => "reached",
                 PolishStatus::Unresolved => "unresolved",
             },
             moves: r.moves,
@@ -287,6 +324,10 @@ impl Planner {
             fingers: p.fingers,
             filter: p.filter.get(),
             heuristic: &self.heuristic,
+            min_epsilon: match (&p.quality, self.min_epsilon) {
+                (Some(table), Some(floor)) => Some(MinEpsilon { table, floor }),
+                _ => None,
+            },
         }
     }
 
@@ -348,7 +389,10 @@ impl Planner {
                 self.fill_grasp(&mut plan, &p.filter, grasp, *verdict)?;
             }
             Outcome::NoSolution(reason) => {
-                plan.reason = Some(reason.to_string());
+                plan.reason = Some(match self.min_epsilon {
+                    Some(x) => format!("no grasp has epsilon_l1 >= {x}: {reason}"),
+                    None => reason.to_string(),
+                });
                 plan.joint_angles = p.filter.joint_angles(None)?;
             }
             Outcome::BudgetExhausted(budget) => {
