@@ -48,6 +48,7 @@ use fcgrasp_quality::{epsilon_l1_reaching, QualityError, Reaching};
 use fcgrasp_search::filter::allows_grasp;
 use fcgrasp_search::local::LP_WORK;
 use fcgrasp_search::multistart::start_seed;
+use fcgrasp_search::polish::DEFAULT_MAX_MOVES;
 use fcgrasp_search::{
     AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, Neighborhood, Problem, SearchError,
     SearchOptions, Status, TraceStep,
@@ -580,6 +581,7 @@ impl<S: LpSolver + Clone> Portfolio<S> {
                                         filter,
                                         deadline,
                                         cancel: options.tree.search.cancel,
+                                        max_moves: DEFAULT_MAX_MOVES,
                                     };
                                     let (raised, evaluations) =
                                         raise(&space, goal, &r.grasp, &mut self.tester)?;

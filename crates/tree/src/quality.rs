@@ -169,6 +169,8 @@ pub(crate) struct RaiseSpace<'a, F: ?Sized> {
     pub(crate) filter: &'a F,
     pub(crate) deadline: Option<std::time::Instant>,
     pub(crate) cancel: Option<Cancel>,
+    /// The epsilon search's most moves (0: the start's epsilon only).
+    pub(crate) max_moves: usize,
 }
 
 /// From a form-closure grasp `start`, the epsilon search (`fcgrasp_search::polish`, within
@@ -188,6 +190,7 @@ pub(crate) fn raise<S: LpSolver, F: FeasibilityFilter + ?Sized>(
         deadline: space.deadline,
         cancel: space.cancel,
         target: Some(threshold),
+        max_moves: space.max_moves,
         ..PolishOptions::default()
     };
     let r = polish(

@@ -7,6 +7,7 @@ use fcgrasp_closure::{ClosureOptions, ClosureTester, Verdict};
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::LpSolver;
 use fcgrasp_search::multistart::start_seed;
+use fcgrasp_search::polish::DEFAULT_MAX_MOVES;
 use fcgrasp_search::{
     multi_start, AllowedSets, FeasibilityFilter, Heuristic, LocalSearch, PointMask, Problem,
     SearchError, SearchOptions, SearchResult, Status, TraceStep,
@@ -778,6 +779,7 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
                 filter,
                 deadline: run.search_options.deadline,
                 cancel: run.search_options.cancel,
+                max_moves: if depth == 0 { DEFAULT_MAX_MOVES } else { 0 },
             };
             let (raised, evaluations) = raise(&space, goal, &grasp, &mut self.tester)?;
             stats.epsilon_evaluations += evaluations;
