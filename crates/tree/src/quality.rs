@@ -191,7 +191,6 @@ pub(crate) fn raise<S: LpSolver, F: FeasibilityFilter + ?Sized>(
         cancel: space.cancel,
         target: Some(threshold),
         max_moves: space.max_moves,
-        ..PolishOptions::default()
     };
     let r = polish(
         space.set,
