@@ -48,6 +48,7 @@ pub mod local;
 pub mod multistart;
 mod options;
 pub mod polish;
+mod quality_table;
 mod seed;
 
 pub use allowed::{AllowedSets, PointMask};

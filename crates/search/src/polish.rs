@@ -32,19 +32,19 @@ use std::collections::BinaryHeap;
 use std::time::Instant;
 
 use fcgrasp_geometry::PointSet;
-use fcgrasp_math::vec3::{self, Vec3};
-use fcgrasp_math::vec6::dot;
 use fcgrasp_quality::{
-    contact_wrenches, epsilon_l1_reaching, epsilon_l1_with_planes, epsilon_linf_reaching,
-    epsilon_linf_with_planes, Plane, Reaching,
+    epsilon_l1_reaching, epsilon_l1_with_planes, epsilon_linf_reaching, epsilon_linf_with_planes,
+    Plane, Reaching,
 };
-use fcgrasp_wrench::{tangent_frame, ContactModel, Wrench};
+use fcgrasp_wrench::Wrench;
 use rayon::prelude::*;
 
 use crate::allowed::AllowedSets;
 use crate::filter::FeasibilityFilter;
 use crate::heuristic::{tie_key, TIE_GRID};
 use crate::options::{Cancel, Neighborhood, Par, SearchError};
+use crate::quality_table::support;
+pub use crate::quality_table::{QualityTable, CIRCLE_BOUND_EDGES};
 
 /// What a plan optimises once it has a form-closure grasp.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -100,95 +100,6 @@ pub const DEFAULT_MAX_MOVES: usize = 1000;
 /// Screening work (candidates x directions x wrenches per point) above which [`Par::Rayon`]
 /// screens in parallel.
 const PAR_SCREEN_WORK: usize = 1 << 16;
-
-/// Every point's primitive wrenches in the quality convention, `per_point` each, and for
-/// frictional contacts the point's frame, from which [`QualityTable::support_bound`]
-/// bounds a support value without visiting every cone edge.
-#[derive(Debug, Clone)]
-pub struct QualityTable {
-    per_point: usize,
-    wrenches: Vec<Wrench>,
-    /// Per point: `r / rho`, the inward normal `v`, and the tangents `t1`, `t2`.
-    frames: Vec<[Vec3; 4]>,
-    mu: f64,
-}
-
-/// Cone edges per contact from which [`QualityTable::support_bound`] bounds by the
-/// circumscribed circular cone instead of visiting every edge.
-pub const CIRCLE_BOUND_EDGES: usize = 8;
-
-impl QualityTable {
-    /// The table of `set` under `model` with torque scale `rho`.
-    pub fn new(set: &PointSet, model: ContactModel, rho: f64) -> Result<Self, SearchError> {
-        let per_point = model.wrenches_per_contact();
-        let mu = match model {
-            ContactModel::Frictionless => 0.0,
-            ContactModel::Frictional { mu, .. } => mu,
-        };
-        let mut wrenches = Vec::with_capacity(set.len() * per_point);
-        let mut frames = Vec::with_capacity(if per_point > CIRCLE_BOUND_EDGES {
-            set.len()
-        } else {
-            0
-        });
-        for i in 0..set.len() {
-            let bad = |e: String| SearchError::InvalidGrasp {
-                reason: format!("point {i}: {e}"),
-            };
-            let ws = contact_wrenches(set.position(i), set.normal(i), model, rho)
-                .map_err(|e| bad(e.to_string()))?;
-            wrenches.extend_from_slice(&ws);
-            if per_point > CIRCLE_BOUND_EDGES {
-                let n = vec3::normalize(set.normal(i)).ok_or_else(|| bad("zero normal".into()))?;
-                let v = vec3::scale(n, -1.0);
-                let (t1, t2) = tangent_frame(v);
-                frames.push([vec3::scale(set.position(i), 1.0 / rho), v, t1, t2]);
-            }
-        }
-        Ok(QualityTable {
-            per_point,
-            wrenches,
-            frames,
-            mu,
-        })
-    }
-
-    /// An upper bound on `max_j u.w_pj`, point `p`'s support value in direction `u`: the
-    /// value itself for up to [`CIRCLE_BOUND_EDGES`] edges, else the support of the
-    /// circular cone the edges are inscribed in. With `g = u_f + u_t x (r / rho)` (so that
-    /// `u.w = f.g` for the wrench of force `f`), the edges `v + mu (c_j t1 + s_j t2)` give
-    /// at most `v.g + mu sqrt((t1.g)^2 + (t2.g)^2)`; a relative slack of 1e-12 covers the
-    /// rounding, so the bound never falls below the value.
-    #[inline]
-    pub fn support_bound(&self, p: usize, u: &Wrench) -> f64 {
-        if self.frames.is_empty() {
-            return support(self.point(p), u);
-        }
-        let [r, v, t1, t2] = &self.frames[p];
-        let ut = [u[3], u[4], u[5]];
-        let c = vec3::cross(ut, *r);
-        let g = [u[0] + c[0], u[1] + c[1], u[2] + c[2]];
-        let (a, b, t) = (vec3::dot(*v, g), vec3::dot(*t1, g), vec3::dot(*t2, g));
-        let side = self.mu * (b * b + t * t).sqrt();
-        let value = a + side;
-        value + 1e-12 * (a.abs() + side + vec3::norm(g))
-    }
-
-    /// The wrenches of point `i`.
-    pub fn point(&self, i: usize) -> &[Wrench] {
-        &self.wrenches[i * self.per_point..(i + 1) * self.per_point]
-    }
-
-    /// Points in the table.
-    pub fn len(&self) -> usize {
-        self.wrenches.len() / self.per_point.max(1)
-    }
-
-    /// True when the table has no points.
-    pub fn is_empty(&self) -> bool {
-        self.wrenches.is_empty()
-    }
-}
 
 /// Options of [`polish`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -334,9 +245,23 @@ enum Phase {
 #[derive(Debug, Clone, Copy)]
 struct Bounded {
     ub: f64,
+    /// `tie_key(ub)`, computed once (the heap compares it often).
+    key: f64,
     finger: u32,
     point: u32,
     upto: usize,
+}
+
+impl Bounded {
+    fn new(ub: f64, finger: u32, point: u32, upto: usize) -> Self {
+        Bounded {
+            ub,
+            key: tie_key(ub),
+            finger,
+            point,
+            upto,
+        }
+    }
 }
 
 impl PartialEq for Bounded {
@@ -357,8 +282,8 @@ impl Ord for Bounded {
     /// Larger bound first in the max-heap (on the tie grid), then the lower finger, then
     /// the lower point.
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        tie_key(self.ub)
-            .total_cmp(&tie_key(other.ub))
+        self.key
+            .total_cmp(&other.key)
             .then((other.finger, other.point).cmp(&(self.finger, self.point)))
     }
 }
@@ -459,14 +384,6 @@ pub fn grasp_epsilon_reaching(
         }
     };
     Ok(r)
-}
-
-/// `max_j u.w_j` over `ws`.
-#[inline]
-fn support(ws: &[Wrench], u: &Wrench) -> f64 {
-    ws.iter()
-        .map(|w| dot(u, w))
-        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Increases the epsilon of `start` (a grasp of `allowed.len()` fingers, each on an allowed
@@ -643,9 +560,20 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                     ds
                 })
                 .collect();
-            // A survivor's bound is the rejecters' alone (valid, if looser); the other
-            // directions tighten it only when it is popped (`upto` 0), which most
-            // survivors never are.
+            // The other directions cannot reject (there `max(o, s) >= o >= threshold`), but
+            // they tighten a survivor's bound, which ranks it. In a pass over the cell a
+            // survivor is bounded by them at once, so the heap holds final bounds
+            // (re-bounding at the first pop cost a heap round trip for nearly every
+            // survivor, measured); among a few neighbours most survivors are never popped,
+            // and are bounded by them only when they are (`upto` 0).
+            let eager = phase != Phase::Neighbours;
+            let tighteners: Vec<Vec<usize>> = (0..n)
+                .map(|f| {
+                    (0..upto)
+                        .filter(|&d| others[d * n + f] >= threshold || others[d * n + f].is_nan())
+                        .collect()
+                })
+                .collect();
             let screen = |&(f, p): &(u32, u32)| -> Option<Bounded> {
                 let mut ub = f64::INFINITY;
                 for &d in &rejecters[f as usize] {
@@ -656,18 +584,18 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                         return None;
                     }
                 }
-                Some(Bounded {
-                    ub,
-                    finger: f,
-                    point: p,
-                    upto: if rejecters[f as usize].len() == upto {
-                        upto
-                    } else {
-                        0
-                    },
-                })
+                let tight = &tighteners[f as usize];
+                if !eager && !tight.is_empty() {
+                    return Some(Bounded::new(ub, f, p, 0));
+                }
+                for &d in tight {
+                    let s = table.support_bound(p as usize, &dirs[d]);
+                    let o = others[d * n + f as usize];
+                    ub = ub.min(if linf { o + s.max(0.0) } else { o.max(s) });
+                }
+                Some(Bounded::new(ub, f, p, upto))
             };
-            let work = candidates.len() * upto * table.per_point;
+            let work = candidates.len() * upto * table.per_point();
             let ranked: Vec<Bounded> = if options.par == Par::Rayon && work >= PAR_SCREEN_WORK {
                 candidates.par_iter().filter_map(screen).collect()
             } else {
@@ -684,7 +612,7 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                 // Stop when no candidate left can win: below the best's cell, or in it
                 // with a higher finger and point (or, with no best, not above the
                 // current cell).
-                let key = tie_key(top.ub);
+                let key = top.key;
                 let done = match &best {
                     Some(b) => {
                         key < b.0
@@ -702,11 +630,7 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                     if let Some(ub) =
                         bound(table, linf, &dirs, &others, n, from, f, p, top.ub, beat)
                     {
-                        heap.push(Bounded {
-                            ub,
-                            upto: dirs.len(),
-                            ..top
-                        });
+                        heap.push(Bounded::new(ub, top.finger, top.point, dirs.len()));
                     }
                     continue;
                 }

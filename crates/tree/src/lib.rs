@@ -51,6 +51,7 @@
 #![deny(missing_docs)]
 
 pub mod exhaustive;
+mod outcome;
 pub mod portfolio;
 pub mod quality;
 pub mod refine;

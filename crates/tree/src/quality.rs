@@ -12,10 +12,10 @@
 //! 1. **A subset's epsilon is at most the union's.** `W_G` is a subset of the wrenches
 //!    `W_N` of all the points of a node `N`, so `h_G <= h_N` and `epsilon(G) <=
 //!    epsilon(N)`. A unit `u` with `h_N(u) < X` (checkable: one pass over `W_N`) proves
-//!    that no grasp of the node counts, and the node is closed ([`union_below`]).
+//!    that no grasp of the node counts, and the node is closed (`union_below`).
 //! 2. **A low direction splits like a separating hyperplane.** When the node's search
 //!    ends at a form-closure grasp `G` whose epsilon is below `X` (after the epsilon
-//!    search has tried to raise it, [`raise`]), the direction `u` attaining it has every
+//!    search has tried to raise it, `raise`), the direction `u` attaining it has every
 //!    wrench of `G` at `u.w <= epsilon(G) < X`. Every grasp that counts has a wrench with
 //!    `u.w >= X`, so some finger must take a point with `max_j u.w_pj` above the
 //!    threshold `t = X (1 - EPSILON_SLACK)`: the node's cells are refined into the points
@@ -44,7 +44,7 @@ use crate::tree::{Cell, TreeError};
 /// The relative slack of [`MinEpsilon::threshold`].
 pub const EPSILON_SLACK: f64 = 1e-9;
 
-/// Support points the union test ([`union_below`]) may add to its inner polytope before it
+/// Support points the union test (`union_below`) may add to its inner polytope before it
 /// gives up (and the node is searched). A union whose epsilon is below the floor usually
 /// shows it in its first few facets; one whose epsilon reaches the floor would need its
 /// whole hull, which the budget declines to pay.
@@ -130,7 +130,7 @@ fn below(ws: &[Wrench], goal: &MinEpsilon<'_>) -> Result<Option<Below>, TreeErro
     epsilon_l1_below(ws, goal.threshold(), UNION_EPSILON_POINTS).map_err(quality_error)
 }
 
-/// What [`raise`] found.
+/// What `raise` found.
 #[derive(Debug)]
 pub(crate) enum Raised {
     /// A grasp whose epsilon reaches the threshold, with its form-closure verdict.
@@ -160,7 +160,7 @@ pub(crate) enum Raised {
     },
 }
 
-/// Where the epsilon search of [`raise`] runs: the object, its tables, the points each
+/// Where the epsilon search of `raise` runs: the object, its tables, the points each
 /// finger may take, and the budget.
 pub(crate) struct RaiseSpace<'a, F: ?Sized> {
     pub(crate) set: &'a PointSet,

@@ -276,8 +276,32 @@ pub fn tangent_frame(v: Vec3) -> (Vec3, Vec3) {
 pub fn cone_edges(v: Vec3, mu: f64, m: usize) -> impl Iterator<Item = Vec3> {
     let (t1, t2) = tangent_frame(v);
     (0..m).map(move |j| {
-        let a = 2.0 * std::f64::consts::PI * j as f64 / m as f64;
-        let (s, c) = a.sin_cos();
+        let (s, c) = cone_angle(j, m);
+        [
+            v[0] + mu * (c * t1[0] + s * t2[0]),
+            v[1] + mu * (c * t1[1] + s * t2[1]),
+            v[2] + mu * (c * t1[2] + s * t2[2]),
+        ]
+    })
+}
+
+/// `(sin, cos)` of edge `j`'s angle `2 pi j / m`.
+#[inline]
+fn cone_angle(j: usize, m: usize) -> (f64, f64) {
+    (2.0 * std::f64::consts::PI * j as f64 / m as f64).sin_cos()
+}
+
+/// `(sin, cos)` of the `m` cone edges' angles, for [`cone_edges_at`].
+pub fn cone_angles(m: usize) -> Vec<(f64, f64)> {
+    (0..m).map(|j| cone_angle(j, m)).collect()
+}
+
+/// [`cone_edges`] with the angles computed once ([`cone_angles`]): the same edges, bit
+/// for bit, without a sine and cosine per edge (tables of thousands of contacts build
+/// them once per cone).
+pub fn cone_edges_at(v: Vec3, mu: f64, angles: &[(f64, f64)]) -> impl Iterator<Item = Vec3> + '_ {
+    let (t1, t2) = tangent_frame(v);
+    angles.iter().map(move |&(s, c)| {
         [
             v[0] + mu * (c * t1[0] + s * t2[0]),
             v[1] + mu * (c * t1[1] + s * t2[1]),
@@ -429,13 +453,17 @@ impl WrenchTable {
         })?;
         let mut wrenches = Vec::with_capacity(total);
         let mut sums = Vec::with_capacity(positions.len());
+        let angles = match model {
+            ContactModel::Frictionless => Vec::new(),
+            ContactModel::Frictional { cone_sides, .. } => cone_angles(cone_sides),
+        };
         for (&r, &n) in positions.iter().zip(normals) {
             let v = math::scale(n, -1.0);
             let start = wrenches.len();
             match model {
                 ContactModel::Frictionless => wrenches.push(wrench_of(r, v, rho)),
-                ContactModel::Frictional { mu, cone_sides } => {
-                    for s in cone_edges(v, mu, cone_sides) {
+                ContactModel::Frictional { mu, .. } => {
+                    for s in cone_edges_at(v, mu, &angles) {
                         let u = wrench_of(r, s, rho);
                         let len = u.iter().map(|x| x * x).sum::<f64>().sqrt();
                         // |u| >= |s| >= 1 because s = v + (a vector orthogonal to v).
