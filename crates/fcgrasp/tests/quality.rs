@@ -13,7 +13,7 @@ use fcgrasp::geometry::PointSet;
 use fcgrasp::quality;
 use fcgrasp::search::heuristic::tie_key;
 use fcgrasp::search::polish::{
-    grasp_epsilon, polish, Objective, PolishOptions, PolishStatus, QualityTable,
+    grasp_epsilon, polish, Objective, PolishOptions, PolishStatus, QualityTable, Step,
 };
 use fcgrasp::search::{AllowedSets, Neighborhood, NoFilter};
 use fcgrasp::wrench::{ContactModel, WrenchTable};
@@ -76,14 +76,39 @@ fn the_epsilon_search_ends_at_a_local_optimum() {
         let rho = first.torque_scale;
         let table = QualityTable::new(&set, model, rho).unwrap();
         let allowed = AllowedSets::all(set.len(), fingers);
-        for neighborhood in [Neighborhood::Auto, Neighborhood::Cell, Neighborhood::Graph] {
+        let runs = [
+            (Neighborhood::Auto, Step::First),
+            (Neighborhood::Cell, Step::First),
+            (Neighborhood::Graph, Step::First),
+            (Neighborhood::Auto, Step::Steepest),
+            (Neighborhood::Cell, Step::Steepest),
+        ];
+        for (neighborhood, step) in runs {
             let options = PolishOptions {
                 objective,
                 neighborhood,
+                step,
                 ..PolishOptions::default()
             };
             let r = polish(&set, &table, &allowed, &NoFilter, &start, &options).unwrap();
-            let what = format!("{name} {objective} {}", neighborhood.name());
+            let what = format!("{name} {objective} {} {step:?}", neighborhood.name());
+            if (neighborhood, step) == (Neighborhood::Cell, Step::Steepest) && r.moves > 0 {
+                // The first move is the best single-finger move of all.
+                let best = tie_key(r.path[1].epsilon);
+                let mut trial = start.clone();
+                for f in 0..fingers {
+                    for p in 0..set.len() {
+                        if start.contains(&p) {
+                            continue;
+                        }
+                        trial[f] = p;
+                        if let Ok((e, _)) = grasp_epsilon(&table, objective, &trial) {
+                            assert!(tie_key(e) <= best, "{what}: {f} to {p} gives {e}");
+                        }
+                    }
+                    trial[f] = start[f];
+                }
+            }
             assert_eq!(r.status, PolishStatus::LocalOptimum, "{what}");
             assert_eq!(r.path.first().unwrap().grasp, start, "{what}");
             assert_eq!(r.path.last().unwrap().grasp, r.grasp, "{what}");

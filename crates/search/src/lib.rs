@@ -61,5 +61,5 @@ pub use local::{
 };
 pub use multistart::{multi_start, MultiStartResult};
 pub use polish::{
-    polish, Objective, PolishOptions, PolishResult, PolishStatus, PolishStep, QualityTable,
+    polish, Objective, PolishOptions, PolishResult, PolishStatus, PolishStep, QualityTable, Step,
 };

@@ -1,9 +1,11 @@
 //! Improving a form-closure grasp's quality: local search on an epsilon.
 //!
 //! The first form-closure grasp a search finds usually has a tiny margin (docs/quality.md).
-//! From it, each step moves one finger to the candidate point that most increases the
-//! chosen epsilon, and the search stops when no single-finger move increases it by a whole
-//! cell of the [`TIE_GRID`] (2^-30, in the normalised wrench space): a locally
+//! From it, each step moves one finger to a candidate point that increases the chosen
+//! epsilon by a whole cell of the [`TIE_GRID`]: by default the first one found, trying the
+//! candidates in decreasing order of their bound ([`Step::First`]), or the one that
+//! increases it most ([`Step::Steepest`]). The search stops when no single-finger move
+//! increases it by a whole cell (2^-30, in the normalised wrench space): a locally
 //! epsilon-optimal grasp. Epsilons in one cell are ties, won by the lowest finger, then
 //! the lowest point, so the same object at another scale takes the same moves. Every grasp it passes
 //! through is form-closure (its epsilon is positive). The candidates
@@ -21,9 +23,9 @@
 //! `H_{-f}` the other fingers' support and `s_p(u) = max_j u.w_pj`. The directions `u` are
 //! the normals of the current grasp's [`SCREEN_DIRECTIONS`] nearest facets, where the
 //! support values are smallest. Candidates whose bound cannot beat the current epsilon are
-//! dropped; the others are evaluated in decreasing order of their bound until the bound
-//! falls below the best found (branch and bound: the same answer as evaluating every
-//! candidate).
+//! dropped; the others are evaluated in decreasing order of their bound, until one improves
+//! ([`Step::First`]) or, for [`Step::Steepest`], until the bound falls below the best found
+//! (branch and bound: the same answer as evaluating every candidate).
 //!
 //! The wrenches are the quality convention's (`fcgrasp_quality::contact_wrenches`), not
 //! the closure table's normalised ones.
@@ -101,6 +103,26 @@ pub const DEFAULT_MAX_MOVES: usize = 1000;
 /// screens in parallel.
 const PAR_SCREEN_WORK: usize = 1 << 16;
 
+/// Which improving move a step of [`polish`] makes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Step {
+    /// The first candidate that raises the epsilon by a whole tie cell, trying them in
+    /// decreasing order of their bound (the default). Measured with `cargo xtask bench
+    /// robust` (docs/performance.md section 10, one run each at 064f72e): against
+    /// `Steepest`, the p99 of the whole default plan fell from 66.1 to 37.6 ms (built-in),
+    /// 54.7 to 46.7 ms (YCB) and 32.8 to 19.7 ms (degenerate), and rose from 19.7 to
+    /// 26.3 ms (rare); the median final epsilon rose on three families of four (0.0618 to
+    /// 0.0666, 0.0750 to 0.0778, 0.0799 to 0.0805; rare 0.0169 to 0.0164), and the
+    /// ellipsoid reached 0.03 in 20 seeds of 20 instead of 19. Most exact epsilons of a
+    /// steepest step are of candidates that lose, and proving a loser below the best
+    /// costs about half a full evaluation.
+    #[default]
+    First,
+    /// The candidate that raises the epsilon most (branch and bound over the bounds: the
+    /// same move as evaluating every candidate).
+    Steepest,
+}
+
 /// Options of [`polish`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PolishOptions {
@@ -112,6 +134,8 @@ pub struct PolishOptions {
     pub neighborhood: Neighborhood,
     /// The most moves.
     pub max_moves: usize,
+    /// Which improving move each step makes.
+    pub step: Step,
     /// Sequential or rayon (for the screening; results do not depend on it).
     pub par: Par,
     /// Stop at the first step that starts after this.
@@ -129,6 +153,7 @@ impl Default for PolishOptions {
             objective: Objective::EpsilonL1,
             neighborhood: Neighborhood::Auto,
             max_moves: DEFAULT_MAX_MOVES,
+            step: Step::First,
             par: Par::Seq,
             deadline: None,
             cancel: None,
@@ -659,6 +684,10 @@ pub fn polish<F: FeasibilityFilter + ?Sized>(
                             .is_none_or(|b| k > b.0 || (k == b.0 && (f, p) < (b.2, b.3)));
                     if wins {
                         best = Some((k, e, f, p, pl));
+                        if options.step == Step::First {
+                            trial[f] = grasp[f];
+                            break;
+                        }
                     }
                 }
                 trial[f] = grasp[f];

@@ -35,7 +35,7 @@ use fcgrasp_closure::{ClosureTester, Verdict};
 use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::LpSolver;
 use fcgrasp_quality::{epsilon_l1, epsilon_l1_below, verify_below, Below, QualityError};
-use fcgrasp_search::polish::{polish, Objective, PolishOptions, PolishStatus, QualityTable};
+use fcgrasp_search::polish::{polish, Objective, PolishOptions, PolishStatus, QualityTable, Step};
 use fcgrasp_search::{AllowedSets, Cancel, FeasibilityFilter, Neighborhood, Par, SearchError};
 use fcgrasp_wrench::{Wrench, WrenchTable};
 
@@ -191,6 +191,7 @@ pub(crate) fn raise<S: LpSolver, F: FeasibilityFilter + ?Sized>(
         cancel: space.cancel,
         target: Some(threshold),
         max_moves: space.max_moves,
+        step: Step::First,
     };
     let r = polish(
         space.set,

@@ -9,7 +9,7 @@ use fcgrasp_closure::ClosureTester;
 use fcgrasp_closure::Verdict;
 use fcgrasp_kinematics::HandFilter;
 use fcgrasp_quality::QualityError;
-use fcgrasp_search::polish::DEFAULT_MAX_MOVES;
+use fcgrasp_search::polish::{Step, DEFAULT_MAX_MOVES};
 use fcgrasp_search::{
     multi_start, polish, AllowedSets, FeasibilityFilter, HeuristicKind, NoFilter, Objective, Par,
     PolishOptions, PolishStatus, Problem, QualityTable, SearchError, SearchOptions, Status,
@@ -242,6 +242,7 @@ impl Planner {
             objective: self.objective,
             neighborhood: self.improve_neighborhood,
             max_moves: DEFAULT_MAX_MOVES,
+            step: Step::First,
             par: self.tree.search.par,
             deadline: self.tree.time_limit.and_then(|t| start.checked_add(t)),
             cancel: self.tree.search.cancel,
