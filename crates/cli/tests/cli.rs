@@ -814,6 +814,54 @@ fn plan_min_epsilon_finds_a_grasp_above_the_floor_or_proves_none() {
 }
 
 #[test]
+fn plan_improve_restarts_lists_each_restart() {
+    let args = [
+        "plan",
+        "builtin:sphere",
+        "--friction",
+        "0.5",
+        "--seed",
+        "2",
+        "--no-trace",
+        "--json",
+    ];
+    let alone = json(&args);
+    assert!(alone["improvement"].get("restarts").is_none());
+    let v = json(&[&args[..], &["--improve-restarts", "3"]].concat());
+    let i = &v["improvement"];
+    let restarts = i["restarts"].as_array().unwrap();
+    assert_eq!(restarts.len(), 3);
+    for r in restarts {
+        assert_eq!(r["status"], "form_closure", "{r}");
+        for key in ["seed", "first_epsilon", "epsilon", "seconds"] {
+            assert!(r.get(key).is_some(), "{key} missing in {r}");
+        }
+    }
+    let kept = i["from_restart"].as_u64().unwrap() as usize;
+    let eps = v["quality"]["epsilon_l1"].as_f64().unwrap();
+    assert_eq!(restarts[kept - 1]["epsilon"].as_f64().unwrap(), eps);
+    assert!(eps >= alone["quality"]["epsilon_l1"].as_f64().unwrap());
+    let (code, out, err) = fcgrasp(&[
+        "plan",
+        "builtin:sphere",
+        "--friction",
+        "0.5",
+        "--seed",
+        "2",
+        "--improve-restarts",
+        "3",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("restarts        3 (final epsilons "), "{out}");
+    assert!(out.contains(&format!("kept restart {kept}'s")), "{out}");
+    check_error(
+        &["plan", "builtin:sphere", "--improve-restarts", "-1"],
+        2,
+        "improve-restarts",
+    );
+}
+
+#[test]
 fn plan_budgets() {
     let v = check_plan(
         "builtin:airfoil",

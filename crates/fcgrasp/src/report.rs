@@ -29,6 +29,29 @@ pub struct ImprovementReport {
     /// The first form-closure grasp, then each grasp moved to: its epsilon, the exact
     /// epsilons computed so far, and the seconds since the plan started.
     pub path: Vec<ImprovementStep>,
+    /// With [`Planner::improve_restarts`](crate::Planner::improve_restarts): each restart of
+    /// the search from another seed, in order (absent without restarts).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub restarts: Vec<RestartReport>,
+    /// The run whose grasp the plan kept: 0 for the first search, `i` for restart `i`
+    /// (absent when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub from_restart: usize,
+}
+
+/// One restart of [`ImprovementReport::restarts`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RestartReport {
+    /// The search's seed.
+    pub seed: u64,
+    /// How its search ended.
+    pub status: PlanStatus,
+    /// The epsilon of its first form-closure grasp (`null` without one).
+    pub first_epsilon: Option<f64>,
+    /// The epsilon its epsilon search ended at (`null` without a form-closure grasp).
+    pub epsilon: Option<f64>,
+    /// Seconds from the start of the plan to its end.
+    pub seconds: f64,
 }
 
 /// One grasp of an [`ImprovementReport`]'s path.

@@ -233,3 +233,47 @@ fn the_default_plan_is_the_improved_grasp() {
         }
     }
 }
+
+/// Restarts keep the best local optimum of all the runs: the first search's and each
+/// restart's, which are exactly the plans of their own seeds' epsilon searches.
+#[test]
+fn restarts_keep_the_best_local_optimum() {
+    let set = builtin("sphere");
+    let model = ContactModel::frictional(0.5, 8).unwrap();
+    let planner = Planner::new(set.clone())
+        .contact_model(model)
+        .record_trace(false)
+        .seed(2);
+    let alone = planner.clone().plan().unwrap();
+    let plan = planner.clone().improve_restarts(3).plan().unwrap();
+    let i = plan.improvement.as_ref().unwrap();
+    assert_eq!(i.restarts.len(), 3);
+    let alone_eps = alone.quality.as_ref().unwrap().epsilon_l1;
+    let all: Vec<f64> = std::iter::once(alone_eps)
+        .chain(i.restarts.iter().map(|r| r.epsilon.unwrap()))
+        .collect();
+    // The kept run is the first with the highest epsilon on the tie grid.
+    let best = all
+        .iter()
+        .map(|&e| tie_key(e))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let kept = all.iter().position(|&e| tie_key(e) == best).unwrap();
+    assert_eq!(i.from_restart, kept, "{all:?}");
+    // With this seed a restart wins, so the kept plan is a restart's.
+    assert!(kept > 0, "{all:?}");
+    let eps = plan.quality.as_ref().unwrap().epsilon_l1;
+    assert_eq!(eps, all[kept]);
+    assert!(eps >= alone_eps);
+    assert_eq!(i.path.last().unwrap().epsilon, eps);
+    // Work adds up over the runs; the kept grasp is form-closure with its certificate.
+    assert!(plan.fc_tests > alone.fc_tests);
+    assert!(plan.verdict.as_ref().unwrap().form_closure);
+    assert_eq!(plan.grasp.as_ref().unwrap(), &i.path.last().unwrap().grasp);
+    // Each restart is its seed's plan.
+    for r in &i.restarts {
+        let own = planner.clone().seed(r.seed).plan().unwrap();
+        assert_eq!(own.quality.unwrap().epsilon_l1, r.epsilon.unwrap());
+    }
+    // Without restarts, nothing is listed.
+    assert!(alone.improvement.unwrap().restarts.is_empty());
+}

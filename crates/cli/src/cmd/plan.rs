@@ -78,6 +78,12 @@ pub struct SearchArgs {
     #[arg(long, value_name = "graph|cell|auto", default_value = "auto")]
     pub improve_neighborhood: Neighborhood,
 
+    /// After the epsilon search, run the whole search again from K other seeds (each with
+    /// its own epsilon search) while the time limit allows, and keep the grasp with the
+    /// highest epsilon.
+    #[arg(long, value_name = "K", default_value_t = 0, value_parser = clap::value_parser!(u64).range(0..=1_000_000), allow_negative_numbers = true)]
+    pub improve_restarts: u64,
+
     /// Local-search starts: per tree node, or in all with --method local.
     #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1_000_000), allow_negative_numbers = true)]
     pub starts: u64,
@@ -175,6 +181,7 @@ pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Pla
         .objective(s.objective)
         .improve_neighborhood(s.improve_neighborhood)
         .min_epsilon(s.min_epsilon)
+        .improve_restarts(s.improve_restarts as usize)
         .starts(s.starts as usize)
         .probes(s.probes as usize)
         .max_iterations(s.max_iterations)
@@ -458,6 +465,23 @@ pub fn text(p: &Plan) -> String {
                 i.evaluations,
                 i.status.replace('_', " "),
                 output::grasp(&first.grasp)
+            );
+        }
+        if !i.restarts.is_empty() {
+            let eps: Vec<String> = i
+                .restarts
+                .iter()
+                .map(|r| r.epsilon.map_or_else(|| "none".to_owned(), num))
+                .collect();
+            let kept = match i.from_restart {
+                0 => "the first search's".to_owned(),
+                k => format!("restart {k}'s"),
+            };
+            let _ = writeln!(
+                s,
+                "restarts        {} (final epsilons {}), kept {kept}",
+                i.restarts.len(),
+                eps.join(", ")
             );
         }
     }

@@ -19,6 +19,7 @@ use serde::Serialize;
 
 use crate::error::Error;
 
+mod improve;
 mod run;
 
 /// The default of [`Planner::max_iterations`]: moves per local search (the search crate's
@@ -153,6 +154,8 @@ pub struct Planner {
     improve_neighborhood: Neighborhood,
     /// A floor on the plan's L1 epsilon.
     min_epsilon: Option<f64>,
+    /// Restarts of the search and the epsilon search from other seeds.
+    improve_restarts: usize,
 }
 
 impl Planner {
@@ -187,6 +190,7 @@ impl Planner {
             objective: Objective::default(),
             improve_neighborhood: Neighborhood::Auto,
             min_epsilon: None,
+            improve_restarts: 0,
         }
     }
 
@@ -217,6 +221,18 @@ impl Planner {
     /// positive and finite. In the quality convention's units, like the plan's `quality`.
     pub fn min_epsilon(mut self, floor: Option<f64>) -> Self {
         self.min_epsilon = floor;
+        self
+    }
+
+    /// After the epsilon search, run the whole search again from this many other seeds
+    /// (each followed by its own epsilon search) while the time limit allows, and keep the
+    /// grasp with the highest epsilon: local optima differ from start to start, and the
+    /// best of several is a better grasp at a proportional cost. Default 0. The plan
+    /// lists every restart in `improvement.restarts` and names the one it kept in
+    /// `improvement.from_restart` (0: the first search); its work counters add up over
+    /// every run, and its trace is the kept run's.
+    pub fn improve_restarts(mut self, restarts: usize) -> Self {
+        self.improve_restarts = restarts;
         self
     }
 

@@ -5,14 +5,12 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use fcgrasp_closure::ClosureTester;
 use fcgrasp_closure::Verdict;
 use fcgrasp_kinematics::HandFilter;
 use fcgrasp_quality::QualityError;
-use fcgrasp_search::polish::{Step, DEFAULT_MAX_MOVES};
 use fcgrasp_search::{
-    multi_start, polish, AllowedSets, FeasibilityFilter, HeuristicKind, NoFilter, Objective, Par,
-    PolishOptions, PolishStatus, Problem, QualityTable, SearchError, SearchOptions, Status,
+    multi_start, AllowedSets, FeasibilityFilter, HeuristicKind, NoFilter, Objective, Par, Problem,
+    QualityTable, SearchError, SearchOptions, Status,
 };
 use fcgrasp_tree::{
     answer_without_search, exhaustive, search_space, Budget, ExhaustiveOptions, Member, MinEpsilon,
@@ -25,8 +23,7 @@ use super::{ExhaustiveSettings, FilterChoice, Method, Planner};
 use crate::error::{Error, ErrorKind};
 use crate::measure::{grasp_quality, QualityReport};
 use crate::report::{
-    cap, local_trace, tree_trace, BudgetKind, ContactReport, ExhaustiveReport, ImprovementReport,
-    ImprovementStep, Plan, PlanStatus,
+    cap, local_trace, tree_trace, BudgetKind, ContactReport, ExhaustiveReport, Plan, PlanStatus,
 };
 
 /// The filter of one run.
@@ -37,7 +34,7 @@ pub(super) enum ActiveFilter {
 }
 
 impl ActiveFilter {
-    fn get(&self) -> &dyn FeasibilityFilter {
+    pub(super) fn get(&self) -> &dyn FeasibilityFilter {
         match self {
             ActiveFilter::None(f) => f,
             ActiveFilter::Hand(f) => &**f,
@@ -45,7 +42,10 @@ impl ActiveFilter {
         }
     }
 
-    fn joint_angles(&self, grasp: Option<&[usize]>) -> Result<Option<Vec<Vec<f64>>>, Error> {
+    pub(super) fn joint_angles(
+        &self,
+        grasp: Option<&[usize]>,
+    ) -> Result<Option<Vec<Vec<f64>>>, Error> {
         match (self, grasp) {
             (ActiveFilter::Hand(h), Some(g)) => Ok(Some(h.joint_angles(g)?)),
             (ActiveFilter::Hand(_), None) => Ok(Some(Vec::new())),
@@ -55,14 +55,14 @@ impl ActiveFilter {
 }
 
 /// Everything a run needs, validated.
-struct Prepared {
-    fingers: usize,
-    table: WrenchTable,
-    filter: ActiveFilter,
+pub(super) struct Prepared {
+    pub(super) fingers: usize,
+    pub(super) table: WrenchTable,
+    pub(super) filter: ActiveFilter,
     /// The answer without a search, when there is one (too few fingers).
     trivial: Option<NoSolutionReason>,
     /// The object's wrenches in the quality convention, with a quality floor.
-    quality: Option<QualityTable>,
+    pub(super) quality: Option<QualityTable>,
 }
 
 impl Planner {
@@ -137,7 +137,7 @@ impl Planner {
     }
 
     /// Runs `f` in the configured thread pool.
-    fn in_pool<T: Send>(&self, f: impl FnOnce() -> T + Send) -> Result<T, Error> {
+    pub(super) fn in_pool<T: Send>(&self, f: impl FnOnce() -> T + Send) -> Result<T, Error> {
         match self.threads {
             None => Ok(f()),
             Some(t) => {
@@ -200,14 +200,11 @@ impl Planner {
             plan.joint_angles = prepared.filter.joint_angles(None)?;
             plan
         } else {
-            match self.method {
-                Method::Portfolio => self.in_pool(|| self.run_portfolio(&prepared, start))??,
-                Method::Tree => self.in_pool(|| self.run_tree(&prepared, start))??,
-                Method::Local => self.in_pool(|| self.run_local(&prepared, start))??,
-            }
+            self.search(&prepared, start, self.seed)?
         };
         if plan.status == PlanStatus::FormClosure && self.objective != Objective::First {
             self.improve(&prepared, &mut plan, start)?;
+            self.restart(&prepared, &mut plan, start)?;
         }
         if let Some(g) = &plan.grasp {
             // A quality that cannot be resolved (a nearly degenerate set that defeats the
@@ -223,82 +220,18 @@ impl Planner {
         Ok(plan)
     }
 
-    /// Improves a form-closure plan's grasp by the epsilon search, and reports the grasp
-    /// it ends at (contacts, verdict, certificate, joint angles) and the path to it.
-    fn improve(&self, prepared: &Prepared, plan: &mut Plan, start: Instant) -> Result<(), Error> {
-        let Some(first) = plan.grasp.clone() else {
-            return Ok(());
-        };
-        let built;
-        let table = match &prepared.quality {
-            Some(t) => t,
-            None => {
-                built = QualityTable::new(&self.set, self.model, prepared.table.rho())?;
-                &built
-            }
-        };
-        let allowed = AllowedSets::all(self.set.len(), first.len());
-        let options = PolishOptions {
-            objective: self.objective,
-            neighborhood: self.improve_neighborhood,
-            max_moves: DEFAULT_MAX_MOVES,
-            step: Step::First,
-            par: self.tree.search.par,
-            deadline: self.tree.time_limit.and_then(|t| start.checked_add(t)),
-            cancel: self.tree.search.cancel,
-            target: None,
-        };
-        let offset = start.elapsed().as_secs_f64();
-        let r = self.in_pool(|| {
-            polish(
-                &self.set,
-                table,
-                &allowed,
-                prepared.filter.get(),
-                &first,
-                &options,
-            )
-        })??;
-        if r.grasp != first {
-            let mut tester = ClosureTester::with_options(self.solver, self.tree.search.closure);
-            let verdict = tester.test_grasp(&prepared.table, &r.grasp)?;
-            if !verdict.form_closure {
-                // A positive epsilon is form-closure; a verdict that disagrees is a
-                // failure inside fcgrasp, not an answer.
-                return Err(ErrorKind::Quality(QualityError::Certificate(
-                    "a grasp of positive epsilon failed the closure test",
-                ))
-                .into());
-            }
-            plan.certificate = Some(verdict.certificate.clone());
-            plan.verdict = Some(verdict);
-            plan.contacts = ContactReport::of(&self.set, &r.grasp);
-            plan.joint_angles = prepared.filter.joint_angles(Some(&r.grasp))?;
-            plan.grasp = Some(r.grasp.clone());
+    /// The chosen method's search from `seed`, in the configured pool.
+    pub(super) fn search(
+        &self,
+        prepared: &Prepared,
+        start: Instant,
+        seed: u64,
+    ) -> Result<Plan, Error> {
+        match self.method {
+            Method::Portfolio => self.in_pool(|| self.run_portfolio(prepared, start, seed))?,
+            Method::Tree => self.in_pool(|| self.run_tree(prepared, start, seed))?,
+            Method::Local => self.in_pool(|| self.run_local(prepared, start, seed))?,
         }
-        plan.improvement = Some(ImprovementReport {
-            status: match r.status {
-                PolishStatus::LocalOptimum => "local_optimum",
-                PolishStatus::MoveLimit => "move_limit",
-                PolishStatus::TimeLimit => "time_limit",
-                PolishStatus::Reached => "reached",
-                PolishStatus::Unresolved => "unresolved",
-            },
-            moves: r.moves,
-            evaluations: r.evaluations,
-            screened: r.screened,
-            path: r
-                .path
-                .iter()
-                .map(|s| ImprovementStep {
-                    grasp: s.grasp.clone(),
-                    epsilon: s.epsilon,
-                    evaluations: s.evaluations,
-                    seconds: offset + s.seconds,
-                })
-                .collect(),
-        });
-        Ok(())
     }
 
     /// The tree's options for a run that started at `start`: the time limit less the
@@ -332,17 +265,17 @@ impl Planner {
         }
     }
 
-    fn run_tree(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
+    fn run_tree(&self, p: &Prepared, start: Instant, seed: u64) -> Result<Plan, Error> {
         let options = self.tree_options(start);
         let mut tree = TreeSearch::new(self.solver);
-        let result = tree.run(&self.problem(p), &options, self.seed)?;
+        let result = tree.run(&self.problem(p), &options, seed)?;
         let mut plan = self.tree_plan(p, result.outcome, &result.stats)?;
         plan.trace = tree_trace(&result.trace, result.trace_omitted);
         plan.trace_omitted = result.trace_omitted;
         Ok(plan)
     }
 
-    fn run_portfolio(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
+    fn run_portfolio(&self, p: &Prepared, start: Instant, seed: u64) -> Result<Plan, Error> {
         let mut options = PortfolioOptions {
             tree: self.tree_options(start),
             ..PortfolioOptions::default()
@@ -353,7 +286,7 @@ impl Planner {
             options.head_start = 0;
         }
         let mut portfolio = Portfolio::new(self.solver);
-        let result = portfolio.run(&self.problem(p), &options, self.seed)?;
+        let result = portfolio.run(&self.problem(p), &options, seed)?;
         let stats = result.stats;
         let mut plan = self.tree_plan(p, result.outcome, &stats.tree)?;
         plan.found_by = result.winner.map(Member::name);
@@ -422,7 +355,7 @@ impl Planner {
         }
     }
 
-    fn run_local(&self, p: &Prepared, start: Instant) -> Result<Plan, Error> {
+    fn run_local(&self, p: &Prepared, start: Instant, seed: u64) -> Result<Plan, Error> {
         let options = SearchOptions {
             probes: self.tree.root_probes,
             deadline: self.tree.time_limit.and_then(|t| start.checked_add(t)),
@@ -441,7 +374,7 @@ impl Planner {
             &problem,
             &self.heuristic,
             &options,
-            self.seed,
+            seed,
             self.tree.starts_per_node,
         ) {
             Ok(r) => r,
