@@ -75,6 +75,24 @@ impl Support for Hull<'_> {
     }
 }
 
+impl<'a> Hull<'a> {
+    /// The hull of `wrenches`, checked: not empty, finite, indexable by `u32`, not all zero.
+    fn of(wrenches: &'a [Wrench]) -> Result<Self, QualityError> {
+        checked(wrenches)?;
+        if wrenches.len() > u32::MAX as usize {
+            return Err(QualityError::TooMany);
+        }
+        let set = Hull {
+            wrenches,
+            radius: max_norm(wrenches),
+        };
+        if !(set.radius > 0.0) {
+            return Err(QualityError::Zero);
+        }
+        Ok(set)
+    }
+}
+
 /// The L-infinity set: the Minkowski sum over contacts of `conv({0} U W_c)`. A point is
 /// named by one choice per contact: 0 for the origin, `j + 1` for the contact's wrench `j`.
 struct Sum<'a> {
@@ -300,17 +318,7 @@ fn below_as_value<V>(below: Reaching<V>) -> (Epsilon<V>, Vec<Plane>) {
 /// not ([`Reaching::Below`]). A search that ranks many grasps against the best so far
 /// skips most of each losing grasp's work this way.
 pub fn epsilon_l1_reaching(wrenches: &[Wrench], floor: f64) -> Result<Reaching<u32>, QualityError> {
-    checked(wrenches)?;
-    if wrenches.len() > u32::MAX as usize {
-        return Err(QualityError::TooMany);
-    }
-    let set = Hull {
-        wrenches,
-        radius: max_norm(wrenches),
-    };
-    if !(set.radius > 0.0) {
-        return Err(QualityError::Zero);
-    }
+    let set = Hull::of(wrenches)?;
     let outcome = match simplex(wrenches) {
         Some(outcome) => outcome,
         None => resolved(|careful| expand(&set, floor, careful, MAX_ITERATIONS))?,
@@ -343,17 +351,7 @@ pub fn epsilon_l1_below(
     floor: f64,
     max_points: usize,
 ) -> Result<Option<Below>, QualityError> {
-    checked(wrenches)?;
-    if wrenches.len() > u32::MAX as usize {
-        return Err(QualityError::TooMany);
-    }
-    let set = Hull {
-        wrenches,
-        radius: max_norm(wrenches),
-    };
-    if !(set.radius > 0.0) {
-        return Err(QualityError::Zero);
-    }
+    let set = Hull::of(wrenches)?;
     let below = match expand(&set, floor, false, max_points) {
         Outcome::Below {
             upper, direction, ..

@@ -178,6 +178,26 @@ impl TreeRun {
     }
 }
 
+/// A union test's answer for a node: its parent's, when the node has its parent's union
+/// and the parent's frame knows it (`slot`), else `test`'s, which the parent's frame then
+/// keeps for the node's siblings with the same union.
+fn known_or_tested(
+    stack: &mut [Frame],
+    same_union: bool,
+    slot: impl Fn(&mut Frame) -> &mut Option<bool>,
+    test: impl FnOnce() -> Result<bool, TreeError>,
+) -> Result<bool, TreeError> {
+    let mut parent = if same_union { stack.last_mut() } else { None };
+    if let Some(v) = parent.as_mut().and_then(|f| *slot(f)) {
+        return Ok(v);
+    }
+    let v = test()?;
+    if let Some(f) = parent {
+        *slot(f) = Some(v);
+    }
+    Ok(v)
+}
+
 /// A trace that keeps its first `cap / 2` steps and its last `cap - cap / 2`.
 #[derive(Debug)]
 struct CappedTrace {
@@ -344,27 +364,19 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         let nodes = &mut run.nodes;
         let mut union_spans = None;
         if options.prune_union && depth > 0 {
-            let known = if same_union {
-                stack.last().and_then(|f| f.union_spans)
-            } else {
-                None
-            };
-            let spans = match known {
-                Some(v) => v,
-                None => {
+            let spans = known_or_tested(
+                stack,
+                same_union,
+                |f| &mut f.union_spans,
+                || {
                     stats.union_tests += 1;
                     let (v, tests) =
                         self.union
                             .cells_span(&cells, table, n, options.side_tolerance)?;
                     stats.fc_tests += tests;
-                    if same_union {
-                        if let Some(f) = stack.last_mut() {
-                            f.union_spans = Some(v);
-                        }
-                    }
-                    v
-                }
-            };
+                    Ok(v)
+                },
+            )?;
             if !spans {
                 stats.pruned += 1;
                 record.result = NodeResult::Pruned;
@@ -377,24 +389,15 @@ impl<S: LpSolver + Clone> TreeSearch<S> {
         }
         let mut union_may_reach = None;
         if let Some(goal) = &min_epsilon {
-            let known = if same_union {
-                stack.last().and_then(|f| f.union_may_reach)
-            } else {
-                None
-            };
-            let may_reach = match known {
-                Some(v) => v,
-                None => {
+            let may_reach = known_or_tested(
+                stack,
+                same_union,
+                |f| &mut f.union_may_reach,
+                || {
                     stats.epsilon_union_tests += 1;
-                    let v = union_below(&cells, goal, n)?.is_none();
-                    if same_union {
-                        if let Some(f) = stack.last_mut() {
-                            f.union_may_reach = Some(v);
-                        }
-                    }
-                    v
-                }
-            };
+                    Ok(union_below(&cells, goal, n)?.is_none())
+                },
+            )?;
             if !may_reach {
                 stats.epsilon_pruned += 1;
                 record.result = NodeResult::BelowEpsilon;
