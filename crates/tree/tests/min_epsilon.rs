@@ -2,8 +2,11 @@
 //! With a quality floor, the tree and the portfolio find a grasp whose epsilon_l1 reaches
 //! it exactly when one exists, checked against every grasp's epsilon.
 
+mod common;
+
+use common::{ring, MaskFilter};
 use fcgrasp_geometry::generators::random::cone_cloud;
-use fcgrasp_geometry::{Neighbors, PointSet};
+use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_quality::epsilon_l1;
 use fcgrasp_search::polish::QualityTable;
@@ -31,22 +34,6 @@ fn ellipsoid(n: usize, seed: u64) -> PointSet {
         normals.push(std::array::from_fn(|i| u[i] / axes[i]));
     }
     ring(positions, normals)
-}
-
-fn ring(positions: Vec<[f64; 3]>, normals: Vec<[f64; 3]>) -> PointSet {
-    let n = positions.len();
-    let edges: Vec<(usize, usize)> = (0..n).map(|i| (i, (i + 1) % n)).collect();
-    PointSet::new(positions, normals, Neighbors::from_edges(n, edges).unwrap()).unwrap()
-}
-
-/// Each finger may take about two thirds of the points.
-#[derive(Debug)]
-struct MaskFilter(Vec<Vec<bool>>);
-
-impl FeasibilityFilter for MaskFilter {
-    fn allows(&self, finger: usize, point: usize) -> bool {
-        self.0[finger][point]
-    }
 }
 
 /// Every grasp's epsilon_l1 (ordered, distinct points the filter allows): the largest.

@@ -1,11 +1,15 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 //! The tree finds a form-closure grasp exactly when the exhaustive baseline does.
 
+mod common;
+
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::{ring, MaskFilter};
 
 use fcgrasp_closure::verify;
 use fcgrasp_geometry::generators::random::cone_cloud;
-use fcgrasp_geometry::{Neighbors, PointSet};
+use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::builtin::Builtin;
 use fcgrasp_search::{
     check_grasp, AllowedSets, FeasibilityFilter, HeuristicKind, Neighborhood, NoFilter, Problem,
@@ -23,20 +27,7 @@ use rand_chacha::ChaCha8Rng;
 fn instance(n: usize, aperture_deg: f64, seed: u64) -> PointSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (positions, normals) = cone_cloud(n, aperture_deg, &mut rng);
-    let edges: Vec<(usize, usize)> = (0..n)
-        .map(|i| (i, (i + 1) % n))
-        .filter(|(a, b)| a != b)
-        .collect();
-    PointSet::new(positions, normals, Neighbors::from_edges(n, edges).unwrap()).unwrap()
-}
-
-#[derive(Debug)]
-struct MaskFilter(Vec<Vec<bool>>);
-
-impl FeasibilityFilter for MaskFilter {
-    fn allows(&self, finger: usize, point: usize) -> bool {
-        self.0[finger][point]
-    }
+    ring(positions, normals)
 }
 
 static FOUND: AtomicUsize = AtomicUsize::new(0);
