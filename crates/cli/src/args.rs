@@ -61,6 +61,13 @@ pub struct ObjectArgs {
     #[arg(long, value_name = "X,Y,Z|file", allow_hyphen_values = true)]
     pub viewpoint: Option<Viewpoint>,
 
+    /// Another view of the same object, registered in OBJECT's coordinates, merged into one
+    /// cloud: FILE@X,Y,Z (the sensor's position for that file) or FILE@file (a PCD's
+    /// VIEWPOINT). Repeatable; needs --viewpoint for OBJECT, the first view. Each normal
+    /// faces its own view's sensor; --normals estimate looks at every view's points.
+    #[arg(long, value_name = "FILE@X,Y,Z|FILE@file", allow_hyphen_values = true)]
+    pub view: Vec<ViewArg>,
+
     /// Draw N points uniformly by area on the mesh's faces instead of using its vertices
     /// (seeded by --seed; neighbours by knn).
     #[arg(long, value_name = "N", allow_negative_numbers = true)]
@@ -92,13 +99,60 @@ impl ObjectArgs {
         }
     }
 
-    /// Parses OBJECT and loads it.
+    /// Parses OBJECT and loads it (merged with the `--view`s, if any).
     pub fn load(&self) -> anyhow::Result<(ObjectSource, Loaded)> {
         let source: ObjectSource = self.object.parse()?;
+        if !self.view.is_empty() {
+            let ObjectSource::File(first) = &source else {
+                return Err(bad(
+                    "--view merges files; OBJECT must be a file, not builtin:NAME",
+                ));
+            };
+            let Some(viewpoint) = self.viewpoint else {
+                return Err(bad(
+                    "--view needs --viewpoint X,Y,Z|file for OBJECT, the first view",
+                ));
+            };
+            let mut views = vec![(first.as_path(), viewpoint)];
+            views.extend(self.view.iter().map(|v| (v.path.as_path(), v.viewpoint)));
+            let loaded =
+                fcgrasp::geometry::load_views(&views, &self.load_options()).with_context(|| {
+                    format!("cannot load {source} and {} more view(s)", self.view.len())
+                })?;
+            return Ok((source, loaded));
+        }
         let loaded = source
             .load(&self.load_options(), self.seed)
             .with_context(|| format!("cannot load {source}"))?;
         Ok((source, loaded))
+    }
+}
+
+/// One `--view FILE@VIEWPOINT`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViewArg {
+    /// The view's file.
+    pub path: std::path::PathBuf,
+    /// Its sensor's position.
+    pub viewpoint: Viewpoint,
+}
+
+impl std::str::FromStr for ViewArg {
+    type Err = String;
+
+    /// `FILE@X,Y,Z` or `FILE@file`, split at the last `@` (so a path may hold one).
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (path, viewpoint) = s.rsplit_once('@').ok_or_else(|| {
+            format!("'{s}': expected FILE@X,Y,Z or FILE@file (the view's sensor position)")
+        })?;
+        if path.is_empty() {
+            return Err(format!("'{s}': the file name is empty"));
+        }
+        let viewpoint = viewpoint.parse::<Viewpoint>().map_err(|e| e.to_string())?;
+        Ok(ViewArg {
+            path: path.into(),
+            viewpoint,
+        })
     }
 }
 

@@ -1855,6 +1855,88 @@ fn a_cloud_without_normals_plans_with_estimated_normals() {
     check_error(&["inspect", &mixed], 2, "three numbers");
 }
 
+/// `--view FILE@X,Y,Z` merges another view: two opposite views of an ellipsoid, each seen
+/// from its own side, plan with estimated normals that all point out; a view without its
+/// viewpoint, or without OBJECT's, is refused.
+#[test]
+fn views_merge_into_one_cloud() {
+    let f = Files::new();
+    let (mut top, mut bottom) = (String::new(), String::new());
+    for [x, y, z] in fibonacci_sphere(1200) {
+        let row = format!("{} {} {}\n", 40.0 * x, 30.0 * y, 20.0 * z);
+        if z >= -0.1 {
+            top.push_str(&row);
+        }
+        if z <= 0.1 {
+            bottom.push_str(&row);
+        }
+    }
+    let top = f.write("top.xyz", &top);
+    let bottom = f.write("bottom.xyz", &bottom);
+    let below = format!("{bottom}@0,0,-500");
+    let merged = [
+        "--normals",
+        "estimate",
+        "--com",
+        "0,0,0",
+        "--viewpoint",
+        "0,0,500",
+        "--view",
+        below.as_str(),
+    ];
+    let mut args = vec!["--friction", "0.5", "--no-trace"];
+    args.extend(merged);
+    let v = check_plan(&top, &args, "form_closure", 0);
+    for c in v["contacts"].as_array().unwrap() {
+        let p: Vec<f64> = (0..3).map(|k| c["position"][k].as_f64().unwrap()).collect();
+        let nrm: Vec<f64> = (0..3).map(|k| c["normal"][k].as_f64().unwrap()).collect();
+        let grad = [p[0] / 1600.0, p[1] / 900.0, p[2] / 400.0];
+        assert!(
+            grad.iter().zip(&nrm).map(|(a, b)| a * b).sum::<f64>() > 0.0,
+            "{c}"
+        );
+    }
+    let mut inspect = vec!["inspect", top.as_str()];
+    inspect.extend(merged);
+    let (code, out, err) = fcgrasp(&inspect);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("views           2 merged ("), "{out}");
+    inspect.push("--json");
+    let v = json(&inspect);
+    assert_eq!(v["views"].as_array().unwrap().len(), 2);
+    check_error(
+        &[
+            "inspect",
+            &top,
+            "--normals",
+            "estimate",
+            "--viewpoint",
+            "0,0,500",
+            "--view",
+            &bottom,
+        ],
+        2,
+        "FILE@X,Y,Z",
+    );
+    check_error(
+        &["inspect", &top, "--normals", "estimate", "--view", &below],
+        2,
+        "--view needs --viewpoint",
+    );
+    check_error(
+        &[
+            "inspect",
+            "builtin:sphere",
+            "--viewpoint",
+            "0,0,500",
+            "--view",
+            &below,
+        ],
+        2,
+        "OBJECT must be a file",
+    );
+}
+
 /// `--viewpoint` turns every normal toward the sensor: a single view (the upper half of a
 /// sphere, seen from above) with estimated normals faces up; a bad viewpoint is refused.
 #[test]

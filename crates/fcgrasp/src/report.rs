@@ -211,6 +211,9 @@ pub struct InspectReport {
     /// PCA's planarity, 1 on a plane): smallest, median and mean.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub normal_confidence: Option<ConfidenceReport>,
+    /// With several views merged (`--view`): the points each view contributed, in order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub views: Vec<usize>,
     /// With `--points`: every point's position relative to the centre of mass, in index
     /// order.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -239,6 +242,7 @@ impl InspectReport {
             dropped_faces: loaded.dropped_faces,
             winding_flipped: loaded.winding_flipped,
             normal_confidence: loaded.planarity.as_deref().and_then(ConfidenceReport::of),
+            views: loaded.views.clone(),
             positions: points.then(|| set.positions().to_vec()),
             normals: points.then(|| set.normals().to_vec()),
         }

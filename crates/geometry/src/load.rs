@@ -155,6 +155,19 @@ pub struct Loaded {
     /// With `--normals estimate`: each point's planarity, the estimate's confidence (1 on a
     /// plane, 0 for an isotropic blob; [`crate::estimate`]), in point order.
     pub planarity: Option<Vec<f64>>,
+    /// With several views ([`from_views`]): the number of points each view contributed, in
+    /// order (view `v`'s points follow those of views `0..v`). Empty for one input.
+    pub views: Vec<usize>,
+}
+
+/// One view of a scan merged by [`from_views`]: its points (a cloud, or a mesh whose faces
+/// serve as neighbour edges) and the sensor's position when it was taken.
+#[derive(Debug, Clone, PartialEq)]
+pub struct View {
+    /// The points, in the common coordinates of every view (registered).
+    pub mesh: Mesh,
+    /// The sensor's position, in the same coordinates.
+    pub viewpoint: Vec3,
 }
 
 /// Reads the file at `path` ([`io::read_mesh`]) and builds the point set ([`from_mesh`]).
@@ -169,6 +182,106 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
     loaded.merged_vertices = file.merged_vertices;
     loaded.dropped_faces = file.dropped_faces;
     loaded.format = Some(file.format);
+    Ok(loaded)
+}
+
+/// Reads each view's file ([`io::read_mesh`]) with its viewpoint ([`Viewpoint::File`]: the
+/// file's own) and merges them ([`from_views`]). The counts of merged vertices and dropped
+/// faces add up over the files; [`Loaded::format`] is the first file's.
+pub fn load_views(
+    views: &[(&Path, Viewpoint)],
+    opts: &LoadOptions,
+) -> Result<Loaded, GeometryError> {
+    let mut merged_vertices = 0;
+    let mut dropped_faces = 0;
+    let mut format = None;
+    let mut read = Vec::with_capacity(views.len());
+    for &(path, viewpoint) in views {
+        let file = io::read_mesh(path)?;
+        let viewpoint = match viewpoint {
+            Viewpoint::At(v) => v,
+            Viewpoint::File => file.viewpoint.ok_or(GeometryErrorKind::NoViewpoint)?,
+        };
+        merged_vertices += file.merged_vertices;
+        dropped_faces += file.dropped_faces;
+        format.get_or_insert(file.format);
+        read.push(View {
+            mesh: file.mesh,
+            viewpoint,
+        });
+    }
+    let mut loaded = from_views(read, opts)?;
+    loaded.merged_vertices = merged_vertices;
+    loaded.dropped_faces = dropped_faces;
+    loaded.format = format;
+    Ok(loaded)
+}
+
+/// Merges several views of one object, registered in common coordinates, into one point
+/// set: the points of every view in order, one neighbour graph over all of them, normals
+/// from the files or estimated over the merged points (`--normals estimate`, so a point's
+/// neighbours may come from any view), and each normal turned to face its own view's
+/// sensor, `n . (v_view - p) >= 0` (the rule of [`LoadOptions::viewpoint`], point by
+/// point; `opts.viewpoint` is ignored). The centre of mass is resolved on the merged
+/// points. Faces, if any, are kept with their indices shifted, so `faces` neighbours work.
+///
+/// Refused: no views, resampling (it would lose which view a point came from), and a
+/// view without normals unless they are estimated ([`GeometryErrorKind::MissingNormals`]).
+/// A single view gives what [`from_mesh`] gives with that viewpoint.
+pub fn from_views(views: Vec<View>, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
+    let invalid = |message: &str| -> GeometryError {
+        GeometryErrorKind::InvalidParameter {
+            name: "views",
+            message: message.into(),
+        }
+        .into()
+    };
+    if views.is_empty() {
+        return Err(invalid("no views to merge"));
+    }
+    if opts.resample.is_some() {
+        return Err(invalid(
+            "several views cannot be resampled; load them as points",
+        ));
+    }
+    let estimate = matches!(opts.normals, NormalPolicy::Estimate { .. });
+    let total: usize = views.iter().map(|v| v.mesh.positions.len()).sum();
+    let mut mesh = Mesh {
+        positions: Vec::with_capacity(total),
+        normals: Some(Vec::with_capacity(total)),
+        faces: Vec::new(),
+    };
+    let mut viewpoints = Vec::with_capacity(total);
+    let mut sizes = Vec::with_capacity(views.len());
+    for view in views {
+        let offset = mesh.positions.len();
+        let n = view.mesh.positions.len();
+        match (&mut mesh.normals, view.mesh.normals) {
+            (Some(all), Some(given)) => all.extend(given),
+            (all, _) => {
+                if !estimate {
+                    return Err(GeometryErrorKind::MissingNormals { points: n }.into());
+                }
+                *all = None;
+            }
+        }
+        if !view.mesh.faces.is_empty() {
+            let shift = u32::try_from(offset)
+                .map_err(|_| invalid("too many points for face indices (u32)"))?;
+            for face in view.mesh.faces {
+                let shifted: Option<Vec<u32>> =
+                    face.iter().map(|&i| i.checked_add(shift)).collect();
+                mesh.faces.push(
+                    shifted.ok_or_else(|| invalid("too many points for face indices (u32)"))?,
+                );
+            }
+        }
+        mesh.positions.extend(view.mesh.positions);
+        viewpoints.extend(std::iter::repeat_n(view.viewpoint, n));
+        sizes.push(n);
+    }
+    let mut loaded = build(mesh, opts, Some(&viewpoints))?;
+    loaded.views = sizes;
     Ok(loaded)
 }
 
@@ -202,6 +315,16 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
 ///    no resampling, else `knn:4`.
 /// 6. The centre of mass ([`CenterOfMass::resolve`]) is subtracted.
 pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
+    build(mesh, opts, None)
+}
+
+/// [`from_mesh`], with one viewpoint per point (several views) in place of
+/// `opts.viewpoint` when given.
+fn build(
+    mesh: Mesh,
+    opts: &LoadOptions,
+    viewpoints: Option<&[Vec3]>,
+) -> Result<Loaded, GeometryError> {
     mesh.validate()?;
     let closed = mesh.is_closed();
     let mut winding_sign = 1.0;
@@ -289,7 +412,9 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
         planarity = Some(confidence);
     }
     let from_winding = opts.resample.is_some() || mesh.normals.is_none();
-    let normals_flipped = if let Some(v) = opts.viewpoint {
+    let normals_flipped = if let Some(viewpoints) = viewpoints {
+        orient::toward_each(viewpoints, &positions, &mut normals)
+    } else if let Some(v) = opts.viewpoint {
         let Viewpoint::At(v) = v else {
             return Err(GeometryErrorKind::NoViewpoint.into());
         };
@@ -314,6 +439,7 @@ pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError
         format: None,
         normals_flipped,
         planarity,
+        views: Vec::new(),
     })
 }
 

@@ -228,6 +228,16 @@ pub fn toward(v: Vec3, positions: &[Vec3], normals: &mut [Vec3]) -> usize {
     flipped
 }
 
+/// [`toward`] with a viewpoint per point (several views, each point facing the sensor that
+/// saw it). Returns how many normals it negated.
+pub fn toward_each(viewpoints: &[Vec3], positions: &[Vec3], normals: &mut [Vec3]) -> usize {
+    let mut flipped = 0;
+    for ((v, p), n) in viewpoints.iter().zip(positions).zip(normals.iter_mut()) {
+        flipped += toward(*v, std::slice::from_ref(p), std::slice::from_mut(n));
+    }
+    flipped
+}
+
 /// Applies `policy` to `normals` (unit normals of an open mesh or a point cloud). Returns
 /// how many normals it negated.
 pub fn apply(

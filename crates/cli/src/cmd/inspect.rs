@@ -67,6 +67,15 @@ fn text(r: &InspectReport) -> String {
             r.merged_vertices, r.dropped_faces
         );
     }
+    if !r.views.is_empty() {
+        let sizes: Vec<String> = r.views.iter().map(|n| n.to_string()).collect();
+        let _ = writeln!(
+            s,
+            "views           {} merged ({} points)",
+            r.views.len(),
+            sizes.join(" + ")
+        );
+    }
     if let Some(c) = &r.normal_confidence {
         let _ = writeln!(
             s,
