@@ -17,6 +17,7 @@ mod common;
 mod hard;
 mod peers;
 mod plot;
+mod pointclouds;
 mod provenance;
 mod quality;
 mod robust;
@@ -354,6 +355,11 @@ pub enum Topic {
     /// family, and the ellipsoid's epsilons (section 10 of `docs/performance.md` and
     /// `docs/img/quality_epsilon_time.svg`, spliced in; quick: printed only).
     Robust,
+    /// `bench pointclouds`: depth views ray-cast from YCB meshes, their estimated normals,
+    /// grasps checked on the true surface, the estimator's time (section 11 of
+    /// `docs/performance.md` and the tables of `docs/pointclouds.md`, spliced in; quick:
+    /// printed only).
+    PointClouds,
 }
 
 impl Topic {
@@ -368,6 +374,7 @@ impl Topic {
             "tail" => Some(Topic::Tail),
             "quality" => Some(Topic::Quality),
             "robust" => Some(Topic::Robust),
+            "pointclouds" => Some(Topic::PointClouds),
             _ => None,
         }
     }
@@ -383,6 +390,7 @@ impl Topic {
             Topic::Tail => " tail",
             Topic::Quality => " quality",
             Topic::Robust => " robust",
+            Topic::PointClouds => " pointclouds",
         }
     }
 }
@@ -403,7 +411,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             "--quick" => mode.quick = true,
             "--no-peers" => mode.peers = false,
             other => bail!(
-                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling, hard, tail, quality, robust; \
+                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling, hard, tail, quality, robust, pointclouds; \
                  or --quick, --no-peers)"
             ),
         }
@@ -459,6 +467,18 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             }
             return Ok(());
         }
+        Topic::PointClouds => {
+            let s = pointclouds::pointclouds(&root, &mode)?;
+            s.print();
+            if !mode.quick {
+                common::splice(&root, &s)?;
+                pointclouds::write_doc(&root, &s)?;
+                eprintln!(
+                    "bench: wrote the point-cloud section into docs/performance.md and docs/pointclouds.md"
+                );
+            }
+            return Ok(());
+        }
         Topic::All => {}
         Topic::Ycb => return ycb::run(&root, &mode, &command),
         Topic::Scaling => return scaling::run(&root, &mode, &command),
@@ -503,6 +523,12 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
     let robust = robust::robust(&root, &mode)?;
     robust.print();
     sections.push(robust);
+    let clouds = pointclouds::pointclouds(&root, &mode)?;
+    clouds.print();
+    if !mode.quick {
+        pointclouds::write_doc(&root, &clouds)?;
+    }
+    sections.push(clouds);
     write_performance_doc(&root, &command, &mode, &sections, started.elapsed())?;
     // Real objects and scaling: full mode writes docs/real-objects.md, docs/complexity.md
     // and the plots; quick mode runs tiny versions that print only, and skips them when

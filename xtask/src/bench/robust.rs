@@ -137,7 +137,7 @@ fn plan(set: &PointSet, c: &Config, seed: u64, objective: Objective) -> anyhow::
 }
 
 /// The `p` quantile (nearest rank); NaN when empty.
-fn quantile(v: &[f64], p: f64) -> f64 {
+pub(super) fn quantile(v: &[f64], p: f64) -> f64 {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
     if v.is_empty() {
