@@ -1996,6 +1996,22 @@ fn a_viewpoint_orients_a_single_view() {
         2,
         "states no viewpoint",
     );
+    // One view seen from afar cannot close without friction (docs/pointclouds.md): every
+    // inward force pushes away from the camera. The plan proves it; with friction and
+    // contacts near the rim it may close.
+    let v = check_plan(
+        &view,
+        &[
+            "--normals",
+            "estimate",
+            "--viewpoint",
+            "0,0,100000",
+            "--no-trace",
+        ],
+        "no_solution",
+        0,
+    );
+    assert!(v["reason"].as_str().is_some(), "{v}");
     // The same view as an ascii PCD whose VIEWPOINT is the sensor: `--viewpoint file`.
     let rows: Vec<&str> = text.lines().collect();
     let pcd = format!(

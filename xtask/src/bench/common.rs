@@ -116,3 +116,14 @@ pub(super) fn splice_text(doc: &str, title: &str, text: &str) -> String {
         None => format!("{}\n\n{}", doc.trim_end(), text),
     }
 }
+
+/// The `p` quantile (nearest rank); NaN when empty.
+pub(super) fn quantile(v: &[f64], p: f64) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let i = ((v.len() - 1) as f64 * p).round() as usize;
+    v[i]
+}

@@ -17,6 +17,7 @@ use fcgrasp::{Plan, PlanStatus, Planner};
 use fcgrasp_geometry::{graph, PointSet};
 use plotters::prelude::*;
 
+use super::common::quantile;
 use super::provenance::{load_average, machine, source_state, today};
 use super::tail::{self, Config, Instance};
 use super::{fmt_time, Mode, Section, Table};
@@ -134,17 +135,6 @@ fn plan(set: &PointSet, c: &Config, seed: u64, objective: Objective) -> anyhow::
     planner(set, c, seed, objective)
         .plan()
         .with_context(|| format!("planning (seed {seed})"))
-}
-
-/// The `p` quantile (nearest rank); NaN when empty.
-pub(super) fn quantile(v: &[f64], p: f64) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let i = ((v.len() - 1) as f64 * p).round() as usize;
-    v[i]
 }
 
 /// An epsilon with four decimals, or in scientific notation below 10^-3.
