@@ -1809,6 +1809,20 @@ fn suspect_cloud_normals_are_refused_unless_told() {
     json(&["inspect", &half, "--json", "--normals", "trust"]);
 }
 
+/// Every contact of plan `v` has a normal pointing out of the ellipsoid with half-axes
+/// (40, 30, 20) about the origin.
+fn assert_outward_on_ellipsoid(v: &Value) {
+    for c in v["contacts"].as_array().unwrap() {
+        let p: Vec<f64> = (0..3).map(|k| c["position"][k].as_f64().unwrap()).collect();
+        let nrm: Vec<f64> = (0..3).map(|k| c["normal"][k].as_f64().unwrap()).collect();
+        let grad = [p[0] / 1600.0, p[1] / 900.0, p[2] / 400.0];
+        assert!(
+            grad.iter().zip(&nrm).map(|(a, b)| a * b).sum::<f64>() > 0.0,
+            "{c}"
+        );
+    }
+}
+
 /// A three-column cloud (points without normals) plans in one command with `--normals
 /// estimate`; without it the message says so.
 #[test]
@@ -1831,15 +1845,7 @@ fn a_cloud_without_normals_plans_with_estimated_normals() {
         0,
     );
     // Every contact's estimated normal points out of the ellipsoid.
-    for c in v["contacts"].as_array().unwrap() {
-        let p: Vec<f64> = (0..3).map(|k| c["position"][k].as_f64().unwrap()).collect();
-        let nrm: Vec<f64> = (0..3).map(|k| c["normal"][k].as_f64().unwrap()).collect();
-        let grad = [p[0] / 1600.0, p[1] / 900.0, p[2] / 400.0];
-        assert!(
-            grad.iter().zip(&nrm).map(|(a, b)| a * b).sum::<f64>() > 0.0,
-            "{c}"
-        );
-    }
+    assert_outward_on_ellipsoid(&v);
     check_plan(
         &cloud,
         &["--friction", "0.5", "--no-trace", "--normals", "estimate:8"],
@@ -1887,15 +1893,7 @@ fn views_merge_into_one_cloud() {
     let mut args = vec!["--friction", "0.5", "--no-trace"];
     args.extend(merged);
     let v = check_plan(&top, &args, "form_closure", 0);
-    for c in v["contacts"].as_array().unwrap() {
-        let p: Vec<f64> = (0..3).map(|k| c["position"][k].as_f64().unwrap()).collect();
-        let nrm: Vec<f64> = (0..3).map(|k| c["normal"][k].as_f64().unwrap()).collect();
-        let grad = [p[0] / 1600.0, p[1] / 900.0, p[2] / 400.0];
-        assert!(
-            grad.iter().zip(&nrm).map(|(a, b)| a * b).sum::<f64>() > 0.0,
-            "{c}"
-        );
-    }
+    assert_outward_on_ellipsoid(&v);
     let mut inspect = vec!["inspect", top.as_str()];
     inspect.extend(merged);
     let (code, out, err) = fcgrasp(&inspect);
