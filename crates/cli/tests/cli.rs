@@ -841,16 +841,8 @@ fn plan_improve_restarts_lists_each_restart() {
     let eps = v["quality"]["epsilon_l1"].as_f64().unwrap();
     assert_eq!(restarts[kept - 1]["epsilon"].as_f64().unwrap(), eps);
     assert!(eps >= alone["quality"]["epsilon_l1"].as_f64().unwrap());
-    let (code, out, err) = fcgrasp(&[
-        "plan",
-        "builtin:sphere",
-        "--friction",
-        "0.5",
-        "--seed",
-        "2",
-        "--improve-restarts",
-        "3",
-    ]);
+    // The text output: the same command without `--no-trace --json`.
+    let (code, out, err) = fcgrasp(&[&args[..6], &["--improve-restarts", "3"]].concat());
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("restarts        3 (final epsilons "), "{out}");
     assert!(out.contains(&format!("kept restart {kept}'s")), "{out}");

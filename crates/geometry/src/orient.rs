@@ -232,8 +232,11 @@ pub fn toward(v: Vec3, positions: &[Vec3], normals: &mut [Vec3]) -> usize {
 /// saw it). Returns how many normals it negated.
 pub fn toward_each(viewpoints: &[Vec3], positions: &[Vec3], normals: &mut [Vec3]) -> usize {
     let mut flipped = 0;
-    for ((v, p), n) in viewpoints.iter().zip(positions).zip(normals.iter_mut()) {
-        flipped += toward(*v, std::slice::from_ref(p), std::slice::from_mut(n));
+    for ((&v, &p), n) in viewpoints.iter().zip(positions).zip(normals.iter_mut()) {
+        if math::dot(*n, math::sub(v, p)) < 0.0 {
+            *n = math::scale(*n, -1.0);
+            flipped += 1;
+        }
     }
     flipped
 }
