@@ -18,7 +18,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use crate::{DenseLp, LpError, LpSolver, Solution};
+use crate::{DenseLp, LpError, LpSolver, Solution, WarmStart};
 
 /// The LP backends fcgrasp knows, compiled in or not (see [`Backend::available`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -241,14 +241,33 @@ impl LpSolver for AnySolver {
         self.backend().name()
     }
 
+    fn warm_starts(&self) -> bool {
+        match *self {
+            #[cfg(feature = "builtin")]
+            AnySolver::Builtin(s) => s.warm_starts(),
+            #[allow(unreachable_patterns)]
+            _ => false,
+        }
+    }
+
     fn solve(
         &self,
         lp: &DenseLp<'_>,
         ws: &mut AnyWorkspace,
         out: &mut Solution,
     ) -> Result<(), LpError> {
+        self.solve_from(lp, WarmStart::NONE, ws, out)
+    }
+
+    fn solve_from(
+        &self,
+        lp: &DenseLp<'_>,
+        start: WarmStart<'_>,
+        ws: &mut AnyWorkspace,
+        out: &mut Solution,
+    ) -> Result<(), LpError> {
         // Unused when no backend is compiled in.
-        let _ = (lp, &ws, &out);
+        let _ = (lp, start, &ws, &out);
         match *self {
             #[cfg(feature = "builtin")]
             AnySolver::Builtin(s) => {
@@ -256,7 +275,7 @@ impl LpSolver for AnySolver {
                     *ws = AnyWorkspace::Builtin(Default::default());
                 }
                 match ws {
-                    AnyWorkspace::Builtin(w) => s.solve(lp, w.as_mut(), out),
+                    AnyWorkspace::Builtin(w) => s.solve_from(lp, start, w.as_mut(), out),
                     #[allow(unreachable_patterns)]
                     _ => Err(LpError::solver("builtin", "workspace of the wrong backend")),
                 }

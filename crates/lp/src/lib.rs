@@ -12,7 +12,9 @@
 //! this crate assumes that; backends must handle any finite input.
 //!
 //! The trait [`LpSolver`] has two required methods ([`LpSolver::name`] and
-//! [`LpSolver::solve`]). The solver writes into a caller-owned [`Solution`] using a
+//! [`LpSolver::solve`]) and one optional capability, warm starts
+//! ([`LpSolver::solve_from`] from a [`WarmStart`], and [`Solution::basis`]; backends
+//! without it solve cold). The solver writes into a caller-owned [`Solution`] using a
 //! caller-owned [`LpSolver::Workspace`], so a hot loop that reuses both allocates nothing
 //! after warm-up. "Unbounded" and "infeasible" are answers ([`LpStatus`]), not errors;
 //! [`LpError`] is for malformed input and solver failure.
@@ -170,12 +172,17 @@ pub struct Solution {
     /// Optimal dual values `y >= 0`, one per row, with `A^T y = c` and `b . y = value`, when
     /// the backend provides them; empty otherwise.
     pub duals: Vec<f64>,
+    /// The constraint rows of the optimal basis (at most `n` row indices, active at `x`),
+    /// when the backend reports its basis ([`LpSolver::warm_starts`]); empty otherwise.
+    /// Mapped to a neighbouring LP's rows, it is the `start` of
+    /// [`LpSolver::solve_from`].
+    pub basis: Vec<usize>,
 }
 
 impl Solution {
     /// Clears the solution for reuse: afterwards it equals [`Solution::default()`]
-    /// (`status` [`LpStatus::Optimal`], `value = 0`, `x` and `duals` empty), but `x` and
-    /// `duals` keep their capacity, so a solution reused across solves of LPs no larger
+    /// (`status` [`LpStatus::Optimal`], `value = 0`, `x`, `duals` and `basis` empty), but
+    /// the vectors keep their capacity, so a solution reused across solves of LPs no larger
     /// than before allocates nothing. Every backend calls it first thing in
     /// [`LpSolver::solve`], then writes what it found.
     #[inline]
@@ -184,6 +191,7 @@ impl Solution {
         self.value = 0.0;
         self.x.clear();
         self.duals.clear();
+        self.basis.clear();
     }
 }
 
@@ -209,6 +217,56 @@ pub trait LpSolver: Send + Sync {
         ws: &mut Self::Workspace,
         out: &mut Solution,
     ) -> Result<(), LpError>;
+
+    /// Whether [`solve_from`](Self::solve_from) uses its start and [`Solution::basis`] is
+    /// filled: an optional capability, `false` unless the backend overrides it (the
+    /// built-in simplex does).
+    fn warm_starts(&self) -> bool {
+        false
+    }
+
+    /// Solves `lp` like [`solve`](Self::solve), starting where it can from `start`
+    /// (see [`WarmStart`]). The start is a hint only: the answer obeys the same contract
+    /// as `solve`'s, its optimality certified by the same checks whatever the start.
+    /// Backends without warm starts ignore `start`: this default calls `solve`.
+    fn solve_from(
+        &self,
+        lp: &DenseLp<'_>,
+        start: WarmStart<'_>,
+        ws: &mut Self::Workspace,
+        out: &mut Solution,
+    ) -> Result<(), LpError> {
+        let _ = start;
+        self.solve(lp, ws, out)
+    }
+}
+
+/// Where [`LpSolver::solve_from`] starts: rows expected in the optimal basis, and a point
+/// near the optimum, typically from a neighbouring LP that shares most rows with this one.
+///
+/// Both are hints: rows out of range, repeated, or that cannot enter the basis are
+/// skipped, and a point of the wrong length or with a non-finite entry is ignored.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WarmStart<'a> {
+    /// Row indices of `lp`, typically a neighbour's [`Solution::basis`] mapped to this
+    /// LP's rows (those with no counterpart left out).
+    pub rows: &'a [usize],
+    /// A point near the optimum (`n` entries), such as the neighbour's optimum in this
+    /// LP's coordinates; `None` for none.
+    pub point: Option<&'a [f64]>,
+}
+
+impl<'a> WarmStart<'a> {
+    /// No hint: [`LpSolver::solve_from`] is [`LpSolver::solve`].
+    pub const NONE: WarmStart<'static> = WarmStart {
+        rows: &[],
+        point: None,
+    };
+
+    /// The rows only.
+    pub fn rows(rows: &'a [usize]) -> Self {
+        WarmStart { rows, point: None }
+    }
 }
 
 /// An LP failure: malformed input or a solver that could not finish.

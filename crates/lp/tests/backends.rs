@@ -5,7 +5,7 @@
 //! gives them, satisfy `y >= 0`, `A^T y = c`, `b . y = value` (an optimality certificate).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use fcgrasp_lp::{DenseLp, LpSolver, LpStatus, Solution};
+use fcgrasp_lp::{DenseLp, LpSolver, LpStatus, Solution, WarmStart};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -63,9 +63,20 @@ fn norm(a: &[f64]) -> f64 {
 /// Solves `lp` with `solver` (reusing `ws`), checks the solution's invariants with relative
 /// tolerance `tol`, and returns it.
 fn solve_checked<S: LpSolver>(solver: &S, ws: &mut S::Workspace, lp: &Lp, tol: f64) -> Solution {
+    solve_checked_from(solver, ws, lp, WarmStart::NONE, tol)
+}
+
+/// [`solve_checked`] through [`LpSolver::solve_from`].
+fn solve_checked_from<S: LpSolver>(
+    solver: &S,
+    ws: &mut S::Workspace,
+    lp: &Lp,
+    start: WarmStart<'_>,
+    tol: f64,
+) -> Solution {
     let mut out = Solution::default();
     solver
-        .solve(&lp.dense(), ws, &mut out)
+        .solve_from(&lp.dense(), start, ws, &mut out)
         .unwrap_or_else(|e| panic!("{}: {e}", solver.name()));
     if out.status != LpStatus::Optimal {
         return out;
@@ -171,8 +182,14 @@ fn unit_vector(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
 /// `max t.x s.t. (w_i - P).x <= 1`, `P` the centroid, `t = -P`.
 fn ray_shooting(rng: &mut ChaCha8Rng, n: usize, k: usize) -> Lp {
     let w: Vec<Vec<f64>> = (0..k).map(|_| unit_vector(rng, n)).collect();
+    ray_shooting_of(&w)
+}
+
+/// The ray-shooting LP of the wrenches `w` (see [`ray_shooting`]).
+fn ray_shooting_of(w: &[Vec<f64>]) -> Lp {
+    let (n, k) = (w[0].len(), w.len());
     let mut p = vec![0.0; n];
-    for wi in &w {
+    for wi in w {
         for (pj, wj) in p.iter_mut().zip(wi) {
             *pj += wj / k as f64;
         }
@@ -872,5 +889,115 @@ mod dual_vs_primal {
             assert_eq!(ws.method(), expect, "k = {k}");
         }
         assert!(optimal > 300, "{optimal}");
+    }
+}
+
+/// Warm starts of the built-in solver on neighbour pairs of ray-shooting LPs: the second
+/// LP has a block of the first's wrenches replaced (a finger that moved), some wrenches
+/// repeated (degenerate vertices) or all of them in a 5-dimensional subspace (unbounded).
+/// Started from the first LP's basis without the replaced rows, and from garbage rows,
+/// `solve_from` gives a checked solution with the cold solve's status and value, and
+/// the warm start is what answers most bounded pairs.
+#[cfg(feature = "builtin")]
+mod builtin_warm {
+    use super::*;
+    use fcgrasp_lp::{Builtin, BuiltinDual, BuiltinPrimal, BuiltinWorkspace};
+    use proptest::prelude::{any, prop_assert, prop_assert_eq, proptest, ProptestConfig};
+    use std::cell::Cell;
+
+    thread_local! {
+        static COUNTS: Cell<(usize, usize)> = const { Cell::new((0, 0)) };
+    }
+
+    fn pair<S: LpSolver<Workspace = BuiltinWorkspace>>(
+        solver: &S,
+        seed: u64,
+        k: usize,
+        replaced: usize,
+        dups: usize,
+        flat: bool,
+        garbage: bool,
+    ) -> Result<(), proptest::test_runner::TestCaseError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut w: Vec<Vec<f64>> = (0..k).map(|_| unit_vector(&mut rng, 6)).collect();
+        if flat {
+            w.iter_mut().for_each(|v| v[5] = 0.0);
+        }
+        for _ in 0..dups {
+            let i = rng.random_range(0..w.len());
+            w.push(w[i].clone());
+        }
+        let first = ray_shooting_of(&w);
+        let mut ws = BuiltinWorkspace::default();
+        let cold1 = solve_checked(solver, &mut ws, &first, 1e-9);
+        let replaced = replaced.min(w.len());
+        let at = rng.random_range(0..=w.len() - replaced);
+        for v in w.iter_mut().skip(at).take(replaced) {
+            *v = unit_vector(&mut rng, 6);
+            if flat {
+                v[5] = 0.0;
+            }
+        }
+        let second = ray_shooting_of(&w);
+        let rows: Vec<usize> = if garbage {
+            vec![usize::MAX, 3, 3, w.len(), 0]
+        } else {
+            cold1
+                .basis
+                .iter()
+                .copied()
+                .filter(|e| !(at..at + replaced).contains(e))
+                .collect()
+        };
+        let cold = solve_checked(solver, &mut ws, &second, 1e-9);
+        let warm = solve_checked_from(solver, &mut ws, &second, WarmStart::rows(&rows), 1e-9);
+        prop_assert_eq!(cold.status, warm.status);
+        if cold.status == LpStatus::Optimal {
+            prop_assert!(
+                (cold.value - warm.value).abs() <= 1e-9 * (1.0 + cold.value.abs()),
+                "{} cold, {} warm",
+                cold.value,
+                warm.value
+            );
+            prop_assert!(warm.basis.len() <= 6);
+            COUNTS.with(|c| {
+                let (n, used) = c.get();
+                c.set((n + 1, used + usize::from(ws.warm_started())));
+            });
+        }
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+        #[test]
+        fn warm_and_cold_agree(
+            seed in any::<u64>(),
+            k in 7usize..120,
+            replaced in 1usize..25,
+            dups in 0usize..4,
+            flat in proptest::bool::weighted(0.1),
+            garbage in proptest::bool::weighted(0.1),
+            method in 0usize..3,
+        ) {
+            match method {
+                0 => pair(&Builtin, seed, k, replaced, dups, flat, garbage)?,
+                1 => pair(&BuiltinDual, seed, k, replaced, dups, flat, garbage)?,
+                _ => pair(&BuiltinPrimal, seed, k, replaced, dups, flat, garbage)?,
+            }
+        }
+    }
+
+    /// The counts of the property above, on a fixed set of pairs: the warm start answers
+    /// most bounded ones (a hand-over to the cold path is the exception).
+    #[test]
+    fn the_warm_start_answers_most_pairs() {
+        for seed in 0..300u64 {
+            let k = 20 + (seed as usize * 7) % 100;
+            pair(&Builtin, seed, k, 20, 0, false, false).unwrap();
+        }
+        let (n, used) = COUNTS.with(Cell::get);
+        assert!(n > 200, "{n} bounded pairs");
+        assert!(used * 10 >= n * 9, "warm answers {used} of {n}");
     }
 }

@@ -93,7 +93,7 @@ impl Core {
 
     /// The start of [`dual_run`](Self::dual_run): the row states, `M = I` and `x = R s`.
     #[inline(always)]
-    fn dual_start<const N: usize>(&mut self, p: &Problem<'_>) -> bool {
+    pub(super) fn dual_start<const N: usize>(&mut self, p: &Problem<'_>) -> bool {
         let n = p.n;
         reset_vec(&mut self.x, n, 0.0);
         self.start::<N>(p);
@@ -110,6 +110,7 @@ impl Core {
         if !r.is_finite() {
             return false;
         }
+        self.box_r = r;
         let base = if dist > 0.0 { dist } else { 1.0 };
         self.row_dist = base;
         for (row, &b) in self.rows.iter_mut().zip(p.b) {
@@ -174,13 +175,43 @@ impl Core {
         })
     }
 
+    /// The basis change of a dual pivot: row `q` enters at position `pos`, whose column of
+    /// `M^-1` is in `u` and whose `beta_j = a_q . col_j` are in `beta`. `M^-1` is
+    /// updated, then the multipliers: `c = sum_j y_j M_j` and `a_q = sum_j beta_j M_j`
+    /// give `y_pos' = y_pos / beta_pos` and `y_j' = y_j - y_pos' beta_j`; the leaving
+    /// row's gates reopen and row `q`'s close. Returns the leaving row (`>= m`: a box row).
+    #[inline(always)]
+    pub(super) fn dual_swap<const N: usize>(&mut self, pos: usize, q: usize) -> usize {
+        let m = self.m;
+        let e = self.basis[pos];
+        let beta = self.beta[pos];
+        if e < m {
+            let bl = &mut self.blocks[e / LANES];
+            bl.gate[e % LANES] = self.rows[e].norm;
+            bl.dual_scale[e % LANES] = self.rows[e].dual_weight;
+        }
+        self.update_inverse::<N>(pos, beta);
+        let theta = self.y[pos] / beta;
+        for (yj, &bj) in self.y.iter_mut().zip(&self.beta) {
+            *yj -= theta * bj;
+        }
+        self.y[pos] = theta;
+        self.basis[pos] = q;
+        self.pos_sign[pos] = 1.0;
+        let bl = &mut self.blocks[q / LANES];
+        bl.gate[q % LANES] = f64::INFINITY;
+        bl.dual_scale[q % LANES] = 0.0;
+        e
+    }
+
     /// The dual simplex loop of [`dual_run`](Self::dual_run), specialised for `n == N`.
     #[inline(always)]
-    fn dual_iterate<const N: usize>(&mut self, p: &Problem<'_>) -> bool {
+    pub(super) fn dual_iterate<const N: usize>(&mut self, p: &Problem<'_>) -> bool {
         let (n, m) = (self.n, self.m);
         let threshold = OPTIMALITY_TOL * norm(p.c);
         let limit = ITERATION_LIMIT_BASE + ITERATION_LIMIT_PER_DIM * (m + n);
-        let mut box_rows = n;
+        // Every position of the cold start; those the warm start's crash left.
+        let mut box_rows = self.basis.iter().filter(|&&e| e >= m).count();
         let mut bland = false;
         let mut degenerate_run = 0;
         let mut since_refactor = 0;
@@ -280,27 +311,9 @@ impl Core {
             }
             axpy_n::<N>(-tau, &self.u, &mut self.x);
             self.pending = tau;
-            if e < m {
-                let bl = &mut self.blocks[e / LANES];
-                bl.gate[e % LANES] = self.rows[e].norm;
-                bl.dual_scale[e % LANES] = self.rows[e].dual_weight;
-            } else {
+            if self.dual_swap::<N>(pos, q) >= m {
                 box_rows -= 1;
             }
-            // M^-1 with the betas (a_q . col_j) of the ratio test; then the multipliers:
-            // c = sum_j y_j M_j and a_q = sum_j beta_j M_j give y_pos' = y_pos / beta_pos
-            // and y_j' = y_j - y_pos' beta_j.
-            self.update_inverse::<N>(pos, beta);
-            let theta = self.y[pos] / beta;
-            for (yj, &bj) in self.y.iter_mut().zip(&self.beta) {
-                *yj -= theta * bj;
-            }
-            self.y[pos] = theta;
-            self.basis[pos] = q;
-            self.pos_sign[pos] = 1.0;
-            let bl = &mut self.blocks[qb];
-            bl.gate[ql] = f64::INFINITY;
-            bl.dual_scale[ql] = 0.0;
 
             since_refactor += 1;
             if since_refactor >= REFACTOR_INTERVAL {

@@ -407,7 +407,14 @@ impl Core {
                 self.minv.swap(i * n + j, j * n + i);
             }
         }
-        // x = M^-1 r = sum_p r_p col_p, r_p = b_e for rows, the pinned value for pseudo rows.
+        self.basis_point(p);
+        true
+    }
+
+    /// `x = M^-1 r = sum_p r_p col_p` with `r_p = b_e` for a row and the pinned value
+    /// `x_k` for a pseudo row; the slacks follow in the next pass.
+    pub(super) fn basis_point(&mut self, p: &Problem<'_>) {
+        let (n, m) = (self.n, self.m);
         for pos in 0..n {
             let e = self.basis[pos];
             self.v[pos] = if e < m { p.b[e] } else { self.x[e - m] };
@@ -420,7 +427,6 @@ impl Core {
         }
         self.fresh = true;
         self.pending = 0.0;
-        true
     }
 
     /// Refactorises, or restarts from `M = I` at the current point when the basis has

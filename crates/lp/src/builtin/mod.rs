@@ -22,6 +22,20 @@
 //! Both end at a basis of `n` active rows whose multipliers are the duals, polished by
 //! one step of iterative refinement.
 //!
+//! # Warm starts
+//!
+//! [`LpSolver::solve_from`] takes rows expected in the optimal basis and, optionally, a
+//! point near the optimum ([`WarmStart`]), typically from a neighbouring LP (the closure
+//! crate maps one grasp's optimal basis and facet to a grasp with one finger moved). With
+//! a point, and once the start rows are made active there, if every row holds, the primal
+//! simplex runs from that basis (`Core::primal_from`). Otherwise, when `b >= 0`, the dual
+//! simplex starts from its box start with the start rows pivoted in first, each leaving
+//! position chosen by the dual ratio test so that every multiplier stays `>= 0`
+//! (`Core::dual_run_from`). Either run ends under the same checks as a cold one, and
+//! anything a warm run cannot certify goes to the cold path, so a warm answer is a cold
+//! answer up to rounding: the same status, the same value, duals that certify it.
+//! [`BuiltinWorkspace::warm_started`] says whether the warm run answered.
+//!
 //! # The primal simplex
 //!
 //! A primal revised simplex on
@@ -99,8 +113,11 @@
 mod dual;
 mod kernels;
 mod primal;
+mod warm;
 
-use crate::{DenseLp, LpError, LpSolver, LpStatus, Solution};
+pub use warm::WARM_INDEPENDENCE_TOL;
+
+use crate::{DenseLp, LpError, LpSolver, LpStatus, Solution, WarmStart};
 use kernels::{dot, norm, reset_vec, row_norm, Block, RowState, LANES};
 
 /// A pivot `a_i . d` is usable only when `a_i . d > PIVOT_TOL * ||a_i|| * ||d||`, i.e. the
@@ -212,9 +229,18 @@ pub struct BuiltinWorkspace {
     p1_c: Vec<f64>,
     iterations: usize,
     method: Method,
+    warm: bool,
 }
 
 impl BuiltinWorkspace {
+    /// Whether the last answer came from the warm start of
+    /// [`LpSolver::solve_from`] (the dual simplex from the given rows); `false` after a
+    /// cold solve, and when the start could not be used (no usable rows, some `b_i < 0`,
+    /// or a warm run that handed over to the cold methods).
+    pub fn warm_started(&self) -> bool {
+        self.warm
+    }
+
     /// Simplex iterations (pivots plus the final unbounded step, both phases, and those
     /// of a dual run that handed over) of the last solve.
     pub fn iterations(&self) -> usize {
@@ -291,6 +317,8 @@ struct Core {
     dual_cos: Vec<f64>,
     /// Per basis position, `beta_p = a_q . M^-1 e_p` of the entering row `q`.
     beta: Vec<f64>,
+    /// Dual simplex: the box half-width `R` of the last start.
+    box_r: f64,
     iterations: usize,
 }
 
@@ -304,13 +332,27 @@ macro_rules! builtin_solver {
                 $name
             }
 
+            fn warm_starts(&self) -> bool {
+                true
+            }
+
             fn solve(
                 &self,
                 lp: &DenseLp<'_>,
                 ws: &mut BuiltinWorkspace,
                 out: &mut Solution,
             ) -> Result<(), LpError> {
-                solve(lp, ws, out, $choice)
+                solve(lp, WarmStart::NONE, ws, out, $choice)
+            }
+
+            fn solve_from(
+                &self,
+                lp: &DenseLp<'_>,
+                start: WarmStart<'_>,
+                ws: &mut BuiltinWorkspace,
+                out: &mut Solution,
+            ) -> Result<(), LpError> {
+                solve(lp, start, ws, out, $choice)
             }
         }
     };
@@ -328,16 +370,17 @@ builtin_solver!(BuiltinPrimal, "builtin-primal", Choice::Primal);
 /// so their answers agree bit for bit; a unit test checks that.
 fn solve(
     lp: &DenseLp<'_>,
+    start: WarmStart<'_>,
     ws: &mut BuiltinWorkspace,
     out: &mut Solution,
     choice: Choice,
 ) -> Result<(), LpError> {
     #[cfg(feature = "simd")]
     {
-        solve_on(pulp::Arch::new(), lp, ws, out, choice)
+        solve_on(pulp::Arch::new(), lp, start, ws, out, choice)
     }
     #[cfg(not(feature = "simd"))]
-    solve_inner(lp, ws, out, choice)
+    solve_inner(lp, start, ws, out, choice)
 }
 
 /// [`solve`] on the given instruction set.
@@ -345,12 +388,14 @@ fn solve(
 fn solve_on(
     arch: pulp::Arch,
     lp: &DenseLp<'_>,
+    start: WarmStart<'_>,
     ws: &mut BuiltinWorkspace,
     out: &mut Solution,
     choice: Choice,
 ) -> Result<(), LpError> {
     struct Op<'a, 'b> {
         lp: &'a DenseLp<'b>,
+        start: WarmStart<'a>,
         ws: &'a mut BuiltinWorkspace,
         out: &'a mut Solution,
         choice: Choice,
@@ -362,11 +407,12 @@ fn solve_on(
         // all of it is compiled with them.
         #[inline(always)]
         fn with_simd<S: pulp::Simd>(self, _: S) -> Self::Output {
-            solve_inner(self.lp, self.ws, self.out, self.choice)
+            solve_inner(self.lp, self.start, self.ws, self.out, self.choice)
         }
     }
     arch.dispatch(Op {
         lp,
+        start,
         ws,
         out,
         choice,
@@ -376,6 +422,7 @@ fn solve_on(
 #[inline(always)]
 fn solve_inner(
     lp: &DenseLp<'_>,
+    start: WarmStart<'_>,
     ws: &mut BuiltinWorkspace,
     out: &mut Solution,
     choice: Choice,
@@ -391,8 +438,10 @@ fn solve_inner(
         p1_c,
         iterations,
         method,
+        warm,
     } = ws;
     *method = Method::Primal;
+    *warm = false;
     core.iterations = 0;
     reset_vec(&mut core.x, n, 0.0);
 
@@ -453,7 +502,19 @@ fn solve_inner(
         Choice::Primal => false,
         Choice::Dual => true,
     };
-    let outcome = if !phase1 && dual && core.dual_run(&phase2) {
+    let warm_primal = if phase1 {
+        None
+    } else {
+        core.primal_from(&phase2, start)
+    };
+    let outcome = if let Some(outcome) = warm_primal {
+        *warm = true;
+        outcome
+    } else if !phase1 && !start.rows.is_empty() && core.dual_run_from(&phase2, start) {
+        *method = Method::Dual;
+        *warm = true;
+        Ok(Outcome::Optimal)
+    } else if !phase1 && dual && core.dual_run(&phase2) {
         *method = Method::Dual;
         Ok(Outcome::Optimal)
     } else {
@@ -475,6 +536,7 @@ fn solve_inner(
             for (pos, &e) in core.basis.iter().enumerate() {
                 if e < m {
                     out.duals[e] = core.y[pos].max(0.0);
+                    out.basis.push(e);
                 }
             }
         }
@@ -601,7 +663,7 @@ mod tests {
             for choice in [Choice::Auto, Choice::Primal, Choice::Dual] {
                 let archs = [pulp::Arch::new(), pulp::Arch::Scalar];
                 for ((arch, ws), out) in archs.into_iter().zip(&mut ws).zip(&mut out) {
-                    solve_on(arch, &lp, ws, out, choice).unwrap();
+                    solve_on(arch, &lp, WarmStart::NONE, ws, out, choice).unwrap();
                 }
                 let bits = |s: &Solution| {
                     let v: Vec<u64> = s.x.iter().chain(&s.duals).map(|v| v.to_bits()).collect();

@@ -167,7 +167,7 @@ impl Core {
 
     /// The simplex loop, specialised for `n == N` (or any `n` when `N == 0`).
     #[inline(always)]
-    fn iterate<const N: usize>(&mut self, p: &Problem<'_>) -> Result<Outcome, LpError> {
+    pub(super) fn iterate<const N: usize>(&mut self, p: &Problem<'_>) -> Result<Outcome, LpError> {
         let (n, m) = (self.n, self.m);
         let threshold = OPTIMALITY_TOL * norm(p.c);
         let limit = ITERATION_LIMIT_BASE + ITERATION_LIMIT_PER_DIM * (m + n);
