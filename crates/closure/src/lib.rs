@@ -136,7 +136,7 @@ mod tester;
 mod verify;
 
 pub use fcgrasp_wrench::Wrench;
-pub use tester::ClosureTester;
+pub use tester::{ClosureTester, LpStart};
 pub use verify::{verify, VerifyError};
 
 /// The numerical rank of the wrenches' span, exactly as the test computes it: the number

@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use fcgrasp_lp::{DenseLp, LpSolver, LpStatus, Solution};
+use fcgrasp_lp::{DenseLp, LpSolver, LpStatus, Solution, WarmStart};
 use fcgrasp_wrench::WrenchTable;
 
 use crate::linalg::{self, dot, norm, Lu7, Mat6, Nnls};
@@ -73,6 +73,44 @@ pub struct ClosureTester<S: LpSolver> {
     active: Vec<Wrench>,
     active_idx: Vec<usize>,
     y: Vec<f64>,
+    /// The scale `s` and scaled centroid `s P` of the last LP, for [`ClosureTester::lp_start`].
+    last_frame: (f64, Wrench),
+    /// The warm-start point of the LP being built.
+    point: Wrench,
+}
+
+/// Where a grasp's ray-shooting LP ended, to start a neighbouring grasp's LP from
+/// ([`ClosureTester::summary_from`]): the optimal basis and the optimal facet.
+///
+/// The facet is kept as the hyperplane `h . w = g` in the wrenches' own units, which does
+/// not depend on the centroid or the scale of the LP it came from; the next LP maps it to
+/// its own coordinates (`x = h / (s' (g - P' . h))` for its scale `s'` and scaled centroid
+/// `s' P'`, when `P'` lies strictly on the inner side). A start is a hint: it changes
+/// where the simplex begins, never what it certifies.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LpStart {
+    /// Indices into the tested wrenches of the optimal basis's rows (at most 6).
+    pub rows: Vec<usize>,
+    /// `(h, g)`, when the LP was optimal with `1 + P . x > 0`.
+    facet: Option<(Wrench, f64)>,
+}
+
+impl LpStart {
+    /// A start from rows only.
+    pub fn from_rows(rows: Vec<usize>) -> Self {
+        LpStart { rows, facet: None }
+    }
+
+    /// Keeps the rows for which `keep` holds, such as those of the fingers that did not
+    /// move, renumbered by the caller where the wrench order changes (the facet stays).
+    pub fn retain(&mut self, keep: impl FnMut(&usize) -> bool) {
+        self.rows.retain(keep);
+    }
+
+    /// Whether it has a facet as well as rows.
+    pub fn has_facet(&self) -> bool {
+        self.facet.is_some()
+    }
 }
 
 impl<S: LpSolver> fmt::Debug for ClosureTester<S> {
@@ -260,6 +298,8 @@ impl<S: LpSolver> ClosureTester<S> {
             active: Vec::new(),
             active_idx: Vec::new(),
             y: Vec::new(),
+            last_frame: (1.0, [0.0; 6]),
+            point: [0.0; 6],
         }
     }
 
@@ -275,6 +315,7 @@ impl<S: LpSolver> ClosureTester<S> {
 
     /// Tests the wrenches `w_1 .. w_k` and returns the certified [`Verdict`].
     pub fn test(&mut self, wrenches: &[Wrench]) -> Result<Verdict, ClosureError> {
+        self.sol.basis.clear();
         let tol = self.options.tolerances;
         let prep = prepare(wrenches, &tol)?;
         if prep.p == [0.0; 6] {
@@ -285,7 +326,7 @@ impl<S: LpSolver> ClosureTester<S> {
                 return Ok(v);
             }
         }
-        let ray = self.shoot(wrenches, &prep)?;
+        let ray = self.shoot(wrenches, &prep, &LpStart::default())?;
         self.lp_verdict(wrenches, &prep, ray)
     }
 
@@ -294,6 +335,20 @@ impl<S: LpSolver> ClosureTester<S> {
     /// [`test`](Self::test) except where `test` finds no certificate for a form-closure
     /// claim (crate docs, *Degenerate cases*).
     pub fn summary(&mut self, wrenches: &[Wrench]) -> Result<Summary, ClosureError> {
+        self.summary_from(wrenches, &LpStart::default())
+    }
+
+    /// [`summary`](Self::summary) with the LP warm-started from `start`, typically the
+    /// [`lp_start`](Self::lp_start) of a neighbouring grasp's test with the rows of the
+    /// fingers that moved left out. The start changes where the simplex begins, not what
+    /// it certifies: the answer is `summary`'s up to the LP's tolerances, whatever the
+    /// start (backends without warm starts ignore it).
+    pub fn summary_from(
+        &mut self,
+        wrenches: &[Wrench],
+        start: &LpStart,
+    ) -> Result<Summary, ClosureError> {
+        self.sol.basis.clear();
         let tol = self.options.tolerances;
         let prep = prepare(wrenches, &tol)?;
         if prep.p == [0.0; 6] {
@@ -306,8 +361,33 @@ impl<S: LpSolver> ClosureTester<S> {
                 return Ok(summary_of(&prep, Ray::Optimal { z }, &tol));
             }
         }
-        let ray = self.shoot(wrenches, &prep)?;
+        let ray = self.shoot(wrenches, &prep, start)?;
         Ok(summary_of(&prep, ray, &tol))
+    }
+
+    /// The wrenches (indices into the last tested set) of the last LP's optimal basis:
+    /// its active rows, at most 6. Empty when the last test answered without an LP (the
+    /// 7-wrench fast path, `P = O`), the LP was unbounded, or the backend reports no basis
+    /// ([`LpSolver::warm_starts`]).
+    pub fn basis(&self) -> &[usize] {
+        &self.sol.basis
+    }
+
+    /// Where the last LP ended, as a start for a neighbour's ([`summary_from`](Self::summary_from)):
+    /// its [`basis`](Self::basis) and, when it was optimal, its facet.
+    pub fn lp_start(&self) -> LpStart {
+        let (s, p) = self.last_frame;
+        let facet = match (self.sol.status, <&Wrench>::try_from(self.sol.x.as_slice())) {
+            (LpStatus::Optimal, Ok(x)) if !self.sol.basis.is_empty() => {
+                let g = 1.0 + dot(&p, x);
+                (g > 0.0 && g.is_finite()).then(|| (x.map(|v| v * s), g))
+            }
+            _ => None,
+        };
+        LpStart {
+            rows: self.sol.basis.clone(),
+            facet,
+        }
     }
 
     /// [`summary`](Self::summary), and where it says form-closure also the certified
@@ -319,6 +399,7 @@ impl<S: LpSolver> ClosureTester<S> {
         &mut self,
         wrenches: &[Wrench],
     ) -> Result<(Summary, Option<Verdict>), ClosureError> {
+        self.sol.basis.clear();
         let tol = self.options.tolerances;
         let prep = prepare(wrenches, &tol)?;
         if prep.p == [0.0; 6] {
@@ -343,7 +424,7 @@ impl<S: LpSolver> ClosureTester<S> {
                 fast = Some(sum);
             }
         }
-        let ray = self.shoot(wrenches, &prep)?;
+        let ray = self.shoot(wrenches, &prep, &LpStart::default())?;
         let sum = fast.unwrap_or_else(|| summary_of(&prep, ray, &tol));
         if !sum.form_closure {
             return Ok((sum, None));
@@ -395,7 +476,26 @@ impl<S: LpSolver> ClosureTester<S> {
 
     /// Builds and solves the ray-shooting LP in scaled units:
     /// `max -P.x s.t. (w_i - P).x <= 1`.
-    fn shoot(&mut self, wrenches: &[Wrench], prep: &Prepared) -> Result<Ray, ClosureError> {
+    fn shoot(
+        &mut self,
+        wrenches: &[Wrench],
+        prep: &Prepared,
+        start: &LpStart,
+    ) -> Result<Ray, ClosureError> {
+        self.last_frame = (prep.s, prep.p);
+        // The start's facet in this LP's coordinates: x = h / (s (g - P.h / s)).
+        let point = start.facet.and_then(|(h, g)| {
+            let d = prep.s * g - dot(&prep.p, &h);
+            let x = h.map(|v| v / d);
+            (d > 0.0 && x.iter().all(|v| v.is_finite())).then_some(x)
+        });
+        if let Some(x) = point {
+            self.point = x;
+        }
+        let warm = WarmStart {
+            rows: &start.rows,
+            point: point.is_some().then_some(&self.point[..]),
+        };
         let backend = self.solver.name();
         self.rows.clear();
         for w in wrenches {
@@ -406,7 +506,8 @@ impl<S: LpSolver> ClosureTester<S> {
         self.rhs.resize(prep.k, 1.0);
         let t = prep.p.map(|x| -x);
         let lp = DenseLp::new(&t, &self.rows, &self.rhs)?;
-        self.solver.solve(&lp, &mut self.ws, &mut self.sol)?;
+        self.solver
+            .solve_from(&lp, warm, &mut self.ws, &mut self.sol)?;
         match self.sol.status {
             LpStatus::Optimal => {
                 let x: &Wrench =

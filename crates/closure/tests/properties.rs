@@ -29,7 +29,7 @@ mod oracles;
 
 use std::cell::RefCell;
 
-use fcgrasp_closure::{screen, verify, ClosureOptions, ClosureTester, Tolerances, Wrench};
+use fcgrasp_closure::{screen, verify, ClosureOptions, ClosureTester, LpStart, Tolerances, Wrench};
 use fcgrasp_lp::{AnySolver, Backend};
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use oracles::{exact_seven, lp_margin, sigma_ratio};
@@ -589,4 +589,121 @@ fn oracles_agree_on_known_simplices() {
     }
     assert_eq!(sigma_ratio(&flat), 0.0);
     assert!(!exact_seven(&flat).form_closure);
+}
+
+/// Every kind, degenerate ones included.
+const KINDS_ALL: &[Kind] = &[
+    Kind::Uniform7,
+    Kind::Planted7,
+    Kind::NearBoundary7,
+    Kind::DuplicateIn7,
+    Kind::Contacts7,
+    Kind::PlantedK,
+    Kind::ShiftedK,
+    Kind::ContactsK,
+    Kind::Frictional,
+    Kind::NearRank,
+    Kind::ZeroedCoordinates,
+    Kind::Sphere,
+    Kind::Cylinder,
+    Kind::Duplicated,
+];
+
+/// Warm starts change where the simplex begins, never the answer: on random neighbour
+/// pairs (a case, then the same case with a run of its wrenches replaced by another
+/// case's of the same kind, as when a finger moves), `summary_from` with the first LP's
+/// basis (the replaced rows left out, or all of it, or garbage) gives `summary`'s verdict,
+/// rank and `||PQ||`. The fast path is off so that every test is an LP.
+#[test]
+fn warm_starts_agree_with_cold_starts_on_neighbour_pairs() {
+    let config = Config {
+        cases: 1500,
+        rng_seed: RngSeed::Fixed(31),
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let options = ClosureOptions {
+        fast_path: false,
+        ..ClosureOptions::default()
+    };
+    let tester = || ClosureTester::with_options(fcgrasp_lp::Builtin, options);
+    let state = RefCell::new((tester(), tester(), [0usize; 3]));
+    let strategy = (0..KINDS_ALL.len(), any::<u64>(), 0..3usize, 0..3usize);
+    let mut runner = TestRunner::new(config);
+    let result = runner.run(&strategy, |(kind, seed, scale, hint)| {
+        let kind = KINDS_ALL[kind];
+        let factor = [1.0, 1e-6, 1e6][scale];
+        let first: Vec<Wrench> = generate(kind, seed)
+            .wrenches
+            .iter()
+            .map(|w| w.map(|x| x * factor))
+            .collect();
+        let other = generate(kind, seed ^ 0x5eed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let len = rng.random_range(1..=first.len().min(20));
+        let at = rng.random_range(0..=first.len() - len);
+        let mut second = first.clone();
+        for (i, w) in second.iter_mut().skip(at).take(len).enumerate() {
+            *w = other.wrenches[(at + i) % other.wrenches.len()].map(|x| x * factor);
+        }
+        let mut guard = state.borrow_mut();
+        let (cold, warm, counts) = &mut *guard;
+        cold.summary(&first)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut start = cold.lp_start();
+        prop_assert_eq!(&start.rows[..], cold.basis());
+        match hint {
+            0 => start.retain(|e| !(at..at + len).contains(e)),
+            1 => {}
+            // Out of range, repeated, and arbitrary rows.
+            _ => {
+                start =
+                    LpStart::from_rows(vec![usize::MAX, 0, 0, second.len(), at, second.len() - 1])
+            }
+        }
+        let a = cold
+            .summary(&second)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let b = warm
+            .summary_from(&second, &start)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        counts[0] += 1;
+        counts[1] += usize::from(a.form_closure);
+        counts[2] += usize::from(!warm.basis().is_empty());
+        let close = match (a.pq, b.pq) {
+            (Some(x), Some(y)) => (x - y).abs() <= PQ_AGREEMENT_BUILTIN * x.abs().max(a.po),
+            (x, y) => x == y,
+        };
+        prop_assert!(
+            close,
+            "{kind:?} seed {seed}: ||PQ|| {:?} cold, {:?} warm",
+            a.pq,
+            b.pq
+        );
+        prop_assert_eq!(a.rank, b.rank);
+        prop_assert!((a.po - b.po).abs() <= 1e-12 * a.po.abs());
+        // The verdict compares ||PQ|| with ||PO||; two values this close differ only on
+        // the boundary.
+        if a.form_closure != b.form_closure {
+            let pq = a.pq.unwrap_or(f64::INFINITY);
+            prop_assert!(
+                (pq - a.po).abs() <= 1e-6 * a.po,
+                "{kind:?} seed {seed}: the verdicts differ off the boundary"
+            );
+        }
+        Ok(())
+    });
+    let (_, _, counts) = state.into_inner();
+    eprintln!("warm starts: {counts:?} (cases, form-closure, warm answers with a basis)");
+    if let Err(e) = result {
+        panic!("warm starts: {e}");
+    }
+    assert!(
+        counts[1] * 20 >= counts[0],
+        "too few form-closure cases: {counts:?}"
+    );
+    assert!(
+        counts[2] * 2 >= counts[0],
+        "too few bounded LPs: {counts:?}"
+    );
 }
