@@ -22,7 +22,7 @@ use crate::seed::start_seed;
 pub use crate::initial::{check_grasp, check_points, initial_grasp, DRAWS_PER_FINGER};
 pub use crate::options::{
     Cancel, Move, Neighborhood, Par, Problem, SearchError, SearchOptions, SearchResult, Status,
-    TraceStep, DEFAULT_MAX_ITERATIONS, LP_WORK, PAR_MIN_WORK,
+    TraceStep, DEFAULT_MAX_ITERATIONS, LP_WORK, PAR_MIN_TESTS, PAR_MIN_WORK,
 };
 
 /// Per-thread scratch: a closure tester and a grasp buffer.
@@ -342,13 +342,15 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         }
     }
 
-    fn go_parallel<H: Heuristic>(&self, options: &SearchOptions, heuristic: &H) -> bool {
-        let unit = if heuristic.needs_closure_test() {
-            LP_WORK
+    /// Whether `count` candidates of this step go parallel: at least [`PAR_MIN_TESTS`]
+    /// closure tests, or [`PAR_MIN_WORK`] `||PO||` evaluations without tests.
+    fn go_parallel<H: Heuristic>(options: &SearchOptions, heuristic: &H, count: usize) -> bool {
+        let enough = if heuristic.needs_closure_test() {
+            count >= PAR_MIN_TESTS
         } else {
-            1
+            count >= PAR_MIN_WORK
         };
-        options.par == Par::Rayon && self.candidates.len().saturating_mul(unit) >= PAR_MIN_WORK
+        options.par == Par::Rayon && enough
     }
 
     /// The best candidate by (index, finger, point) among those `accept` takes, or None;
@@ -405,9 +407,10 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             };
             Ok(accept(&c).then_some(c))
         };
-        let parallel = self.go_parallel(options, heuristic);
+        let parallel = Self::go_parallel(options, heuristic, self.candidates.len());
+        // Each batch of the branch and bound decides for itself.
         let run = |cands: &[(u32, u32)]| -> Result<Option<Scored>, SearchError> {
-            if parallel {
+            if Self::go_parallel(options, heuristic, cands.len()) {
                 cands
                     .par_iter()
                     .map(eval)
@@ -422,30 +425,38 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         };
         // Branch and bound: each candidate's bound from its wrenches, without a test (None
         // when the heuristic has no bound, or none is needed).
+        // The bounds are as costly as a fifth of the tests on 5 x 20, so they are computed
+        // in parallel too when the step is (in candidate order either way).
         let ranked: Option<Vec<(f64, u32, u32)>> = if needs_lp {
-            let mut ranked = Vec::with_capacity(self.candidates.len());
-            let mut trial = grasp.to_vec();
-            let mut wrenches = Vec::new();
-            let mut bounded = true;
-            for &(f, p) in &self.candidates {
+            let hints = &self.hints;
+            let bound = |(trial, wrenches): &mut (Vec<usize>, Vec<Wrench>),
+                         &(f, p): &(u32, u32)|
+             -> Option<Option<(f64, u32, u32)>> {
                 let (fu, pu) = (f as usize, p as usize);
                 let mut s = *sum;
                 sub_into(&mut s, table.sum(grasp[fu]));
                 add_into(&mut s, table.sum(pu));
                 let centroid = s.map(|v| v / k);
                 trial[fu] = pu;
-                table.gather(&trial, &mut wrenches);
+                table.gather(trial, wrenches);
                 trial[fu] = grasp[fu];
                 let po = centroid_norm(&s, k);
-                let Some(lb) = heuristic.lower_bound(po, &centroid, &wrenches, &self.hints) else {
-                    bounded = false;
-                    break;
-                };
-                if improves(lb, cutoff) {
-                    ranked.push((lb, f, p));
-                }
-            }
-            bounded.then_some(ranked)
+                let lb = heuristic.lower_bound(po, &centroid, wrenches, hints)?;
+                Some(improves(lb, cutoff).then_some((lb, f, p)))
+            };
+            let bounds: Option<Vec<Option<(f64, u32, u32)>>> = if parallel {
+                self.candidates
+                    .par_iter()
+                    .map_init(|| (grasp.to_vec(), Vec::new()), bound)
+                    .collect()
+            } else {
+                let mut buffers = (grasp.to_vec(), Vec::new());
+                self.candidates
+                    .iter()
+                    .map(|c| bound(&mut buffers, c))
+                    .collect()
+            };
+            bounds.map(|b| b.into_iter().flatten().collect())
         } else {
             None
         };
