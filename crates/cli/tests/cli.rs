@@ -2034,3 +2034,43 @@ fn a_viewpoint_orients_a_single_view() {
         assert!(toward >= 0.0, "{p} {m}");
     }
 }
+
+/// Entries of one file share its parsed mesh (the batch's cache), yet each is the plan
+/// `plan --json` gives with its own options: other seeds, resampling and centre of mass.
+#[test]
+fn batch_entries_of_one_file_plan_as_plan_does() {
+    let f = Files::new();
+    let object = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/objects/airfoil.ply");
+    let file = f.path("airfoil.ply");
+    std::fs::copy(&object, &file).unwrap();
+    let runs: [&[&str]; 3] = [
+        &["--friction", "0.5", "--seed", "1"],
+        &["--friction", "0.5", "--seed", "2", "--resample", "400"],
+        &["--friction", "0.3", "--com", "points", "--fingers", "4"],
+    ];
+    let manifest = f.write(
+        "one-file.jsonl",
+        &format!(
+            "{{\"object\": {0:?}, \"friction\": 0.5, \"seed\": 1, \"no_trace\": true}}\n\
+             {{\"object\": {0:?}, \"friction\": 0.5, \"seed\": 2, \"resample\": 400, \"no_trace\": true}}\n\
+             {{\"object\": {0:?}, \"friction\": 0.3, \"com\": \"points\", \"fingers\": 4, \"no_trace\": true}}\n",
+            file
+        ),
+    );
+    let out = f.path("one-file-out.jsonl");
+    let (code, _, err) = fcgrasp(&["batch", &manifest, "--out", &out]);
+    assert_eq!(code, 0, "{err}");
+    let lines = result_lines(Path::new(&out));
+    assert_eq!(lines.len(), 3);
+    for (line, extra) in lines.iter().zip(runs) {
+        let mut args = vec!["plan", file.as_str()];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--no-trace", "--json"]);
+        let mut direct = json(&args);
+        let mut planned = line["plan"].clone();
+        assert!(planned.is_object(), "{line}");
+        null_timings(&mut planned);
+        null_timings(&mut direct);
+        assert_eq!(planned, direct, "{extra:?}");
+    }
+}

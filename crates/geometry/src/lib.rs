@@ -47,8 +47,8 @@ pub use error::{GeometryError, GeometryErrorKind};
 pub use filter::{FeasibilityFilter, GraspFilter, NoFilter};
 pub use io::{read_mesh, write_ply, write_ply_to, Format, MeshFile};
 pub use load::{
-    from_mesh, from_views, load, load_views, LoadOptions, Loaded, NeighborChoice, Resample, View,
-    Viewpoint, DEFAULT_KNN,
+    from_file, from_mesh, from_views, load, load_views, LoadOptions, Loaded, NeighborChoice,
+    Resample, View, Viewpoint, DEFAULT_KNN,
 };
 pub use math::Vec3;
 pub use mesh::Mesh;

@@ -170,9 +170,16 @@ pub struct View {
     pub viewpoint: Vec3,
 }
 
-/// Reads the file at `path` ([`io::read_mesh`]) and builds the point set ([`from_mesh`]).
+/// Reads the file at `path` ([`io::read_mesh`]) and builds the point set ([`from_file`]).
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
-    let file = io::read_mesh(path)?;
+    from_file(io::read_mesh(path)?, opts)
+}
+
+/// Builds the point set of a file already read ([`io::read_mesh`]): [`from_mesh`], with the
+/// file's own viewpoint for [`Viewpoint::File`] and its merge counts and format in the
+/// [`Loaded`]. A caller that loads one file under many options (a batch of plans) reads it
+/// once and builds from a copy each time.
+pub fn from_file(file: io::MeshFile, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
     let mut opts = *opts;
     if opts.viewpoint == Some(Viewpoint::File) {
         let v = file.viewpoint.ok_or(GeometryErrorKind::NoViewpoint)?;

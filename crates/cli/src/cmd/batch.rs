@@ -23,6 +23,10 @@ use fcgrasp::geometry::io::read_file_bounded;
 use crate::cmd::plan;
 use crate::exit::{self, bad};
 
+mod cache;
+
+use cache::MeshCache;
+
 /// The help's examples.
 pub const EXAMPLES: &str = "Examples:\n  \
     fcgrasp batch manifest.jsonl --out results.jsonl\n  \
@@ -157,7 +161,7 @@ fn entry_words(m: &Map<String, Value>) -> Result<Vec<String>, String> {
 
 /// Plans one entry: the plan's JSON (fields in `plan --json`'s order), or the error as
 /// one line.
-fn plan_entry(entry: &Entry) -> Result<String, String> {
+fn plan_entry(entry: &Entry, cache: &MeshCache) -> Result<String, String> {
     let m = entry.value.as_ref().map_err(Clone::clone)?;
     let words = entry_words(m)?;
     let args = EntryArgs::try_parse_from(words).map_err(|e| {
@@ -167,7 +171,7 @@ fn plan_entry(entry: &Entry) -> Result<String, String> {
     })?;
     let a = args.plan;
     let run = || -> anyhow::Result<String> {
-        let (_, loaded) = a.object.load()?;
+        let loaded = cache.load(&a.object)?;
         // SIGINT ends the search too, even without a time limit (three SIGINTs were
         // ignored by an entry with `"time_limit": 0`); such a result is not written.
         let p = plan::planner(&a, loaded.set)?
@@ -357,6 +361,7 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
         );
     }
     let out = Mutex::new(file);
+    let cache = MeshCache::default();
     let next = AtomicUsize::new(0);
     let (ok, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let write_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
@@ -372,7 +377,7 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
             entry.object(),
             entry.key
         );
-        let planned = plan_entry(entry);
+        let planned = plan_entry(entry, &cache);
         if INTERRUPTED.load(Ordering::SeqCst) {
             // Cut short by the signal: the entry is left for the rerun.
             break;
