@@ -32,6 +32,9 @@ const PATCH_TARGET: f64 = 50e-3;
 /// Issue 4's target for the parallel speed-up of case (b) on 2 cores.
 const PAR_TARGET: f64 = 1.5;
 
+/// Issue 20's target for the same case.
+const PAR_TARGET_WARM: f64 = 1.7;
+
 /// Random sampling gives up after this many grasps.
 const SAMPLING_CAP: u64 = 2_000_000;
 
@@ -179,11 +182,13 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
         let (par, _) =
             pool.install(|| step_time(m, set, table, fingers, h, &par_options, seeds))?;
         if h == HeuristicKind::PoMinusPq && hood == Neighborhood::Cell {
+            let r = seq.median / par.median;
             par_note = format!(
-                "Target of issue 4 for (b): parallel at least {PAR_TARGET} times faster on 2 \
-                 cores; measured {:.3} with the cell neighbourhood ({}).",
-                seq.median / par.median,
-                met(seq.median / par.median >= PAR_TARGET)
+                "Targets for (b) with the cell neighbourhood, parallel against sequential on \
+                 2 cores: at least {PAR_TARGET} times faster (issue 4; {}), at least \
+                 {PAR_TARGET_WARM} (issue 20; {}); measured {r:.3}.",
+                met(r >= PAR_TARGET),
+                met(r >= PAR_TARGET_WARM)
             );
         }
         tbl.row(vec![
@@ -200,12 +205,13 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
     s.para(&format!(
         "Total search time over total moves for a batch of seeded searches from random \
          initial grasps (`LocalSearch::run`, no trace); the rayon runs use `Par::Rayon` \
-         inside a 2-thread pool. `Par::Rayon` only splits a step whose work is at least \
-         `PAR_MIN_WORK` = {} units (one `||PO||` evaluation = 1, one closure test = \
-         `LP_WORK` = {}), so small steps run sequentially either way. The cell-neighbourhood \
-         po-pq case stops after {b_cap} moves per search. Speed-up = sequential / rayon.",
+         inside a 2-thread pool. `Par::Rayon` only splits a step of at least \
+         `PAR_MIN_WORK` = {} `||PO||` evaluations, or with closure tests a step (and each \
+         batch of its branch and bound) of at least `PAR_MIN_TESTS` = {} tests, so small \
+         steps run sequentially either way. The cell-neighbourhood po-pq case stops after \
+         {b_cap} moves per search. Speed-up = sequential / rayon.",
         fcgrasp_search::local::PAR_MIN_WORK,
-        fcgrasp_search::local::LP_WORK,
+        fcgrasp_search::local::PAR_MIN_TESTS,
     ));
     s.table(&tbl);
     s.para(&par_note);

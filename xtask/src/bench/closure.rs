@@ -3,10 +3,11 @@
 
 use std::hint::black_box;
 
-use fcgrasp_closure::{ClosureOptions, ClosureTester, Tolerances, Wrench};
+use fcgrasp_closure::{ClosureOptions, ClosureTester, LpStart, Tolerances, Wrench};
+use fcgrasp_geometry::PointSet;
 use fcgrasp_lp::{AnySolver, Backend, Builtin, BuiltinDual, BuiltinPrimal, LpSolver};
 use fcgrasp_wrench::{ContactModel, WrenchTable};
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::common::{frictional, met, object, random_grasp, table, CONE_EDGES, FIXTURE_SEED};
@@ -241,6 +242,9 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
     if !targets.is_empty() {
         s.para(&format!("Targets of issue 3: {}.", targets.join("; ")));
     }
+    let (warm_table, warm_note) = neighbour_tests(mode, &set, &tf)?;
+    s.table(&warm_table);
+    s.para(&warm_note);
     s.table(&rank_kernels(mode, &pools));
     s.para(
         "The rank decides form-closure before any LP (rank 6 is necessary), so it runs on \
@@ -252,6 +256,166 @@ pub fn closure(mode: &Mode) -> anyhow::Result<ClosureOut> {
          would. `disagreements` counts grasps whose rank differs from ours.",
     );
     Ok(ClosureOut { section: s, pools })
+}
+
+/// A neighbour pair: the moved grasp's wrenches, and the first grasp's LP start without
+/// the moved finger's rows (rows only, and rows with the facet).
+type Neighbour = (Vec<Wrench>, LpStart, LpStart);
+
+/// `POOL` neighbour pairs of `fingers`-contact grasps: a random grasp, then one finger
+/// moved to a random point (`graph: false`) or to a neighbour of its point in the graph
+/// (`graph: true`, a candidate of a graph-neighbourhood step).
+fn neighbour_pairs(
+    set: &PointSet,
+    table: &WrenchTable,
+    fingers: usize,
+    graph: bool,
+    rng: &mut ChaCha8Rng,
+) -> anyhow::Result<Vec<Neighbour>> {
+    let mut tester = ClosureTester::new(Builtin);
+    let mut g = Vec::new();
+    let mut out = Vec::with_capacity(POOL);
+    while out.len() < POOL {
+        random_grasp(table.len(), fingers, rng, &mut g);
+        let mut ws = Vec::new();
+        table.gather(&g, &mut ws);
+        tester.summary(&ws)?;
+        let f = rng.random_range(0..fingers);
+        let to = if graph {
+            let near = set.neighbors().of(g[f]);
+            if near.is_empty() {
+                continue;
+            }
+            near[rng.random_range(0..near.len())] as usize
+        } else {
+            rng.random_range(0..table.len())
+        };
+        if g.contains(&to) {
+            continue;
+        }
+        g[f] = to;
+        let mut facet = tester.lp_start();
+        facet.retain(|&e| e / CONE_EDGES != f);
+        let rows = LpStart::from_rows(facet.rows.clone());
+        table.gather(&g, &mut ws);
+        out.push((ws, rows, facet));
+    }
+    Ok(out)
+}
+
+/// Section 1's warm-start table: `ClosureTester::summary` against `summary_from` on
+/// neighbour pairs.
+fn neighbour_tests(
+    mode: &Mode,
+    set: &PointSet,
+    table: &WrenchTable,
+) -> anyhow::Result<(Table, String)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(0x0000_5eed_0a27);
+    let mut ratios = Vec::new();
+    let mut tbl = Table::new(&[
+        "case",
+        "neighbour",
+        "start",
+        "time per test",
+        "ratio to cold",
+        "verdicts differing from cold",
+    ]);
+    for (label, fingers) in [("b: 4 x 20", 4), ("c: 5 x 20", 5)] {
+        for graph in [true, false] {
+            let pairs = neighbour_pairs(set, table, fingers, graph, &mut rng)?;
+            let mut tester = ClosureTester::new(Builtin);
+            let cold: Vec<bool> = pairs
+                .iter()
+                .map(|(ws, _, _)| tester.summary(ws).map(|s| s.form_closure))
+                .collect::<Result<_, _>>()?;
+            let mut cold_median = f64::NAN;
+            for (which, name) in [
+                (0, "none (cold)"),
+                (1, "basis rows"),
+                (2, "basis rows and facet"),
+            ] {
+                let start = |p: &Neighbour| -> LpStart {
+                    match which {
+                        0 => LpStart::default(),
+                        1 => p.1.clone(),
+                        _ => p.2.clone(),
+                    }
+                };
+                let starts: Vec<LpStart> = pairs.iter().map(start).collect();
+                let mut differ = 0;
+                for ((p, st), &c) in pairs.iter().zip(&starts).zip(&cold) {
+                    differ += usize::from(tester.summary_from(&p.0, st)?.form_closure != c);
+                }
+                let mut i = 0;
+                let d = per_call(mode, || {
+                    i = (i + 1) % pairs.len();
+                    if let (Some(p), Some(st)) = (pairs.get(i), starts.get(i)) {
+                        let _ = black_box(
+                            tester
+                                .summary_from(black_box(&p.0), st)
+                                .map(|s| s.form_closure),
+                        );
+                    }
+                });
+                if which == 0 {
+                    cold_median = d.median;
+                } else {
+                    ratios.push(d.median / cold_median);
+                }
+                tbl.row(vec![
+                    label.to_string(),
+                    if graph {
+                        "graph neighbour"
+                    } else {
+                        "random point"
+                    }
+                    .to_string(),
+                    name.to_string(),
+                    d.show(),
+                    fmt_ratio(d.median, cold_median),
+                    differ.to_string(),
+                ]);
+            }
+        }
+    }
+    let note = format!(
+        "Warm starts (`ClosureTester::summary_from`, issue 20): {POOL} seeded neighbour pairs \
+         per row on `airfoil` (mu = {POOL_MU}, m = {CONE_EDGES}): a random grasp, then one \
+         finger moved to a neighbour of its point in the point graph (a candidate of a \
+         graph-neighbourhood step) or to a random point (a cell step's). The second grasp's \
+         `summary` (verdict, `||PO||`, `||PQ||`, rank; no certificate) is timed cold, from \
+         the first grasp's optimal basis without the moved finger's rows (`basis rows`: the \
+         dual simplex with those rows pivoted in first), and from the basis with the first \
+         optimal facet mapped into the new LP (`basis rows and facet`: the primal simplex \
+         from that point when it is feasible, else as `basis rows`). A start changes where \
+         the simplex begins, never what it certifies: the dual simplex's crash keeps every \
+         multiplier >= 0 (its leaving row is the ratio test's), the primal one starts only \
+         from a feasible point, and both end under the cold solve's checks (no box row left, \
+         every row satisfied, `y >= 0`), so the LP's duals are an optimality certificate \
+         exactly as after a cold start; property tests compare warm and cold on random and \
+         degenerate neighbour pairs (crates/lp/tests/backends.rs, \
+         crates/closure/tests/properties.rs). {}",
+        warm_summary(&ratios)
+    );
+    Ok((tbl, note))
+}
+
+/// What the warm-start rows show, from their ratios to the cold test.
+fn warm_summary(ratios: &[f64]) -> String {
+    let lo = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if hi < 0.95 {
+        format!(
+            "Every warm start was faster than the cold one in this run (ratios {lo:.2} to \
+             {hi:.2})."
+        )
+    } else {
+        format!(
+            "In this run the warm starts took {lo:.2} to {hi:.2} times the cold test: not \
+             faster in every case, so the searches keep cold starts for now (issue 20's \
+             target of 1.5 us for a warm-started 4 x 20 neighbour test is not met)."
+        )
+    }
 }
 
 /// The rank decision by the hand-written kernel and by faer, per pool.
