@@ -49,7 +49,8 @@ fn step_time(
     h: HeuristicKind,
     options: &SearchOptions,
     seeds: u64,
-) -> anyhow::Result<(Dist, usize)> {
+    pool: &rayon::ThreadPool,
+) -> anyhow::Result<(Dist, Dist, usize)> {
     let allowed = AllowedSets::all(set.len(), fingers);
     let problem = Problem {
         set,
@@ -57,27 +58,45 @@ fn step_time(
         allowed: &allowed,
         filter: &NoFilter,
     };
-    let mut search = LocalSearch::new(Builtin, options.closure);
-    let mut samples = Vec::new();
+    let par_options = SearchOptions {
+        par: Par::Rayon,
+        ..*options
+    };
+    let mut seq_search = LocalSearch::new(Builtin, options.closure);
+    let mut par_search = LocalSearch::new(Builtin, options.closure);
+    let (mut seq, mut par) = (Vec::new(), Vec::new());
     let mut moves = 0;
-    // Warm-up: one search (scratch allocation).
-    search.run(&problem, &h, options, 0)?;
-    for _ in 0..batches {
+    // Warm-up: one search each (scratch allocation).
+    seq_search.run(&problem, &h, options, 0)?;
+    pool.install(|| par_search.run(&problem, &h, &par_options, 0))?;
+    // One batch: the time per move over `seeds` searches.
+    let batch = |search: &mut LocalSearch<Builtin>, o: &SearchOptions| {
         let mut time = 0.0;
         let mut it = 0usize;
         for seed in 0..seeds {
             let t = Instant::now();
-            let r = search.run(&problem, &h, options, seed)?;
+            let r = search.run(&problem, &h, o, seed)?;
             time += t.elapsed().as_secs_f64();
             it += r.iterations;
         }
+        anyhow::Ok((time, it))
+    };
+    // Sequential and parallel batches alternate, so that a change in the machine's load
+    // during the case falls on both.
+    for _ in 0..batches {
+        let (time, it) = batch(&mut seq_search, options)?;
         moves = it;
         if it > 0 {
-            samples.push(time / it as f64);
+            seq.push(time / it as f64);
+        }
+        let (time, it) = pool.install(|| batch(&mut par_search, &par_options))?;
+        if it > 0 {
+            par.push(time / it as f64);
         }
     }
-    let d = Dist::of(samples).context("no search made a move")?;
-    Ok((d, moves))
+    let seq = Dist::of(seq).context("no search made a move")?;
+    let par = Dist::of(par).context("no search made a move")?;
+    Ok((seq, par, moves))
 }
 
 /// A local-search timing case: label, object, table, fingers, heuristic, neighbourhood,
@@ -174,13 +193,7 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
         } else {
             mode.batches()
         };
-        let (seq, moves) = step_time(m, set, table, fingers, h, &options, seeds)?;
-        let par_options = SearchOptions {
-            par: Par::Rayon,
-            ..options
-        };
-        let (par, _) =
-            pool.install(|| step_time(m, set, table, fingers, h, &par_options, seeds))?;
+        let (seq, par, moves) = step_time(m, set, table, fingers, h, &options, seeds, &pool)?;
         if h == HeuristicKind::PoMinusPq && hood == Neighborhood::Cell {
             let r = seq.median / par.median;
             par_note = format!(
@@ -205,7 +218,8 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
     s.para(&format!(
         "Total search time over total moves for a batch of seeded searches from random \
          initial grasps (`LocalSearch::run`, no trace); the rayon runs use `Par::Rayon` \
-         inside a 2-thread pool. `Par::Rayon` only splits a step of at least \
+         inside a 2-thread pool, their batches alternating with the sequential ones. \
+         `Par::Rayon` only splits a step of at least \
          `PAR_MIN_WORK` = {} `||PO||` evaluations, or with closure tests a step (and each \
          batch of its branch and bound) of at least `PAR_MIN_TESTS` = {} tests, so small \
          steps run sequentially either way. The cell-neighbourhood po-pq case stops after \
