@@ -75,8 +75,6 @@ pub struct ClosureTester<S: LpSolver> {
     y: Vec<f64>,
     /// The scale `s` and scaled centroid `s P` of the last LP, for [`ClosureTester::lp_start`].
     last_frame: (f64, Wrench),
-    /// The warm-start point of the LP being built.
-    point: Wrench,
 }
 
 /// Where a grasp's ray-shooting LP ended, to start a neighbouring grasp's LP from
@@ -89,7 +87,8 @@ pub struct ClosureTester<S: LpSolver> {
 /// where the simplex begins, never what it certifies.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LpStart {
-    /// Indices into the tested wrenches of the optimal basis's rows (at most 6).
+    /// Indices into the tested wrenches of the optimal basis's rows (at most 6); a caller
+    /// whose neighbour moved fingers drops (or renumbers) those fingers' rows here.
     pub rows: Vec<usize>,
     /// `(h, g)`, when the LP was optimal with `1 + P . x > 0`.
     facet: Option<(Wrench, f64)>,
@@ -99,17 +98,6 @@ impl LpStart {
     /// A start from rows only.
     pub fn from_rows(rows: Vec<usize>) -> Self {
         LpStart { rows, facet: None }
-    }
-
-    /// Keeps the rows for which `keep` holds, such as those of the fingers that did not
-    /// move, renumbered by the caller where the wrench order changes (the facet stays).
-    pub fn retain(&mut self, keep: impl FnMut(&usize) -> bool) {
-        self.rows.retain(keep);
-    }
-
-    /// Whether it has a facet as well as rows.
-    pub fn has_facet(&self) -> bool {
-        self.facet.is_some()
     }
 }
 
@@ -299,7 +287,6 @@ impl<S: LpSolver> ClosureTester<S> {
             active_idx: Vec::new(),
             y: Vec::new(),
             last_frame: (1.0, [0.0; 6]),
-            point: [0.0; 6],
         }
     }
 
@@ -484,17 +471,14 @@ impl<S: LpSolver> ClosureTester<S> {
     ) -> Result<Ray, ClosureError> {
         self.last_frame = (prep.s, prep.p);
         // The start's facet in this LP's coordinates: x = h / (s (g - P.h / s)).
-        let point = start.facet.and_then(|(h, g)| {
+        let point: Option<Wrench> = start.facet.and_then(|(h, g)| {
             let d = prep.s * g - dot(&prep.p, &h);
             let x = h.map(|v| v / d);
             (d > 0.0 && x.iter().all(|v| v.is_finite())).then_some(x)
         });
-        if let Some(x) = point {
-            self.point = x;
-        }
         let warm = WarmStart {
             rows: &start.rows,
-            point: point.is_some().then_some(&self.point[..]),
+            point: point.as_ref().map(|x| &x[..]),
         };
         let backend = self.solver.name();
         self.rows.clear();

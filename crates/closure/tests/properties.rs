@@ -653,7 +653,7 @@ fn warm_starts_agree_with_cold_starts_on_neighbour_pairs() {
         let mut start = cold.lp_start();
         prop_assert_eq!(&start.rows[..], cold.basis());
         match hint {
-            0 => start.retain(|e| !(at..at + len).contains(e)),
+            0 => start.rows.retain(|e| !(at..at + len).contains(e)),
             1 => {}
             // Out of range, repeated, and arbitrary rows.
             _ => {

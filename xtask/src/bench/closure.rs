@@ -295,7 +295,7 @@ fn neighbour_pairs(
         }
         g[f] = to;
         let mut facet = tester.lp_start();
-        facet.retain(|&e| e / CONE_EDGES != f);
+        facet.rows.retain(|&e| e / CONE_EDGES != f);
         let rows = LpStart::from_rows(facet.rows.clone());
         table.gather(&g, &mut ws);
         out.push((ws, rows, facet));

@@ -28,8 +28,8 @@
 //! point near the optimum ([`WarmStart`]), typically from a neighbouring LP (the closure
 //! crate maps one grasp's optimal basis and facet to a grasp with one finger moved). With
 //! a point, and once the start rows are made active there, if every row holds, the primal
-//! simplex runs from that basis (`Core::primal_from`). Otherwise, when `b >= 0`, the dual
-//! simplex starts from its box start with the start rows pivoted in first, each leaving
+//! simplex runs from that basis (`Core::primal_from`). Otherwise, when `b >= 0` (not in
+//! [`BuiltinPrimal`]), the dual simplex starts from its box start with the start rows pivoted in first, each leaving
 //! position chosen by the dual ratio test so that every multiplier stays `>= 0`
 //! (`Core::dual_run_from`). Either run ends under the same checks as a cold one, and
 //! anything a warm run cannot certify goes to the cold path, so a warm answer is a cold
@@ -233,10 +233,11 @@ pub struct BuiltinWorkspace {
 }
 
 impl BuiltinWorkspace {
-    /// Whether the last answer came from the warm start of
-    /// [`LpSolver::solve_from`] (the dual simplex from the given rows); `false` after a
-    /// cold solve, and when the start could not be used (no usable rows, some `b_i < 0`,
-    /// or a warm run that handed over to the cold methods).
+    /// Whether the last answer came from a warm start of [`LpSolver::solve_from`] (the
+    /// primal simplex from the start point, or the dual from the start rows, which
+    /// [`BuiltinPrimal`] does not try); `false` after a cold solve, and when the start
+    /// could not be used (no usable point or rows, some `b_i < 0`, or a warm run that
+    /// handed over to the cold methods).
     pub fn warm_started(&self) -> bool {
         self.warm
     }
@@ -510,7 +511,11 @@ fn solve_inner(
     let outcome = if let Some(outcome) = warm_primal {
         *warm = true;
         outcome
-    } else if !phase1 && !start.rows.is_empty() && core.dual_run_from(&phase2, start) {
+    } else if !phase1
+        && choice != Choice::Primal
+        && !start.rows.is_empty()
+        && core.dual_run_from(&phase2, start)
+    {
         *method = Method::Dual;
         *warm = true;
         Ok(Outcome::Optimal)

@@ -3,7 +3,7 @@
 //! when it is feasible ([`Core::primal_from`]), else the dual simplex with those rows
 //! pivoted in first ([`Core::dual_run_from`]).
 
-use super::kernels::{axpy_n, dim, dot, dot_n, norm, LANES};
+use super::kernels::{dim, dot, dot_n, norm, LANES};
 use super::{Core, Outcome, Problem, FEASIBILITY_TOL, OPTIMALITY_TOL, PIVOT_TOL};
 use crate::{LpError, WarmStart};
 
@@ -190,20 +190,13 @@ impl Core {
         {
             return false;
         }
-        // x = M^-1 r: the start rows b_q, the box rows s_k R.
-        let r = self.box_r;
-        self.x.iter_mut().for_each(|v| *v = 0.0);
-        for ((col, &e), &s) in self
-            .minv
-            .chunks_exact(dim::<N>(n))
-            .zip(&self.basis)
-            .zip(&self.pos_sign)
-        {
-            let rp = if e < m { p.b[e] } else { s * r };
-            axpy_n::<N>(-rp, col, &mut self.x);
+        // The box rows left pin s_k R; x = M^-1 r.
+        for (&e, &s) in self.basis.iter().zip(&self.pos_sign) {
+            if e >= m {
+                self.x[e - m] = s * self.box_r;
+            }
         }
-        self.fresh = true;
-        self.pending = 0.0;
+        self.basis_point(p);
         true
     }
 }
