@@ -90,10 +90,10 @@ pub const LP_WORK: usize = 1000;
 
 /// The fewest closure tests a step (or a batch of its branch and bound) must have for
 /// [`Par::Rayon`] to split them; fewer run on the calling thread. Chosen by measurement
-/// (`cargo xtask bench search`, 2 cores, docs/performance.md section 2): a `graph` step of
-/// about 30 tests on 5 x 20 contacts (some 70 us of work) ran 0.88 times as fast split as
-/// on one thread, since waking the pool's other thread costs about as much as it saves,
-/// while `cell` steps of thousands of tests ran 1.8 times as fast. 64 tests is 130 to
+/// (`cargo xtask bench search` on 2 cores, run before this grain existed): a `graph` step
+/// of about 30 tests on 5 x 20 contacts (some 70 us of work) ran 0.88 times as fast split
+/// as on one thread, since waking the pool's other thread costs about as much as it
+/// saves, while `cell` steps of thousands of tests ran 1.8 times as fast. 64 tests is 130 to
 /// 500 us of work, so a split step is never slower than its sequential run.
 pub const PAR_MIN_TESTS: usize = 64;
 
