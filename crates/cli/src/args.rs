@@ -84,6 +84,15 @@ pub struct ObjectArgs {
     pub seed: u64,
 }
 
+/// OBJECT and its loading flags alone: what the Python package's `fcgrasp.load(path,
+/// **options)` parses, so that it loads as every subcommand does.
+#[derive(Debug, clap::Parser)]
+#[command(name = "load", no_binary_name = true, disable_help_flag = true)]
+pub struct ObjectWords {
+    #[command(flatten)]
+    pub object: ObjectArgs,
+}
+
 impl ObjectArgs {
     /// The loading options.
     pub fn load_options(&self) -> LoadOptions {

@@ -6,11 +6,7 @@
 //! Architecture invariant: only this crate knows about the terminal (progress, colours,
 //! exit codes); everything it prints comes from the `fcgrasp` crate's reports.
 
-mod args;
-mod cmd;
-mod exit;
-mod output;
-mod render;
+use fcgrasp_cli::{cmd, exit};
 
 use std::panic::{self, AssertUnwindSafe};
 use std::process::ExitCode;

@@ -42,6 +42,10 @@ pub struct Checker {
     points: usize,
     table: WrenchTable,
     tester: ClosureTester<AnySolver>,
+    /// The solver and options `tester` was made with, for the testers of
+    /// [`check_many`](Checker::check_many)'s threads.
+    solver: AnySolver,
+    options: ClosureOptions,
     /// The points' positions and outward normals, for the quality's wrenches.
     contacts: Vec<(Vec3, Vec3)>,
     model: ContactModel,
@@ -73,6 +77,8 @@ impl Checker {
             points: set.len(),
             table,
             tester: ClosureTester::with_options(solver, options),
+            solver,
+            options,
             contacts: (0..set.len())
                 .map(|i| (set.position(i), set.normal(i)))
                 .collect(),
@@ -125,7 +131,48 @@ impl Checker {
     /// unless [`with_quality`](Self::with_quality) turned it off.
     pub fn check(&mut self, grasp: &[usize]) -> Result<CheckReport, Error> {
         let verdict = self.verdict(grasp)?;
-        let mut report = CheckReport::new(grasp, &verdict);
+        self.report(grasp, &verdict)
+    }
+
+    /// [`check`](Self::check) for many grasps of `width` points each, stored one after
+    /// another in `grasps`, on rayon's threads (each with its own closure tester; the wrench
+    /// table is shared). Answer `k` is what `check` gives for grasp `k`, in order; a
+    /// trailing part shorter than `width` is a grasp of its own, and `width = 0` gives no
+    /// answers.
+    ///
+    /// ```
+    /// # use fcgrasp::{Checker, wrench::{ContactModel, TorqueScale}};
+    /// let sphere = fcgrasp::geometry::generators::by_name("sphere", 0)?.set;
+    /// let solver = fcgrasp::lp::AnySolver::new(fcgrasp::lp::default_backend())?;
+    /// let model = ContactModel::frictional(0.5, 8)?;
+    /// let mut checker = Checker::new(&sphere, model, TorqueScale::Auto, solver)?;
+    /// let answers = checker.check_many(&[0, 300, 500, 0, 1, 2, 7, 7, 8], 3);
+    /// assert_eq!(answers.len(), 3);
+    /// assert_eq!(answers[0].as_ref().unwrap(), &checker.check(&[0, 300, 500])?);
+    /// assert!(answers[2].as_ref().unwrap_err().is_input_error()); // point 7 twice
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn check_many(&self, grasps: &[usize], width: usize) -> Vec<Result<CheckReport, Error>> {
+        use rayon::prelude::*;
+        if width == 0 {
+            return Vec::new();
+        }
+        grasps
+            .par_chunks(width)
+            .map_init(
+                || ClosureTester::with_options(self.solver, self.options),
+                |tester, grasp| {
+                    self.validate(grasp)?;
+                    let verdict = tester.test_grasp(&self.table, grasp)?;
+                    self.report(grasp, &verdict)
+                },
+            )
+            .collect()
+    }
+
+    /// The report of a validated grasp and its verdict.
+    fn report(&self, grasp: &[usize], verdict: &Verdict) -> Result<CheckReport, Error> {
+        let mut report = CheckReport::new(grasp, verdict);
         if self.quality {
             let q = self.quality(grasp)?;
             report.quality = Some(QualityReport::new(&q, self.model, self.table.rho()));

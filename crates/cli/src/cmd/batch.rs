@@ -25,7 +25,7 @@ use crate::exit::{self, bad};
 
 mod cache;
 
-use cache::MeshCache;
+pub use cache::MeshCache;
 
 /// The help's examples.
 pub const EXAMPLES: &str = "Examples:\n  \
@@ -82,11 +82,12 @@ struct EntryArgs {
     plan: plan::Args,
 }
 
-/// One manifest entry: its line, its JSON (or why the line is not an object), and the
-/// hash of its normalised content.
-#[derive(Debug)]
-struct Entry {
+/// One manifest entry: its line, its text, its JSON (or why the line is not an object),
+/// and the hash of its normalised content.
+#[derive(Debug, Clone)]
+pub struct Entry {
     line: usize,
+    text: String,
     value: Result<Map<String, Value>, String>,
     key: String,
 }
@@ -109,6 +110,48 @@ fn content_key(value: &Result<Map<String, Value>, String>, line: &str) -> String
 }
 
 impl Entry {
+    /// The entry of manifest line `line` (counted from 1) whose text is `text`.
+    pub fn parse(line: usize, text: &str) -> Entry {
+        let value = match serde_json::from_str::<Value>(text) {
+            Ok(Value::Object(m)) => Ok(m),
+            Ok(_) => Err("the line is not a JSON object".into()),
+            Err(e) => Err(format!("the line is not JSON: {e}")),
+        };
+        let key = content_key(&value, text);
+        Entry {
+            line,
+            text: text.to_owned(),
+            value,
+            key,
+        }
+    }
+
+    /// Its manifest line, counted from 1.
+    pub fn line(&self) -> usize {
+        self.line
+    }
+
+    /// The manifest line's text.
+    pub fn text(&self) -> &str {
+        &self.text
+    }
+
+    /// Its result line, without the newline: `{"entry": LINE, "object": ..., "input_hash":
+    /// ..., "plan": {...}}`, or `"error": "..."` in place of the plan. Files are read through
+    /// `cache`.
+    pub fn result_line(&self, cache: &MeshCache) -> Result<String, String> {
+        let head = format!(
+            "{{\"entry\":{},\"object\":{},\"input_hash\":\"{}\"",
+            self.line,
+            self.object(),
+            self.key
+        );
+        match plan_entry(self, cache) {
+            Ok(p) => Ok(format!("{head},\"plan\":{p}}}")),
+            Err(e) => Err(format!("{head},\"error\":{}}}", Value::String(e))),
+        }
+    }
+
     fn object(&self) -> Value {
         match &self.value {
             Ok(m) => m.get("object").cloned().unwrap_or(Value::Null),
@@ -125,10 +168,7 @@ fn entry_words(m: &Map<String, Value>) -> Result<Vec<String>, String> {
         Some(_) => return Err("\"object\" must be a string".into()),
         None => return Err("the entry has no \"object\"".into()),
     }
-    for (key, value) in m {
-        if key == "object" {
-            continue;
-        }
+    for key in m.keys() {
         // Output options of `plan`: a batch writes its results to --out only, so these
         // are refused rather than silently ignored.
         if matches!(key.as_str(), "json" | "quiet" | "plot" | "html") {
@@ -136,6 +176,20 @@ fn entry_words(m: &Map<String, Value>) -> Result<Vec<String>, String> {
                 "{key:?} is not a plan setting in a manifest (a batch writes only its --out file)"
             ));
         }
+    }
+    words.extend(flag_words(m.iter().filter(|(k, _)| *k != "object"))?);
+    Ok(words)
+}
+
+/// Settings as command-line flags, one `--flag=value` per field, its name in snake_case
+/// (`time_limit` is `--time-limit`): a `true` field is a switch, `false` and `null` leave
+/// it out, an array is comma-joined, and an object is refused. Manifest entries and the
+/// Python package's keyword arguments become flags by this rule.
+pub fn flag_words<'a>(
+    fields: impl IntoIterator<Item = (&'a String, &'a Value)>,
+) -> Result<Vec<String>, String> {
+    let mut words = Vec::new();
+    for (key, value) in fields {
         let flag = format!("--{}", key.replace('_', "-"));
         match value {
             Value::Null | Value::Bool(false) => {}
@@ -159,16 +213,32 @@ fn entry_words(m: &Map<String, Value>) -> Result<Vec<String>, String> {
     Ok(words)
 }
 
+/// A clap error on one line, without its `error: ` prefix and its usage and help hints:
+/// how a manifest entry's or a keyword argument's bad setting is reported
+/// (`the following required arguments were not provided: --friction <MU>`).
+pub fn usage_message(e: &clap::Error) -> String {
+    let text = e.to_string();
+    let parts: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+        .collect();
+    let line = parts.join(" ");
+    let line = line.trim_start_matches("error: ");
+    if line.is_empty() {
+        "invalid settings".to_owned()
+    } else {
+        line.to_owned()
+    }
+}
+
 /// Plans one entry: the plan's JSON (fields in `plan --json`'s order), or the error as
 /// one line.
 fn plan_entry(entry: &Entry, cache: &MeshCache) -> Result<String, String> {
     let m = entry.value.as_ref().map_err(Clone::clone)?;
     let words = entry_words(m)?;
-    let args = EntryArgs::try_parse_from(words).map_err(|e| {
-        let text = e.to_string();
-        let first = text.lines().next().unwrap_or("invalid entry");
-        first.trim_start_matches("error: ").to_owned()
-    })?;
+    let args = EntryArgs::try_parse_from(words).map_err(|e| usage_message(&e))?;
     let a = args.plan;
     let run = || -> anyhow::Result<String> {
         let loaded = cache.load(&a.object)?;
@@ -207,19 +277,7 @@ fn read_manifest(path: &Path) -> anyhow::Result<Vec<Entry>> {
             let t = l.trim();
             !t.is_empty() && !t.starts_with('#')
         })
-        .map(|(i, l)| {
-            let value = match serde_json::from_str::<Value>(l) {
-                Ok(Value::Object(m)) => Ok(m),
-                Ok(_) => Err("the line is not a JSON object".into()),
-                Err(e) => Err(format!("the line is not JSON: {e}")),
-            };
-            let key = content_key(&value, l);
-            Entry {
-                line: i + 1,
-                value,
-                key,
-            }
-        })
+        .map(|(i, l)| Entry::parse(i + 1, l))
         .collect())
 }
 
@@ -288,6 +346,144 @@ static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// The exit code after SIGINT (128 + SIGINT's number, as shells report it).
 const EXIT_INTERRUPTED: u8 = 130;
 
+/// A batch's state once it has started: the manifest's entries, the results file (open
+/// for appending and locked against a second writer) and the entries of the shard that are
+/// not done yet. `fcgrasp batch` and the Python package's Ray runner both run through it,
+/// so they select, resume and write alike.
+#[derive(Debug)]
+pub struct Session {
+    out_path: PathBuf,
+    out: Mutex<std::fs::File>,
+    entries: usize,
+    shard: usize,
+    todo: Vec<Entry>,
+    stale: usize,
+}
+
+impl Session {
+    /// Reads the manifest, opens and locks `out`, cuts an unfinished last line, and finds
+    /// the entries of shard `K/N` (all without one) that have no result line for their
+    /// content yet. Bad input (a missing manifest, `out` being the manifest or not a regular
+    /// file, another writer) is an error found before anything is written.
+    pub fn open(
+        manifest: &Path,
+        out: &Path,
+        shard: Option<(usize, usize)>,
+    ) -> anyhow::Result<Self> {
+        if same_file::is_same_file(manifest, out).unwrap_or(false) {
+            return Err(bad(format!(
+                "--out {} is the manifest: results go to a file of their own",
+                out.display()
+            )));
+        }
+        // A device or pipe is no results file: `/dev/full` reads endless zeros (23 GB were
+        // read into memory before the run was killed).
+        if let Ok(m) = std::fs::metadata(out) {
+            if !m.is_file() {
+                return Err(bad(format!(
+                    "--out {} is not a regular file (results are appended to a file and resumed from it)",
+                    out.display()
+                )));
+            }
+        }
+        let entries = read_manifest(manifest)?;
+        // One writer per results file: an advisory lock, held until this run ends (two runs
+        // on one --out wrote every entry twice).
+        let file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(out)
+            .map_err(|e| bad(format!("cannot open {}: {e}", out.display())))?;
+        match fs4::FileExt::try_lock(&file) {
+            Ok(()) => {}
+            Err(fs4::TryLockError::WouldBlock) => {
+                return Err(bad(format!(
+                "{} is being written by another fcgrasp batch; wait for it, or use another --out",
+                out.display()
+            )))
+            }
+            Err(fs4::TryLockError::Error(e)) => {
+                return Err(bad(format!("cannot lock {}: {e}", out.display())))
+            }
+        }
+        let done = done_entries(out)?;
+        let total = entries.len();
+        let shard: Vec<Entry> = entries
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| shard.is_none_or(|(k, n)| i % n == k))
+            .map(|(_, e)| e)
+            .collect();
+        // Done: a result line for the entry's line with its content (or from before results
+        // carried one). Stale: result lines for the line, all for other content (the
+        // manifest was edited): planned again, and the new line is appended after the stale
+        // ones.
+        let is_done = |e: &Entry| {
+            done.get(&e.line)
+                .is_some_and(|hs| hs.iter().any(|h| h.as_ref().is_none_or(|h| *h == e.key)))
+        };
+        let stale = shard
+            .iter()
+            .filter(|e| done.contains_key(&e.line) && !is_done(e))
+            .count();
+        let shard_len = shard.len();
+        let todo: Vec<Entry> = shard.into_iter().filter(|e| !is_done(e)).collect();
+        Ok(Session {
+            out_path: out.to_path_buf(),
+            out: Mutex::new(file),
+            entries: total,
+            shard: shard_len,
+            todo,
+            stale,
+        })
+    }
+
+    /// The entries still to plan, in manifest order.
+    pub fn todo(&self) -> &[Entry] {
+        &self.todo
+    }
+
+    /// The manifest's entries, over all shards.
+    pub fn entries(&self) -> usize {
+        self.entries
+    }
+
+    /// The entries of this shard.
+    pub fn shard_entries(&self) -> usize {
+        self.shard
+    }
+
+    /// Entries of this shard whose result lines are all for other content (the manifest
+    /// changed since): they are in [`todo`](Self::todo).
+    pub fn stale(&self) -> usize {
+        self.stale
+    }
+
+    /// The message about [`stale`](Self::stale) entries, when there are any.
+    pub fn stale_message(&self) -> Option<String> {
+        (self.stale > 0).then(|| {
+            format!(
+                "{} entries changed since their results were written: they are planned again, \
+                 and their new result lines follow the stale ones in {} (read the last line of an entry)",
+                self.stale,
+                self.out_path.display()
+            )
+        })
+    }
+
+    /// Appends one result line (a newline is added) and flushes it, whole. A failed write
+    /// (a full disk, a closed device) is bad output, exit 2.
+    pub fn write(&self, line: &str) -> anyhow::Result<()> {
+        let mut text = String::with_capacity(line.len() + 1);
+        text.push_str(line);
+        text.push('\n');
+        let mut f = self.out.lock().unwrap_or_else(|e| e.into_inner());
+        f.write_all(text.as_bytes())
+            .and_then(|()| f.flush())
+            .map_err(|e| bad(format!("cannot write {}: {e}", self.out_path.display())))
+    }
+}
+
 /// Runs the subcommand.
 ///
 /// SIGINT (Ctrl-C) stops the run: the searches in progress end at their next check (every
@@ -297,70 +493,12 @@ const EXIT_INTERRUPTED: u8 = 130;
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     // A second handler cannot be installed in one process; that only matters in tests.
     let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
-    if same_file::is_same_file(&a.manifest, &a.out).unwrap_or(false) {
-        return Err(bad(format!(
-            "--out {} is the manifest: results go to a file of their own",
-            a.out.display()
-        )));
-    }
-    // A device or pipe is no results file: `/dev/full` reads endless zeros (23 GB were read
-    // into memory before the run was killed).
-    if let Ok(m) = std::fs::metadata(&a.out) {
-        if !m.is_file() {
-            return Err(bad(format!(
-                "--out {} is not a regular file (results are appended to a file and resumed from it)",
-                a.out.display()
-            )));
-        }
-    }
-    let entries = read_manifest(&a.manifest)?;
-    // One writer per results file: an advisory lock, held until this run ends (two runs on
-    // one --out wrote every entry twice).
-    let file = OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&a.out)
-        .map_err(|e| bad(format!("cannot open {}: {e}", a.out.display())))?;
-    match fs4::FileExt::try_lock(&file) {
-        Ok(()) => {}
-        Err(fs4::TryLockError::WouldBlock) => {
-            return Err(bad(format!(
-                "{} is being written by another fcgrasp batch; wait for it, or use another --out",
-                a.out.display()
-            )))
-        }
-        Err(fs4::TryLockError::Error(e)) => {
-            return Err(bad(format!("cannot lock {}: {e}", a.out.display())))
-        }
-    }
-    let done = done_entries(&a.out)?;
-    let shard: Vec<&Entry> = entries
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| a.shard.is_none_or(|(k, n)| i % n == k))
-        .map(|(_, e)| e)
-        .collect();
-    // Done: a result line for the entry's line with its content (or from before results
-    // carried one). Stale: result lines for the line, all for other content (the manifest
-    // was edited): planned again, and the new line is appended after the stale ones.
-    let is_done = |e: &Entry| {
-        done.get(&e.line)
-            .is_some_and(|hs| hs.iter().any(|h| h.as_ref().is_none_or(|h| *h == e.key)))
-    };
-    let stale = shard
-        .iter()
-        .filter(|e| done.contains_key(&e.line) && !is_done(e))
-        .count();
-    let todo: Vec<&Entry> = shard.iter().copied().filter(|e| !is_done(e)).collect();
-    if stale > 0 {
+    let session = Session::open(&a.manifest, &a.out, a.shard)?;
+    if let Some(m) = session.stale_message() {
         // Said even with --quiet: the results file holds lines that no longer match.
-        eprintln!(
-            "{stale} entries changed since their results were written: they are planned again, \
-             and their new result lines follow the stale ones in {} (read the last line of an entry)",
-            a.out.display()
-        );
+        eprintln!("{m}");
     }
-    let out = Mutex::new(file);
+    let todo = session.todo();
     let cache = MeshCache::default();
     let next = AtomicUsize::new(0);
     let (ok, failed) = (AtomicUsize::new(0), AtomicUsize::new(0));
@@ -371,34 +509,26 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
         }
         let i = next.fetch_add(1, Ordering::SeqCst);
         let Some(entry) = todo.get(i) else { break };
-        let head = format!(
-            "{{\"entry\":{},\"object\":{},\"input_hash\":\"{}\"",
-            entry.line,
-            entry.object(),
-            entry.key
-        );
-        let planned = plan_entry(entry, &cache);
+        let planned = entry.result_line(&cache);
         if INTERRUPTED.load(Ordering::SeqCst) {
             // Cut short by the signal: the entry is left for the rerun.
             break;
         }
-        let mut text = match planned {
-            Ok(p) => {
+        let line = match planned {
+            Ok(line) => {
                 ok.fetch_add(1, Ordering::SeqCst);
-                format!("{head},\"plan\":{p}}}")
+                line
             }
-            Err(e) => {
+            Err(line) => {
                 failed.fetch_add(1, Ordering::SeqCst);
-                format!("{head},\"error\":{}}}", Value::String(e))
+                line
             }
         };
-        text.push('\n');
-        let mut f = out.lock().unwrap_or_else(|e| e.into_inner());
-        if let Err(e) = f.write_all(text.as_bytes()).and_then(|()| f.flush()) {
+        if let Err(e) = session.write(&line) {
             let mut slot = write_error.lock().unwrap_or_else(|e| e.into_inner());
             // A full disk or a closed device is the output's problem, not a bug: exit 2,
             // and no entry after it is planned.
-            slot.get_or_insert(bad(format!("cannot write {}: {e}", a.out.display())));
+            slot.get_or_insert(e);
             next.store(todo.len(), Ordering::SeqCst);
             break;
         }
@@ -422,11 +552,11 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     if !a.quiet {
         eprintln!(
             "{} entries: {} planned, {} failed, {} already done, {} in other shards",
-            entries.len(),
+            session.entries(),
             ok.load(Ordering::SeqCst),
             failed.load(Ordering::SeqCst),
-            shard.len() - todo.len(),
-            entries.len() - shard.len()
+            session.shard_entries() - todo.len(),
+            session.entries() - session.shard_entries()
         );
     }
     Ok(exit::ok())

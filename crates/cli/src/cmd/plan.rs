@@ -170,9 +170,60 @@ pub struct Args {
 
 /// The planner these flags describe, for the loaded object.
 pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Planner> {
-    let s = &a.search;
-    let mut p = a
-        .model
+    build(&a.model, &a.search, &a.hand, &a.run, a.object.seed, set)
+}
+
+/// `plan`'s settings without OBJECT and its loading flags: what the Python package's
+/// `Object.plan(**settings)` parses (the words are its keyword arguments as flags), so that
+/// it takes the values `plan` takes and refuses the others with `plan`'s messages.
+#[derive(Debug, clap::Parser)]
+#[command(name = "plan", no_binary_name = true, disable_help_flag = true)]
+pub struct Settings {
+    #[command(flatten)]
+    pub model: ModelArgs,
+
+    #[command(flatten)]
+    pub search: SearchArgs,
+
+    #[command(flatten)]
+    pub hand: HandArgs,
+
+    #[command(flatten)]
+    pub run: RunArgs,
+
+    /// The seed of the searches' random choices (an object is loaded with its own).
+    #[arg(
+        long,
+        value_name = "S",
+        default_value_t = 0,
+        allow_negative_numbers = true
+    )]
+    pub seed: u64,
+}
+
+impl Settings {
+    /// The planner these settings describe, for `set`.
+    pub fn planner(&self, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Planner> {
+        build(
+            &self.model,
+            &self.search,
+            &self.hand,
+            &self.run,
+            self.seed,
+            set,
+        )
+    }
+}
+
+fn build(
+    model: &ModelArgs,
+    s: &SearchArgs,
+    hand: &HandArgs,
+    run: &RunArgs,
+    seed: u64,
+    set: fcgrasp::geometry::PointSet,
+) -> anyhow::Result<Planner> {
+    let mut p = model
         .planner(set)?
         .fingers(s.fingers)
         .method(s.method)
@@ -192,12 +243,12 @@ pub fn planner(a: &Args, set: fcgrasp::geometry::PointSet) -> anyhow::Result<Pla
             TraceMode::Capped => Some(fcgrasp::DEFAULT_TRACE_CAP),
             TraceMode::Full => None,
         })
-        .seed(a.object.seed)
-        .threads(a.run.threads());
+        .seed(seed)
+        .threads(run.threads());
     if let Some(n) = s.neighborhood {
         p = p.neighborhood(n);
     }
-    if let Some(hand) = a.hand.load()? {
+    if let Some(hand) = hand.load()? {
         p = p.hand(hand);
     }
     Ok(p)

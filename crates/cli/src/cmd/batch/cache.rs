@@ -50,6 +50,7 @@ impl MeshCache {
             .file(path)
             .with_context(|| format!("cannot load {source}"))?;
         from_file(MeshFile::clone(&file), &a.load_options())
+            .map_err(fcgrasp::Error::from)
             .with_context(|| format!("cannot load {source}"))
     }
 
@@ -70,7 +71,7 @@ impl MeshCache {
                 return Ok(Arc::clone(f));
             }
         }
-        let file = Arc::new(read_mesh(path)?);
+        let file = Arc::new(read_mesh(path).map_err(fcgrasp::Error::from)?);
         let size = file.mesh.positions.len();
         if cacheable && size <= MAX_CACHED_VERTICES {
             let mut files = self.files.lock().unwrap_or_else(|e| e.into_inner());
