@@ -82,6 +82,17 @@ pub struct ObjectArgs {
         allow_negative_numbers = true
     )]
     pub seed: u64,
+
+    /// The seed of --resample alone (default: --seed). A dataset that plans one sampled
+    /// object with many search seeds fixes it, so that every entry grasps the same points
+    /// (and a batch builds the object once).
+    #[arg(
+        long,
+        value_name = "S",
+        requires = "resample",
+        allow_negative_numbers = true
+    )]
+    pub resample_seed: Option<u64>,
 }
 
 /// OBJECT and its loading flags alone: what the Python package's `fcgrasp.load(path,
@@ -101,7 +112,7 @@ impl ObjectArgs {
             neighbors: self.neighbors.unwrap_or_default(),
             resample: self.resample.map(|points| Resample {
                 points,
-                seed: self.seed,
+                seed: self.resample_seed.unwrap_or(self.seed),
             }),
             normals: self.normals,
             viewpoint: self.viewpoint,

@@ -1,6 +1,5 @@
 //! `fcgrasp.Object`: a loaded object, its checkers, and planning on it.
 
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::sync::{LazyLock, Mutex};
@@ -9,8 +8,9 @@ use std::time::Duration;
 use clap::Parser;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString, PyType};
+use pyo3::types::{PyDict, PyFloat, PyList, PyString, PyType};
 
 use fcgrasp::geometry::{from_mesh, Mesh, PointSet};
 use fcgrasp::{CheckReport, Checker};
@@ -27,12 +27,35 @@ pub(crate) static FILES: LazyLock<MeshCache> = LazyLock::new(MeshCache::default)
 /// How often a plan running on its own thread looks for Ctrl-C (`check_signals`).
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
-/// What a [`Checker`] depends on: friction (bits), cone sides, torque scale, LP backend,
-/// quality on or off.
-type CheckKey = (Option<u64>, Option<usize>, String, String, bool);
+/// What a [`Checker`] depends on: the settings of `check`, as given.
+#[derive(Debug, Clone, PartialEq)]
+struct CheckKey {
+    friction: Option<u64>,
+    cone_sides: Option<usize>,
+    torque_scale: Option<Scale>,
+    lp: String,
+    quality: bool,
+}
+
+impl CheckKey {
+    fn is(
+        &self,
+        friction: Option<f64>,
+        cone_sides: Option<usize>,
+        torque_scale: &Option<Scale>,
+        lp: &str,
+        quality: bool,
+    ) -> bool {
+        self.friction == friction.map(f64::to_bits)
+            && self.cone_sides == cone_sides
+            && &self.torque_scale == torque_scale
+            && self.lp == lp
+            && self.quality == quality
+    }
+}
 
 /// A torque scale given as `"auto"` or a length.
-#[derive(Debug, FromPyObject)]
+#[derive(Debug, Clone, PartialEq, FromPyObject)]
 pub(crate) enum Scale {
     Length(f64),
     Name(String),
@@ -46,6 +69,10 @@ impl Scale {
         }
     }
 }
+
+/// The most checkers an object keeps (one per set of `check` settings); the least
+/// recently used goes first.
+const MAX_CHECKERS: usize = 8;
 
 /// Clap's parser for the contact model's flags alone.
 #[derive(Debug, Parser)]
@@ -69,7 +96,8 @@ pub struct Object {
     /// Where it came from, for `repr`.
     source: String,
     closed: bool,
-    checkers: Mutex<HashMap<CheckKey, Checker>>,
+    /// Most recently used last.
+    checkers: Mutex<Vec<(CheckKey, Checker)>>,
 }
 
 impl Object {
@@ -78,7 +106,7 @@ impl Object {
             set,
             source,
             closed,
-            checkers: Mutex::new(HashMap::new()),
+            checkers: Mutex::new(Vec::new()),
         }
     }
 
@@ -88,20 +116,26 @@ impl Object {
         &self,
         friction: Option<f64>,
         cone_sides: Option<usize>,
-        torque_scale: &Scale,
+        torque_scale: &Option<Scale>,
         lp: &str,
         quality: bool,
     ) -> PyResult<(CheckKey, Checker)> {
-        let key: CheckKey = (
-            friction.map(f64::to_bits),
-            cone_sides,
-            torque_scale.text(),
-            lp.to_owned(),
-            quality,
-        );
-        if let Some(c) = self.lock().remove(&key) {
-            return Ok((key, c));
+        {
+            let mut cached = self.lock();
+            if let Some(i) = cached
+                .iter()
+                .rposition(|(k, _)| k.is(friction, cone_sides, torque_scale, lp, quality))
+            {
+                return Ok(cached.remove(i));
+            }
         }
+        let key = CheckKey {
+            friction: friction.map(f64::to_bits),
+            cone_sides,
+            torque_scale: torque_scale.clone(),
+            lp: lp.to_owned(),
+            quality,
+        };
         let mut words = Vec::new();
         if let Some(mu) = friction {
             words.push(format!("--friction={mu:?}"));
@@ -109,7 +143,9 @@ impl Object {
         if let Some(m) = cone_sides {
             words.push(format!("--cone-sides={m}"));
         }
-        words.push(format!("--torque-scale={}", key.2));
+        if let Some(t) = torque_scale {
+            words.push(format!("--torque-scale={}", t.text()));
+        }
         words.push(format!("--lp={lp}"));
         let m = ModelWords::try_parse_from(words)
             .map_err(|e| usage_error(&e))?
@@ -125,10 +161,14 @@ impl Object {
     }
 
     fn put_checker(&self, key: CheckKey, checker: Checker) {
-        self.lock().insert(key, checker);
+        let mut cached = self.lock();
+        if cached.len() >= MAX_CHECKERS {
+            cached.remove(0);
+        }
+        cached.push((key, checker));
     }
 
-    fn lock(&self) -> std::sync::MutexGuard<'_, HashMap<CheckKey, Checker>> {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<(CheckKey, Checker)>> {
         self.checkers.lock().unwrap_or_else(|e| e.into_inner())
     }
 }
@@ -215,7 +255,7 @@ fn load_words(words: Vec<String>) -> PyResult<Object> {
     let a = ObjectWords::try_parse_from(words)
         .map_err(|e| usage_error(&e))?
         .object;
-    let loaded = FILES.load(&a).map_err(|e| to_py(&e))?;
+    let loaded = FILES.point_set(&a).map_err(|e| to_py(&e))?;
     Ok(Object::new(loaded.set, a.object.clone(), loaded.closed))
 }
 
@@ -367,7 +407,7 @@ impl Object {
     /// `fcgrasp check --json` reports it: `form_closure`, `po`, `pq`, `rank`, `facet`,
     /// `separating_hyperplane`, `certificate` and `quality`. Frictionless without
     /// `friction`; `cone_sides` defaults to 8.
-    #[pyo3(signature = (grasp, friction=None, cone_sides=None, torque_scale=Scale::Name("auto".into()), lp="builtin", quality=true))]
+    #[pyo3(signature = (grasp, friction=None, cone_sides=None, torque_scale=None, lp="builtin", quality=true))]
     #[allow(clippy::too_many_arguments)]
     fn check<'py>(
         &self,
@@ -375,17 +415,31 @@ impl Object {
         grasp: Vec<i64>,
         friction: Option<f64>,
         cone_sides: Option<usize>,
-        torque_scale: Scale,
+        torque_scale: Option<Scale>,
         lp: &str,
         quality: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let grasp = indices(&grasp)?;
-        let (key, mut checker) =
-            self.take_checker(friction, cone_sides, &torque_scale, lp, quality)?;
-        let report = checker.check(&grasp);
-        self.put_checker(key, checker);
+        // Checked in place, under the lock: every use of the lock holds the GIL (check_many
+        // takes its checker out before it releases the GIL), so this cannot deadlock.
+        let mut cached = self.lock();
+        if !cached
+            .last()
+            .is_some_and(|(k, _)| k.is(friction, cone_sides, &torque_scale, lp, quality))
+        {
+            drop(cached);
+            let (key, checker) =
+                self.take_checker(friction, cone_sides, &torque_scale, lp, quality)?;
+            self.put_checker(key, checker);
+            cached = self.lock();
+        }
+        let report = match cached.last_mut() {
+            Some((_, checker)) => checker.check(&grasp),
+            None => return Err(PyRuntimeError::new_err("internal failure: no checker")),
+        };
+        drop(cached);
         let report = report.map_err(|e| to_py(&anyhow::Error::from(e)))?;
-        json_dict(py, &report)
+        Ok(check_dict(py, &report)?.into_any())
     }
 
     /// `check_many(grasps, ...)`: `check` for each row of a `(K, n)` integer array, on all
@@ -393,7 +447,7 @@ impl Object {
     /// (bool), `po`, `pq` (NaN where `check` says None), `rank`, and with `quality` the
     /// `epsilon_l1`, `epsilon_linf`, `min_singular_value` and `isotropy`. A bad row raises
     /// `ValueError` naming it.
-    #[pyo3(signature = (grasps, friction=None, cone_sides=None, torque_scale=Scale::Name("auto".into()), lp="builtin", quality=true))]
+    #[pyo3(signature = (grasps, friction=None, cone_sides=None, torque_scale=None, lp="builtin", quality=true))]
     #[allow(clippy::too_many_arguments)]
     fn check_many<'py>(
         &self,
@@ -401,7 +455,7 @@ impl Object {
         grasps: &Bound<'py, PyAny>,
         friction: Option<f64>,
         cone_sides: Option<usize>,
-        torque_scale: Scale,
+        torque_scale: Option<Scale>,
         lp: &str,
         quality: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
@@ -463,6 +517,72 @@ impl Object {
             out.set_item("isotropy", PyArray1::from_vec(py, q(|q| q.isotropy)))?;
         }
         Ok(out)
+    }
+
+    /// `_time_check(grasp, reps, ...)`: seconds per `check` of `grasp` timed inside Rust
+    /// (the same checker, no Python in the loop), and the same for building the report's
+    /// dict alone: the bench's baseline for the per-call overhead (python/bench/bench.py).
+    #[pyo3(signature = (grasp, reps, friction=None, cone_sides=None, torque_scale=None, lp="builtin", quality=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn _time_check(
+        &self,
+        py: Python<'_>,
+        grasp: Vec<i64>,
+        reps: usize,
+        friction: Option<f64>,
+        cone_sides: Option<usize>,
+        torque_scale: Option<Scale>,
+        lp: &str,
+        quality: bool,
+    ) -> PyResult<(f64, f64)> {
+        let grasp = indices(&grasp)?;
+        let (key, mut checker) =
+            self.take_checker(friction, cone_sides, &torque_scale, lp, quality)?;
+        let reps = reps.max(1);
+        let start = std::time::Instant::now();
+        let mut last = None;
+        for _ in 0..reps {
+            last = Some(checker.check(std::hint::black_box(&grasp)));
+        }
+        let rust = start.elapsed().as_secs_f64() / reps as f64;
+        self.put_checker(key, checker);
+        let report = match last {
+            Some(r) => r.map_err(|e| to_py(&anyhow::Error::from(e)))?,
+            None => return Err(PyValueError::new_err("reps must be at least 1")),
+        };
+        let start = std::time::Instant::now();
+        for _ in 0..reps {
+            std::hint::black_box(check_dict(py, &report)?);
+        }
+        let dict = start.elapsed().as_secs_f64() / reps as f64;
+        Ok((rust, dict))
+    }
+
+    /// `_time_check_many(grasps, ...)`: seconds for `Checker::check_many` on the rows of
+    /// `grasps`, timed inside Rust: the bench's baseline for `check_many`'s throughput.
+    #[pyo3(signature = (grasps, friction=None, cone_sides=None, torque_scale=None, lp="builtin", quality=true))]
+    #[allow(clippy::too_many_arguments)]
+    fn _time_check_many(
+        &self,
+        py: Python<'_>,
+        grasps: PyReadonlyArray2<'_, i64>,
+        friction: Option<f64>,
+        cone_sides: Option<usize>,
+        torque_scale: Option<Scale>,
+        lp: &str,
+        quality: bool,
+    ) -> PyResult<f64> {
+        let width = grasps.shape()[1];
+        let flat: Vec<i64> = grasps.as_array().iter().copied().collect();
+        let flat = indices(&flat)?;
+        let (key, checker) = self.take_checker(friction, cone_sides, &torque_scale, lp, quality)?;
+        let seconds = py.detach(|| {
+            let start = std::time::Instant::now();
+            std::hint::black_box(checker.check_many(&flat, width));
+            start.elapsed().as_secs_f64()
+        });
+        self.put_checker(key, checker);
+        Ok(seconds)
     }
 
     /// `plan(fingers=None, friction=None, cone_sides=None, method=None, seed=0,
@@ -562,6 +682,78 @@ fn json_dict<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bo
         PyRuntimeError::new_err(format!("internal failure (a bug in fcgrasp): {e}"))
     })?;
     Ok(pythonize::pythonize(py, &json)?)
+}
+
+/// A finite float as itself, anything else as `None` (JSON's `null`, as the command prints
+/// it).
+fn finite(py: Python<'_>, x: f64) -> Bound<'_, PyAny> {
+    if x.is_finite() {
+        PyFloat::new(py, x).into_any()
+    } else {
+        py.None().into_bound(py)
+    }
+}
+
+fn floats<'py>(py: Python<'py>, xs: &[f64]) -> PyResult<Bound<'py, PyList>> {
+    PyList::new(py, xs.iter().map(|&x| finite(py, x)))
+}
+
+/// [`json_dict`] for a check report, built directly (a check's answer is a few
+/// microseconds, and so must its dict be). The same keys in the same order as the
+/// command's JSON; `python/tests/test_api.py` compares the two.
+fn check_dict<'py>(py: Python<'py>, r: &CheckReport) -> PyResult<Bound<'py, PyDict>> {
+    use fcgrasp::closure::Certificate;
+    let d = PyDict::new(py);
+    let v = &r.verdict;
+    d.set_item(intern!(py, "grasp"), PyList::new(py, &r.grasp)?)?;
+    d.set_item(intern!(py, "form_closure"), v.form_closure)?;
+    d.set_item(intern!(py, "po"), finite(py, v.po))?;
+    d.set_item(
+        intern!(py, "pq"),
+        v.pq.map_or_else(|| py.None().into_bound(py), |x| finite(py, x)),
+    )?;
+    d.set_item(intern!(py, "rank"), v.rank)?;
+    match &v.facet {
+        Some(f) => d.set_item(intern!(py, "facet"), floats(py, f)?)?,
+        None => d.set_item(intern!(py, "facet"), py.None())?,
+    }
+    d.set_item(
+        intern!(py, "separating_hyperplane"),
+        floats(py, &v.separating_hyperplane)?,
+    )?;
+    let c = PyDict::new(py);
+    match &v.certificate {
+        Certificate::FormClosure { alpha, residual } => {
+            c.set_item(intern!(py, "kind"), intern!(py, "form_closure"))?;
+            c.set_item(intern!(py, "alpha"), floats(py, alpha)?)?;
+            c.set_item(intern!(py, "residual"), finite(py, *residual))?;
+        }
+        Certificate::NotFormClosure { direction, max_dot } => {
+            c.set_item(intern!(py, "kind"), intern!(py, "not_form_closure"))?;
+            c.set_item(intern!(py, "direction"), floats(py, direction)?)?;
+            c.set_item(intern!(py, "max_dot"), finite(py, *max_dot))?;
+        }
+    }
+    d.set_item(intern!(py, "certificate"), c)?;
+    if let Some(q) = &r.quality {
+        let qd = PyDict::new(py);
+        qd.set_item(intern!(py, "epsilon_l1"), finite(py, q.epsilon_l1))?;
+        qd.set_item(intern!(py, "epsilon_linf"), finite(py, q.epsilon_linf))?;
+        qd.set_item(
+            intern!(py, "min_singular_value"),
+            finite(py, q.min_singular_value),
+        )?;
+        qd.set_item(intern!(py, "isotropy"), finite(py, q.isotropy))?;
+        qd.set_item(intern!(py, "torque_scale"), finite(py, q.torque_scale))?;
+        if let Some(mu) = q.friction {
+            qd.set_item(intern!(py, "friction"), finite(py, mu))?;
+        }
+        if let Some(m) = q.cone_sides {
+            qd.set_item(intern!(py, "cone_sides"), m)?;
+        }
+        d.set_item(intern!(py, "quality"), qd)?;
+    }
+    Ok(d)
 }
 
 /// Rows of three as an `(N, 3)` numpy array.

@@ -241,7 +241,7 @@ fn plan_entry(entry: &Entry, cache: &MeshCache) -> Result<String, String> {
     let args = EntryArgs::try_parse_from(words).map_err(|e| usage_message(&e))?;
     let a = args.plan;
     let run = || -> anyhow::Result<String> {
-        let loaded = cache.load(&a.object)?;
+        let loaded = cache.point_set(&a.object)?;
         // SIGINT ends the search too, even without a time limit (three SIGINTs were
         // ignored by an entry with `"time_limit": 0`); such a result is not written.
         let p = plan::planner(&a, loaded.set)?

@@ -1,12 +1,14 @@
-//! The batch's object cache: each distinct file is read once per process.
+//! The batch's object cache: each distinct file is read once per process, and each point
+//! set built once per set of load options.
 //!
 //! Reading and parsing a mesh is most of an entry's time when the entries of a manifest
 //! plan the same object with different seeds (a dataset): 60 entries of one YCB mesh
 //! resampled to 3000 points spent 14.7 ms each, of which the plan took 1 ms. The cache keeps
 //! the parsed file ([`MeshFile`]), keyed by its path, length and modification time, so an
-//! edited file is read again; each entry builds its point set from a copy with its own
-//! load options (resampling, normals, centre of mass, seed), so the answer is the one a
-//! fresh load gives. Built-in objects and merged views are not cached.
+//! edited file is read again; an entry whose load options (resampling and its seed,
+//! normals, neighbours, centre of mass) differ from every earlier one builds its point set
+//! from a copy, and one whose options match an earlier entry's takes that point set, so the
+//! answer is the one a fresh load gives. Built-in objects and merged views are not cached.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -15,7 +17,7 @@ use std::time::SystemTime;
 
 use anyhow::Context;
 use fcgrasp::geometry::io::{read_mesh, MeshFile};
-use fcgrasp::geometry::{from_file, Loaded};
+use fcgrasp::geometry::{from_file, LoadOptions, Loaded, PointSet};
 
 use crate::args::ObjectArgs;
 
@@ -24,13 +26,28 @@ use crate::args::ObjectArgs;
 /// file larger than the bound alone is read each time.
 pub const MAX_CACHED_VERTICES: usize = 20_000_000;
 
+/// The most point sets the cache holds, over all files and options; the oldest goes first.
+pub const MAX_CACHED_SETS: usize = 64;
+
 /// What identifies a file's content for the cache.
 type Key = (PathBuf, u64, Option<SystemTime>);
 
-/// Parsed files shared by the batch's workers.
+/// A point set built from a cached file with some load options.
+#[derive(Debug, Clone)]
+pub struct Built {
+    /// The point set.
+    pub set: PointSet,
+    /// Whether the mesh it came from is closed.
+    pub closed: bool,
+}
+
+/// Parsed files and built point sets shared by the batch's workers.
 #[derive(Debug, Default)]
 pub struct MeshCache {
     files: Mutex<HashMap<Key, Arc<MeshFile>>>,
+    sets: Mutex<Vec<(Key, LoadOptions, Built)>>,
+    /// Point sets served from the cache so far, for the tests.
+    set_hits: std::sync::atomic::AtomicUsize,
     /// Loads served from the cache, for the tests.
     hits: std::sync::atomic::AtomicUsize,
 }
@@ -54,16 +71,57 @@ impl MeshCache {
             .with_context(|| format!("cannot load {source}"))
     }
 
+    /// The point set of `a.load()` (and whether its mesh is closed): from the cache when
+    /// an earlier load of the same unchanged file had the same load options, else built
+    /// (through [`load`](Self::load)) and kept.
+    pub fn point_set(&self, a: &ObjectArgs) -> anyhow::Result<Built> {
+        let source: fcgrasp::ObjectSource = a.object.parse()?;
+        let key = match &source {
+            fcgrasp::ObjectSource::File(path) if a.view.is_empty() => file_key(path),
+            _ => None,
+        };
+        let Some(key) = key else {
+            let loaded = self.load(a)?;
+            return Ok(Built {
+                set: loaded.set,
+                closed: loaded.closed,
+            });
+        };
+        let options = a.load_options();
+        {
+            let sets = self.sets.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some((_, _, b)) = sets.iter().find(|(k, o, _)| *k == key && *o == options) {
+                self.set_hits
+                    .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                return Ok(b.clone());
+            }
+        }
+        let loaded = self.load(a)?;
+        let built = Built {
+            set: loaded.set,
+            closed: loaded.closed,
+        };
+        let mut sets = self.sets.lock().unwrap_or_else(|e| e.into_inner());
+        // Sets of an older version of the file are stale.
+        sets.retain(|(k, _, _)| k.0 != key.0 || *k == key);
+        let mut held: usize = sets.iter().map(|(_, _, b)| b.set.len()).sum();
+        while !sets.is_empty()
+            && (sets.len() >= MAX_CACHED_SETS || held + built.set.len() > MAX_CACHED_VERTICES)
+        {
+            held -= sets.remove(0).2.set.len();
+        }
+        if built.set.len() <= MAX_CACHED_VERTICES {
+            sets.push((key, options, built.clone()));
+        }
+        Ok(built)
+    }
+
     /// The parsed file at `path`, read unless the cache holds it unchanged.
     fn file(&self, path: &Path) -> anyhow::Result<Arc<MeshFile>> {
         // A file that cannot be stat'ed is read (and fails there with the reader's message).
-        let meta = std::fs::metadata(path).ok();
-        let key: Key = (
-            path.to_path_buf(),
-            meta.as_ref().map_or(0, |m| m.len()),
-            meta.as_ref().and_then(|m| m.modified().ok()),
-        );
-        let cacheable = meta.is_some();
+        let key = file_key(path);
+        let cacheable = key.is_some();
+        let key = key.unwrap_or_else(|| (path.to_path_buf(), 0, None));
         if cacheable {
             let files = self.files.lock().unwrap_or_else(|e| e.into_inner());
             if let Some(f) = files.get(&key) {
@@ -91,6 +149,13 @@ impl MeshCache {
     pub fn hits(&self) -> usize {
         self.hits.load(std::sync::atomic::Ordering::Relaxed)
     }
+}
+
+/// The cache key of the file at `path`; `None` when it cannot be stat'ed (it is then read,
+/// and fails there with the reader's message).
+fn file_key(path: &Path) -> Option<Key> {
+    let meta = std::fs::metadata(path).ok()?;
+    Some((path.to_path_buf(), meta.len(), meta.modified().ok()))
 }
 
 #[cfg(test)]
@@ -155,5 +220,56 @@ mod tests {
         // Built-in objects are not cached.
         cache.load(&args(&["builtin:sphere"])).unwrap();
         assert_eq!(cache.hits(), 2);
+    }
+
+    /// A point set is built once per file and load options: entries that differ only in
+    /// their search seed share it once `--resample-seed` fixes the sample, and each set
+    /// equals a fresh load's.
+    #[test]
+    fn point_sets_are_shared_by_entries_with_the_same_load_options() {
+        let path = fixture("airfoil.ply");
+        let p = path.to_str().unwrap();
+        let cache = MeshCache::default();
+        let set_hits = || cache.set_hits.load(std::sync::atomic::Ordering::Relaxed);
+        let runs: [(&[&str], usize); 5] = [
+            (&["--resample", "200", "--seed", "1"], 0),
+            // The seed seeds the sample too: a new set.
+            (&["--resample", "200", "--seed", "2"], 0),
+            (
+                &["--resample", "200", "--seed", "3", "--resample-seed", "1"],
+                1,
+            ),
+            (
+                &["--resample", "200", "--seed", "4", "--resample-seed", "1"],
+                2,
+            ),
+            (
+                &[
+                    "--resample",
+                    "200",
+                    "--seed",
+                    "4",
+                    "--resample-seed",
+                    "1",
+                    "--com",
+                    "points",
+                ],
+                2,
+            ),
+        ];
+        for (flags, hits) in runs {
+            let words: Vec<&str> = std::iter::once(p).chain(flags.iter().copied()).collect();
+            let a = args(&words);
+            let built = cache.point_set(&a).unwrap();
+            let fresh = a.load().unwrap().1;
+            assert_eq!(built.set.positions(), fresh.set.positions(), "{flags:?}");
+            assert_eq!(built.set.normals(), fresh.set.normals(), "{flags:?}");
+            assert_eq!(built.set.center_of_mass(), fresh.set.center_of_mass());
+            assert_eq!(built.closed, fresh.closed);
+            assert_eq!(set_hits(), hits, "{flags:?}");
+        }
+        // Without --resample, --resample-seed is refused (it would do nothing).
+        let w = Wrap::try_parse_from(["x", p, "--resample-seed", "1"]);
+        assert!(w.is_err());
     }
 }
