@@ -21,6 +21,7 @@ import sys
 import tempfile
 import threading
 import time
+import timeit
 from pathlib import Path
 
 import numpy as np
@@ -42,20 +43,24 @@ def check_overhead():
     _row("case", "Rust check (µs)", "dict (µs)", "Python check (µs)", "overhead, median (µs)", "overhead, worst round (µs)")
     _row(*["---"] * 6)
     sphere = fcgrasp.builtin("sphere")
+    seven = list(range(0, 700, 100))
+    three = [0, 300, 500]
+    # Each case: the call as a statement (timeit runs it in a loop of its own, so the loop
+    # adds no Python call), and the same settings for the Rust baseline.
     cases = [
-        ("sphere, 7 frictionless, no quality", list(range(0, 700, 100)), {}, False),
-        ("sphere, 3 x mu 0.5 (8 sides), no quality", [0, 300, 500], {"friction": 0.5}, False),
-        ("sphere, 7 frictionless, with quality", list(range(0, 700, 100)), {}, True),
+        ("sphere, 7 frictionless, no quality", "s.check(seven, quality=False)", seven, {}, False),
+        ("sphere, 3 x mu 0.5 (8 sides), no quality", "s.check(three, friction=0.5, quality=False)", three,
+         {"friction": 0.5}, False),
+        ("sphere, 7 frictionless, with quality", "s.check(seven)", seven, {}, True),
     ]
     n = 20000
-    for name, grasp, kw, quality in cases:
+    names = {"s": sphere, "seven": seven, "three": three}
+    for name, stmt, grasp, kw, quality in cases:
         rust, dicts, py = [], [], []
+        timer = timeit.Timer(stmt, globals=names)
         for _ in range(ROUNDS):
             r, d = sphere._time_check(grasp, n, quality=quality, **kw)
-            t = time.perf_counter()
-            for _ in range(n):
-                sphere.check(grasp, quality=quality, **kw)
-            py.append((time.perf_counter() - t) / n)
+            py.append(timer.timeit(n) / n)
             rust.append(r)
             dicts.append(d)
         over = [p - r for p, r in zip(py, rust)]

@@ -42,7 +42,7 @@ def _manifest(path: Path):
     # caught in the middle of one.
     for seed in range(6):
         entries.append({"object": "builtin:airfoil", "friction": 0.5, "fingers": 4, "seed": seed,
-                        "improve_restarts": 80, "time_limit": 0, "no_trace": True})
+                        "improve_restarts": 40, "time_limit": 0, "no_trace": True})
     for seed in range(6):
         entries.append({"object": str(FIXTURES / "bulb.ply"), "friction": 0.3, "cone_sides": 20,
                         "seed": seed, "no_trace": True})

@@ -337,7 +337,8 @@ impl Object {
 
     /// `Object.from_trimesh(mesh, points=None, **options)`: a `trimesh.Trimesh`'s vertices
     /// and faces, the normals from the faces' winding (a closed mesh's are checked against
-    /// its volume). With `points=N`, N points drawn uniformly by area on the faces instead
+    /// its volume); faces with a repeated vertex (slivers left by trimesh's vertex merging)
+    /// are dropped, as the STL reader drops them. With `points=N`, N points drawn uniformly by area on the faces instead
     /// (seeded by `seed`, default 0). Other options are the command's loading flags.
     #[classmethod]
     #[pyo3(signature = (mesh, points=None, **options))]
@@ -349,7 +350,14 @@ impl Object {
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let positions = rows3(py, &mesh.getattr("vertices")?, "mesh.vertices")?;
-        let faces = faces_of(py, &mesh.getattr("faces")?)?;
+        let mut faces = faces_of(py, &mesh.getattr("faces")?)?;
+        // trimesh merges close vertices, which can leave a face with a repeated vertex (a
+        // sliver): such faces are dropped, as the STL reader drops them.
+        faces.retain(|f| {
+            let mut v = f.clone();
+            v.sort_unstable();
+            v.windows(2).all(|w| w[0] != w[1])
+        });
         let kw = PyDict::new(py);
         if let Some(n) = points {
             kw.set_item("resample", n)?;
