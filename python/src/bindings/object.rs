@@ -238,9 +238,18 @@ fn faces_of(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<u32>>>
         .collect()
 }
 
-/// Builds an object from a mesh in memory, with the loading flags in `words` (after a
-/// placeholder OBJECT).
-fn from_arrays(mesh: Mesh, mut words: Vec<String>, source: String) -> PyResult<Object> {
+/// Builds an object from a mesh in memory, with the loading flags `kw` and then the
+/// caller's `options` (parsed after a placeholder OBJECT).
+fn from_arrays(
+    mesh: Mesh,
+    kw: &Bound<'_, PyDict>,
+    options: Option<&Bound<'_, PyDict>>,
+    source: String,
+) -> PyResult<Object> {
+    if let Some(o) = options {
+        kw.update(o.as_mapping())?;
+    }
+    let mut words = kwarg_words(Some(kw))?;
     words.insert(0, "arrays".into());
     let a = ObjectWords::try_parse_from(words)
         .map_err(|e| usage_error(&e))?
@@ -319,27 +328,21 @@ impl Object {
         if let Some(v) = com {
             kw.set_item("com", v)?;
         }
-        if let Some(o) = options {
-            kw.update(o.as_mapping())?;
-        }
-        let n = positions.len();
+        let label = format!("arrays ({} points)", positions.len());
         let mesh = Mesh {
             positions,
             normals,
             faces,
         };
-        from_arrays(
-            mesh,
-            kwarg_words(Some(&kw))?,
-            format!("arrays ({n} points)"),
-        )
+        from_arrays(mesh, &kw, options, label)
     }
 
     /// `Object.from_trimesh(mesh, points=None, **options)`: a `trimesh.Trimesh`'s vertices
     /// and faces, the normals from the faces' winding (a closed mesh's are checked against
     /// its volume); faces with a repeated vertex (slivers left by trimesh's vertex merging)
-    /// are dropped, as the STL reader drops them. With `points=N`, N points drawn uniformly by area on the faces instead
-    /// (seeded by `seed`, default 0). Other options are the command's loading flags.
+    /// are dropped, as the STL reader drops them. With `points=N`, N points drawn
+    /// uniformly by area on the faces instead (seeded by `seed`, default 0). Other options
+    /// are the command's loading flags.
     #[classmethod]
     #[pyo3(signature = (mesh, points=None, **options))]
     fn from_trimesh(
@@ -362,20 +365,13 @@ impl Object {
         if let Some(n) = points {
             kw.set_item("resample", n)?;
         }
-        if let Some(o) = options {
-            kw.update(o.as_mapping())?;
-        }
-        let n = positions.len();
+        let label = format!("trimesh ({} vertices)", positions.len());
         let mesh = Mesh {
             positions,
             normals: None,
             faces,
         };
-        from_arrays(
-            mesh,
-            kwarg_words(Some(&kw))?,
-            format!("trimesh ({n} vertices)"),
-        )
+        from_arrays(mesh, &kw, options, label)
     }
 
     /// The number of points.
