@@ -62,6 +62,17 @@ def test_check_gives_the_commands_report(sphere, cli_json):
     py = sphere.check([0, 300, 500], friction=0.5)
     rust = cli_json("check", "builtin:sphere", "--grasp", "0,300,500", "--friction", 0.5, "--json")
     assert py == rust
+    # A form-closure grasp (its certificate is the coefficients alpha), and frictionless
+    # contacts (no friction in the quality), each against the command.
+    grasp = sphere.plan(friction=0.5, seed=7, objective="first")["grasp"]
+    py = sphere.check(grasp, friction=0.5, cone_sides=6)
+    assert py["certificate"]["kind"] == "form_closure"
+    rust = cli_json("check", "builtin:sphere", "--grasp", ",".join(map(str, grasp)), "--friction", 0.5,
+                    "--cone-sides", 6, "--json")
+    assert py == rust
+    seven = ",".join(str(i) for i in range(0, 700, 100))
+    assert sphere.check(list(range(0, 700, 100)), torque_scale=2.0) == cli_json(
+        "check", "builtin:sphere", "--grasp", seven, "--torque-scale", 2, "--json")
     frictionless = sphere.check(list(range(0, 700, 100)))
     assert frictionless["form_closure"] is False and frictionless["rank"] < 6
     assert frictionless["quality"]["epsilon_l1"] == 0.0
