@@ -496,16 +496,18 @@ fn huge_time_limits_do_not_overflow() {
 #[test]
 fn time_limits_are_honoured_with_many_starts() {
     let sphere = fibonacci_sphere(4000);
-    // 400000 starts of a graph search on 4000 points take seconds, each at least one
-    // closure test: fewer tests than starts prove the later ones were never begun.
+    // 4 million starts of a graph search on 4000 points take many seconds at any speed
+    // (each is at least one closure test): fewer tests than starts prove the later ones
+    // were never begun. The starts' results are tallied as they finish, so the count
+    // costs no memory.
     let plan = check_time_limit(
         "local, 400000 starts",
         Planner::new(sphere.clone())
             .method(Method::Local)
             .neighborhood(Neighborhood::Graph)
-            .starts(400_000),
+            .starts(4_000_000),
     );
-    assert!(plan.fc_tests < 400_000, "{} closure tests", plan.fc_tests);
+    assert!(plan.fc_tests < 4_000_000, "{} closure tests", plan.fc_tests);
     // The fixture is what it claims: one start per node proves there is no solution, and
     // the proof is the tree's, not the root's union test (the union spans).
     let proof = Planner::new(minimal_positive_basis()).plan().unwrap();
@@ -521,15 +523,17 @@ fn time_limits_are_honoured_with_many_starts() {
             .starts(200_000),
     );
     // The tree's first node alone: fewer closure tests than starts prove the later starts
-    // were never begun (the portfolio's count also holds its random grasps).
+    // were never begun (the portfolio's count also holds its random grasps). 2 million
+    // starts take far longer than the limit at any speed; with 200000, a fast moment of
+    // this machine ran 210763 closure tests within the 0.5 s limit and failed this check.
     let plan = check_time_limit(
-        "tree, 200000 starts per node",
+        "tree, 2 million starts per node",
         Planner::new(builtin("patch"))
             .method(Method::Tree)
             .neighborhood(Neighborhood::Graph)
-            .starts(200_000),
+            .starts(2_000_000),
     );
-    assert!(plan.fc_tests < 200_000, "{} closure tests", plan.fc_tests);
+    assert!(plan.fc_tests < 2_000_000, "{} closure tests", plan.fc_tests);
 }
 
 /// Tokens the argument harness draws from: every flag, good values and bad ones.

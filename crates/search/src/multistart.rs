@@ -46,9 +46,9 @@ where
     };
     // Start 0 always runs (it stops at the deadline itself); later starts are skipped once
     // the deadline has passed, and the result then says the time ran out.
-    let first = || -> Result<SearchResult, SearchError> {
+    let first = || -> Option<Result<SearchResult, SearchError>> {
         let mut search = LocalSearch::new(solver.clone(), options.closure);
-        search.run(problem, heuristic, &inner, start_seed(seed, 0))
+        Some(search.run(problem, heuristic, &inner, start_seed(seed, 0)))
     };
     let run = |i: usize| -> Option<Result<SearchResult, SearchError>> {
         if options.should_stop() {
@@ -57,53 +57,44 @@ where
         let mut search = LocalSearch::new(solver.clone(), options.closure);
         Some(search.run(problem, heuristic, &inner, start_seed(seed, i)))
     };
-    let (first, rest): (_, Vec<Option<Result<SearchResult, SearchError>>>) = match options.par {
+    // The starts are summarised in order as they finish (`Tally::then`), so memory stays
+    // bounded whatever `starts` is: collecting every start's result held each one's
+    // verdict and trace, gigabytes for tens of millions of starts.
+    let tally = match options.par {
         Par::Seq => {
-            let first = first();
-            let mut out = Vec::new();
-            if matches!(&first, Ok(r) if r.status != Status::FormClosure) {
-                for i in 1..starts {
-                    let r = run(i);
-                    let stop = match &r {
-                        None => true,
-                        Some(Ok(r)) => r.status == Status::FormClosure,
-                        Some(Err(_)) => true,
-                    };
-                    out.push(r);
-                    if stop {
-                        break;
-                    }
+            let mut tally = Tally::of(0, first());
+            for i in 1..starts {
+                if !matches!(&tally, Ok(t) if !t.fc && !t.stopped) {
+                    break;
                 }
+                tally = Tally::then(tally, Tally::of(i, run(i)));
             }
-            (first, out)
+            tally
         }
-        Par::Rayon => rayon::join(first, || (1..starts).into_par_iter().map(run).collect()),
+        Par::Rayon => {
+            let (first, rest) = rayon::join(
+                || Tally::of(0, first()),
+                || {
+                    (1..starts)
+                        .into_par_iter()
+                        .map(|i| Tally::of(i, run(i)))
+                        .reduce(|| Ok(Tally::default()), Tally::then)
+                },
+            );
+            Tally::then(first, rest)
+        }
     };
-    // Walk the starts in order; the counts cover the starts up to the chosen one when it is
-    // form-closure (what a sequential run executes), so they do not depend on `par`.
-    let first = first?;
-    let mut iterations = first.iterations;
-    let mut fc_tests = first.fc_tests;
-    let mut timed_out = first.status == Status::TimeLimit;
-    let mut fc = first.status == Status::FormClosure;
-    let (mut start, mut best) = (0, first);
-    for (i, r) in rest.into_iter().enumerate() {
-        if fc {
-            break;
-        }
-        let Some(r) = r else {
-            timed_out = true;
-            continue;
-        };
-        let r = r?;
-        iterations += r.iterations;
-        fc_tests += r.fc_tests;
-        timed_out |= r.status == Status::TimeLimit;
-        fc = r.status == Status::FormClosure;
-        if fc || tie_key(r.index) < tie_key(best.index) {
-            (start, best) = (i + 1, r);
-        }
-    }
+    let Tally {
+        iterations,
+        fc_tests,
+        timed_out,
+        best,
+        ..
+    } = tally?;
+    let Some((start, mut best)) = best else {
+        // Start 0 always runs, and `then` never drops a chosen start.
+        unreachable!("start 0 always runs")
+    };
     if timed_out && best.status != Status::FormClosure {
         best.status = Status::TimeLimit;
     }
@@ -113,4 +104,76 @@ where
         iterations,
         fc_tests,
     })
+}
+
+/// Starts summarised in order, as the in-order walk over their results sees them: the counts
+/// and the time-out of the starts up to the first form-closure one (all of them without
+/// one), and the chosen start so far (the first form-closure one, else the smallest final
+/// index, the earliest on ties). `then` is associative with `Tally::default()` as its
+/// identity, so a parallel reduction in index order gives the sequential walk's answer.
+#[derive(Debug, Default)]
+struct Tally {
+    iterations: usize,
+    fc_tests: usize,
+    /// A start skipped at the deadline, or one that ended at it.
+    timed_out: bool,
+    /// A start was skipped at the deadline (a sequential walk stops there).
+    stopped: bool,
+    /// The chosen start reached form-closure (nothing after it counts).
+    fc: bool,
+    best: Option<(usize, SearchResult)>,
+}
+
+impl Tally {
+    /// Start `i`: its result, or `None` when it was skipped at the deadline.
+    fn of(i: usize, r: Option<Result<SearchResult, SearchError>>) -> Result<Tally, SearchError> {
+        Ok(match r {
+            None => Tally {
+                timed_out: true,
+                stopped: true,
+                ..Tally::default()
+            },
+            Some(r) => {
+                let r = r?;
+                Tally {
+                    iterations: r.iterations,
+                    fc_tests: r.fc_tests,
+                    timed_out: r.status == Status::TimeLimit,
+                    stopped: false,
+                    fc: r.status == Status::FormClosure,
+                    best: Some((i, r)),
+                }
+            }
+        })
+    }
+
+    /// `earlier` followed by `later`.
+    fn then(
+        earlier: Result<Tally, SearchError>,
+        later: Result<Tally, SearchError>,
+    ) -> Result<Tally, SearchError> {
+        let earlier = earlier?;
+        if earlier.fc {
+            return Ok(earlier);
+        }
+        let later = later?;
+        let best = match (earlier.best, later.best) {
+            (None, b) | (b, None) => b,
+            (Some(a), Some(b)) => {
+                if later.fc || tie_key(b.1.index) < tie_key(a.1.index) {
+                    Some(b)
+                } else {
+                    Some(a)
+                }
+            }
+        };
+        Ok(Tally {
+            iterations: earlier.iterations + later.iterations,
+            fc_tests: earlier.fc_tests + later.fc_tests,
+            timed_out: earlier.timed_out | later.timed_out,
+            stopped: earlier.stopped | later.stopped,
+            fc: later.fc,
+            best,
+        })
+    }
 }
