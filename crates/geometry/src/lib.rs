@@ -48,7 +48,7 @@ pub use filter::{FeasibilityFilter, GraspFilter, NoFilter};
 pub use io::{read_mesh, write_ply, write_ply_to, Format, MeshFile};
 pub use load::{
     from_file, from_mesh, from_views, load, load_views, LoadOptions, Loaded, NeighborChoice,
-    Resample, View, Viewpoint, DEFAULT_KNN,
+    PreparedMesh, Resample, View, Viewpoint, DEFAULT_KNN,
 };
 pub use math::Vec3;
 pub use mesh::Mesh;

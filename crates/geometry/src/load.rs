@@ -180,16 +180,91 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
 /// [`Loaded`]. A caller that loads one file under many options (a batch of plans) reads it
 /// once and builds from a copy each time.
 pub fn from_file(file: io::MeshFile, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
+    from_file_memo(file, &Memo::default(), opts)
+}
+
+/// [`from_file`] with the mesh's own checks taken from `memo`.
+fn from_file_memo(
+    file: io::MeshFile,
+    memo: &Memo,
+    opts: &LoadOptions,
+) -> Result<Loaded, GeometryError> {
     let mut opts = *opts;
     if opts.viewpoint == Some(Viewpoint::File) {
         let v = file.viewpoint.ok_or(GeometryErrorKind::NoViewpoint)?;
         opts.viewpoint = Some(Viewpoint::At(v));
     }
-    let mut loaded = from_mesh(file.mesh, &opts)?;
+    let mut loaded = build(file.mesh, memo, &opts, None)?;
     loaded.merged_vertices = file.merged_vertices;
     loaded.dropped_faces = file.dropped_faces;
     loaded.format = Some(file.format);
     Ok(loaded)
+}
+
+/// A file read once and checked once, to build point sets from under many load options
+/// (a batch of plans on one object): [`load`](Self::load) gives exactly what
+/// [`from_file`] gives for a copy of the file, without repeating the checks that depend on
+/// the mesh alone (its validity, closedness, orientation and winding: a third of an entry's
+/// time on a YCB mesh resampled to 3000 points). The file is private, so the kept checks
+/// always describe it.
+#[derive(Debug)]
+pub struct PreparedMesh {
+    file: io::MeshFile,
+    memo: Memo,
+}
+
+impl PreparedMesh {
+    /// Keeps `file`; nothing is checked until the first [`load`](Self::load).
+    pub fn new(file: io::MeshFile) -> Self {
+        PreparedMesh {
+            file,
+            memo: Memo::default(),
+        }
+    }
+
+    /// The file as read.
+    pub fn file(&self) -> &io::MeshFile {
+        &self.file
+    }
+
+    /// [`from_file`] of a copy of the file with `opts`.
+    pub fn load(&self, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
+        from_file_memo(self.file.clone(), &self.memo, opts)
+    }
+}
+
+/// The checks of a mesh that do not depend on the load options, once computed (a failed
+/// check is not kept: it fails again, with its error, on the next build).
+#[derive(Debug, Default)]
+struct Memo {
+    facts: std::sync::OnceLock<Facts>,
+    open: std::sync::OnceLock<orient::OpenWinding>,
+}
+
+/// Rules 1 to 3 of [`from_mesh`] for one mesh.
+#[derive(Debug, Clone, Copy)]
+struct Facts {
+    closed: bool,
+    /// -1 when the closed mesh's faces wind inward, else 1.
+    winding_sign: f64,
+}
+
+impl Facts {
+    fn of(mesh: &Mesh) -> Result<Facts, GeometryError> {
+        mesh.validate()?;
+        let closed = mesh.is_closed();
+        let mut winding_sign = 1.0;
+        if closed {
+            mesh.check_orientation()?;
+            if mesh.signed_volume() < 0.0 {
+                winding_sign = -1.0;
+            }
+        }
+        Ok(Facts {
+            closed,
+            winding_sign,
+        })
+    }
 }
 
 /// Reads each view's file ([`io::read_mesh`]) with its viewpoint ([`Viewpoint::File`]: the
@@ -287,7 +362,7 @@ pub fn from_views(views: Vec<View>, opts: &LoadOptions) -> Result<Loaded, Geomet
         viewpoints.extend(std::iter::repeat_n(view.viewpoint, n));
         sizes.push(n);
     }
-    let mut loaded = build(mesh, opts, Some(&viewpoints))?;
+    let mut loaded = build(mesh, &Memo::default(), opts, Some(&viewpoints))?;
     loaded.views = sizes;
     Ok(loaded)
 }
@@ -322,25 +397,29 @@ pub fn from_views(views: Vec<View>, opts: &LoadOptions) -> Result<Loaded, Geomet
 ///    no resampling, else `knn:4`.
 /// 6. The centre of mass ([`CenterOfMass::resolve`]) is subtracted.
 pub fn from_mesh(mesh: Mesh, opts: &LoadOptions) -> Result<Loaded, GeometryError> {
-    build(mesh, opts, None)
+    build(mesh, &Memo::default(), opts, None)
 }
 
-/// [`from_mesh`], with one viewpoint per point (several views) in place of
-/// `opts.viewpoint` when given.
+/// [`from_mesh`], with the mesh's own checks taken from `memo` (and kept there), and one
+/// viewpoint per point (several views) in place of `opts.viewpoint` when given.
 fn build(
     mesh: Mesh,
+    memo: &Memo,
     opts: &LoadOptions,
     viewpoints: Option<&[Vec3]>,
 ) -> Result<Loaded, GeometryError> {
-    mesh.validate()?;
-    let closed = mesh.is_closed();
-    let mut winding_sign = 1.0;
-    if closed {
-        mesh.check_orientation()?;
-        if mesh.signed_volume() < 0.0 {
-            winding_sign = -1.0;
+    let facts = match memo.facts.get() {
+        Some(f) => *f,
+        None => {
+            let f = Facts::of(&mesh)?;
+            let _ = memo.facts.set(f);
+            f
         }
-    }
+    };
+    let Facts {
+        closed,
+        winding_sign,
+    } = facts;
     let winding_flipped = winding_sign < 0.0;
 
     let (positions, normals) = match opts.resample {
@@ -429,7 +508,14 @@ fn build(
     } else if closed || matches!(opts.normals, NormalPolicy::Estimate { .. }) {
         0
     } else if !mesh.faces.is_empty() && from_winding {
-        orient::apply_winding(opts.normals, &mesh, &positions, &mut normals, &neighbors)?
+        orient::apply_winding_memo(
+            opts.normals,
+            &mesh,
+            &memo.open,
+            &positions,
+            &mut normals,
+            &neighbors,
+        )?
     } else {
         orient::apply(opts.normals, &positions, &mut normals, &neighbors)?
     };

@@ -291,30 +291,71 @@ pub fn apply_winding(
     normals: &mut [Vec3],
     neighbors: &Neighbors,
 ) -> Result<usize, GeometryError> {
+    apply_winding_memo(
+        policy,
+        mesh,
+        &std::sync::OnceLock::new(),
+        positions,
+        normals,
+        neighbors,
+    )
+}
+
+/// What [`apply_winding`] asks of an open mesh's faces, which depends on the mesh alone:
+/// whether their winding is consistent (the message when not) and the signed volume about
+/// the vertices' centroid. Kept with a mesh that many point sets are built from.
+#[derive(Debug, Clone)]
+pub(crate) struct OpenWinding {
+    consistent: Result<(), String>,
+    volume: f64,
+}
+
+impl OpenWinding {
+    fn of(mesh: &Mesh) -> Self {
+        OpenWinding {
+            consistent: mesh.check_open_orientation().map_err(|e| e.to_string()),
+            volume: mesh.signed_volume_about_centroid(),
+        }
+    }
+}
+
+/// [`apply_winding`] with the mesh's [`OpenWinding`] taken from `memo` (computed into it
+/// the first time it is needed).
+pub(crate) fn apply_winding_memo(
+    policy: NormalPolicy,
+    mesh: &Mesh,
+    memo: &std::sync::OnceLock<OpenWinding>,
+    positions: &[Vec3],
+    normals: &mut [Vec3],
+    neighbors: &Neighbors,
+) -> Result<usize, GeometryError> {
     let hint = "use --normals reorient to make them consistent and outward, --normals flip to \
                 negate them all, or --normals trust to take them as given";
+    let winding = || memo.get_or_init(|| OpenWinding::of(mesh));
     match policy {
         NormalPolicy::Trust | NormalPolicy::Flip | NormalPolicy::Estimate { .. } => {
             apply(policy, positions, normals, neighbors)
         }
         NormalPolicy::Check => {
-            if let Err(e) = mesh.check_open_orientation() {
+            let w = winding();
+            if let Err(e) = &w.consistent {
                 return Err(GeometryErrorKind::InconsistentOrientation {
                     reason: format!("{e}; the normals derived from it disagree ({hint})"),
                 }
                 .into());
             }
-            let volume = mesh.signed_volume_about_centroid();
+            let volume = w.volume;
             if volume < -MIN_OPEN_VOLUME {
                 return Err(GeometryErrorKind::InwardWinding { volume }.into());
             }
             Ok(0)
         }
         NormalPolicy::Reorient => {
-            if mesh.check_open_orientation().is_err() {
+            let w = winding();
+            if w.consistent.is_err() {
                 return Ok(reorient(positions, normals, neighbors));
             }
-            if mesh.signed_volume_about_centroid() < -MIN_OPEN_VOLUME {
+            if w.volume < -MIN_OPEN_VOLUME {
                 normals.iter_mut().for_each(|v| *v = math::scale(*v, -1.0));
                 return Ok(normals.len());
             }

@@ -4,8 +4,9 @@
 //! Reading and parsing a mesh is most of an entry's time when the entries of a manifest
 //! plan the same object with different seeds (a dataset): 60 entries of one YCB mesh
 //! resampled to 3000 points spent 14.7 ms each, of which the plan took 1 ms. The cache keeps
-//! the parsed file ([`MeshFile`]), keyed by its path, length and modification time, so an
-//! edited file is read again; an entry whose load options (resampling and its seed,
+//! the parsed file ([`PreparedMesh`]: the file with the checks that depend on its mesh
+//! alone, done once), keyed by its path, length and modification time, so an edited file is
+//! read again; an entry whose load options (resampling and its seed,
 //! normals, neighbours, centre of mass) differ from every earlier one builds its point set
 //! from a copy, and one whose options match an earlier entry's takes that point set, so the
 //! answer is the one a fresh load gives. Built-in objects and merged views are not cached.
@@ -16,8 +17,8 @@ use std::sync::{Arc, Mutex};
 use std::time::SystemTime;
 
 use anyhow::Context;
-use fcgrasp::geometry::io::{read_mesh, MeshFile};
-use fcgrasp::geometry::{from_file, LoadOptions, Loaded, PointSet};
+use fcgrasp::geometry::io::read_mesh;
+use fcgrasp::geometry::{LoadOptions, Loaded, PointSet, PreparedMesh};
 
 use crate::args::ObjectArgs;
 
@@ -44,7 +45,7 @@ pub struct Built {
 /// Parsed files and built point sets shared by the batch's workers.
 #[derive(Debug, Default)]
 pub struct MeshCache {
-    files: Mutex<HashMap<Key, Arc<MeshFile>>>,
+    files: Mutex<HashMap<Key, Arc<PreparedMesh>>>,
     sets: Mutex<Vec<(Key, LoadOptions, Built)>>,
     /// Point sets served from the cache so far, for the tests.
     set_hits: std::sync::atomic::AtomicUsize,
@@ -66,7 +67,7 @@ impl MeshCache {
         let file = self
             .file(path)
             .with_context(|| format!("cannot load {source}"))?;
-        from_file(MeshFile::clone(&file), &a.load_options())
+        file.load(&a.load_options())
             .map_err(fcgrasp::Error::from)
             .with_context(|| format!("cannot load {source}"))
     }
@@ -117,7 +118,7 @@ impl MeshCache {
     }
 
     /// The parsed file at `path`, read unless the cache holds it unchanged.
-    fn file(&self, path: &Path) -> anyhow::Result<Arc<MeshFile>> {
+    fn file(&self, path: &Path) -> anyhow::Result<Arc<PreparedMesh>> {
         // A file that cannot be stat'ed is read (and fails there with the reader's message).
         let key = file_key(path);
         let cacheable = key.is_some();
@@ -129,11 +130,13 @@ impl MeshCache {
                 return Ok(Arc::clone(f));
             }
         }
-        let file = Arc::new(read_mesh(path).map_err(fcgrasp::Error::from)?);
-        let size = file.mesh.positions.len();
+        let file = Arc::new(PreparedMesh::new(
+            read_mesh(path).map_err(fcgrasp::Error::from)?,
+        ));
+        let size = file.file().mesh.positions.len();
         if cacheable && size <= MAX_CACHED_VERTICES {
             let mut files = self.files.lock().unwrap_or_else(|e| e.into_inner());
-            let held: usize = files.values().map(|f| f.mesh.positions.len()).sum();
+            let held: usize = files.values().map(|f| f.file().mesh.positions.len()).sum();
             if held + size > MAX_CACHED_VERTICES {
                 files.clear();
             }
