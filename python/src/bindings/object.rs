@@ -38,19 +38,20 @@ struct CheckKey {
 }
 
 impl CheckKey {
-    fn is(
-        &self,
+    fn new(
         friction: Option<f64>,
         cone_sides: Option<usize>,
-        torque_scale: &Option<Scale>,
+        torque_scale: Option<Scale>,
         lp: &str,
         quality: bool,
-    ) -> bool {
-        self.friction == friction.map(f64::to_bits)
-            && self.cone_sides == cone_sides
-            && &self.torque_scale == torque_scale
-            && self.lp == lp
-            && self.quality == quality
+    ) -> Self {
+        CheckKey {
+            friction: friction.map(f64::to_bits),
+            cone_sides,
+            torque_scale,
+            lp: lp.to_owned(),
+            quality,
+        }
     }
 }
 
@@ -110,54 +111,54 @@ impl Object {
         }
     }
 
-    /// A checker for these settings: the cached one (taken out of the cache: the caller
-    /// puts it back), else a new one from the settings parsed as `check`'s flags.
-    fn take_checker(
-        &self,
-        friction: Option<f64>,
-        cone_sides: Option<usize>,
-        torque_scale: &Option<Scale>,
-        lp: &str,
-        quality: bool,
-    ) -> PyResult<(CheckKey, Checker)> {
+    /// A checker for `key`: the cached one (taken out of the cache: the caller puts it
+    /// back), else a new one from the settings parsed as `check`'s flags.
+    fn take_checker(&self, key: CheckKey) -> PyResult<(CheckKey, Checker)> {
         {
             let mut cached = self.lock();
-            if let Some(i) = cached
-                .iter()
-                .rposition(|(k, _)| k.is(friction, cone_sides, torque_scale, lp, quality))
-            {
+            if let Some(i) = cached.iter().rposition(|(k, _)| *k == key) {
                 return Ok(cached.remove(i));
             }
         }
-        let key = CheckKey {
-            friction: friction.map(f64::to_bits),
-            cone_sides,
-            torque_scale: torque_scale.clone(),
-            lp: lp.to_owned(),
-            quality,
-        };
         let mut words = Vec::new();
-        if let Some(mu) = friction {
-            words.push(format!("--friction={mu:?}"));
+        if let Some(bits) = key.friction {
+            words.push(format!("--friction={:?}", f64::from_bits(bits)));
         }
-        if let Some(m) = cone_sides {
+        if let Some(m) = key.cone_sides {
             words.push(format!("--cone-sides={m}"));
         }
-        if let Some(t) = torque_scale {
+        if let Some(t) = &key.torque_scale {
             words.push(format!("--torque-scale={}", t.text()));
         }
-        words.push(format!("--lp={lp}"));
+        words.push(format!("--lp={}", key.lp));
         let m = ModelWords::try_parse_from(words)
             .map_err(|e| usage_error(&e))?
             .model;
         let build = || -> anyhow::Result<Checker> {
             Ok(
                 Checker::new(&self.set, m.contact_model()?, m.torque_scale, m.solver()?)?
-                    .with_quality(quality),
+                    .with_quality(key.quality),
             )
         };
         let checker = build().map_err(|e| to_py(&e))?;
         Ok((key, checker))
+    }
+
+    /// Runs `f` on the checker for `key`, in place under the lock (made and cached first
+    /// when missing). Every use of the lock holds the GIL, and `check_many` takes its
+    /// checker out before it releases the GIL, so this cannot deadlock.
+    fn with_checker<R>(&self, key: CheckKey, f: impl FnOnce(&mut Checker) -> R) -> PyResult<R> {
+        let mut cached = self.lock();
+        if !cached.last().is_some_and(|(k, _)| *k == key) {
+            drop(cached);
+            let (key, checker) = self.take_checker(key)?;
+            self.put_checker(key, checker);
+            cached = self.lock();
+        }
+        match cached.last_mut() {
+            Some((_, checker)) => Ok(f(checker)),
+            None => Err(PyRuntimeError::new_err("internal failure: no checker")),
+        }
     }
 
     fn put_checker(&self, key: CheckKey, checker: Checker) {
@@ -424,24 +425,8 @@ impl Object {
         quality: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         let grasp = indices(&grasp)?;
-        // Checked in place, under the lock: every use of the lock holds the GIL (check_many
-        // takes its checker out before it releases the GIL), so this cannot deadlock.
-        let mut cached = self.lock();
-        if !cached
-            .last()
-            .is_some_and(|(k, _)| k.is(friction, cone_sides, &torque_scale, lp, quality))
-        {
-            drop(cached);
-            let (key, checker) =
-                self.take_checker(friction, cone_sides, &torque_scale, lp, quality)?;
-            self.put_checker(key, checker);
-            cached = self.lock();
-        }
-        let report = match cached.last_mut() {
-            Some((_, checker)) => checker.check(&grasp),
-            None => return Err(PyRuntimeError::new_err("internal failure: no checker")),
-        };
-        drop(cached);
+        let key = CheckKey::new(friction, cone_sides, torque_scale, lp, quality);
+        let report = self.with_checker(key, |c| c.check(&grasp))?;
         let report = report.map_err(|e| to_py(&anyhow::Error::from(e)))?;
         Ok(check_dict(py, &report)?.into_any())
     }
@@ -478,7 +463,13 @@ impl Object {
         }
         let flat: Vec<i64> = arr.as_array().iter().copied().collect();
         let flat = indices(&flat)?;
-        let (key, checker) = self.take_checker(friction, cone_sides, &torque_scale, lp, quality)?;
+        let (key, checker) = self.take_checker(CheckKey::new(
+            friction,
+            cone_sides,
+            torque_scale,
+            lp,
+            quality,
+        ))?;
         let answers = py.detach(|| checker.check_many(&flat, width));
         self.put_checker(key, checker);
         let mut reports: Vec<CheckReport> = Vec::with_capacity(answers.len());
@@ -540,16 +531,16 @@ impl Object {
         quality: bool,
     ) -> PyResult<(f64, f64)> {
         let grasp = indices(&grasp)?;
-        let (key, mut checker) =
-            self.take_checker(friction, cone_sides, &torque_scale, lp, quality)?;
         let reps = reps.max(1);
-        let start = std::time::Instant::now();
-        let mut last = None;
-        for _ in 0..reps {
-            last = Some(checker.check(std::hint::black_box(&grasp)));
-        }
-        let rust = start.elapsed().as_secs_f64() / reps as f64;
-        self.put_checker(key, checker);
+        let key = CheckKey::new(friction, cone_sides, torque_scale, lp, quality);
+        let (rust, last) = self.with_checker(key, |checker| {
+            let start = std::time::Instant::now();
+            let mut last = None;
+            for _ in 0..reps {
+                last = Some(checker.check(std::hint::black_box(&grasp)));
+            }
+            (start.elapsed().as_secs_f64() / reps as f64, last)
+        })?;
         let report = match last {
             Some(r) => r.map_err(|e| to_py(&anyhow::Error::from(e)))?,
             None => return Err(PyValueError::new_err("reps must be at least 1")),
@@ -579,7 +570,13 @@ impl Object {
         let width = grasps.shape()[1];
         let flat: Vec<i64> = grasps.as_array().iter().copied().collect();
         let flat = indices(&flat)?;
-        let (key, checker) = self.take_checker(friction, cone_sides, &torque_scale, lp, quality)?;
+        let (key, checker) = self.take_checker(CheckKey::new(
+            friction,
+            cone_sides,
+            torque_scale,
+            lp,
+            quality,
+        ))?;
         let seconds = py.detach(|| {
             let start = std::time::Instant::now();
             std::hint::black_box(checker.check_many(&flat, width));
