@@ -289,6 +289,21 @@ pub struct HandOptions {
     /// the object is in the hand's own unit.
     #[arg(long, value_name = "UNIT")]
     pub units: Option<String>,
+
+    /// URDF hands: the fingertip radius, in the URDF's metres (default: the largest ball
+    /// about the fingertip point inside the fingertip link's collision shapes).
+    #[arg(long, value_name = "R")]
+    pub tip_radius: Option<f64>,
+
+    /// The least distance between a finger's links (outside its fingertip's contact
+    /// patch) and the object, in the object's unit (default 1 mm in that unit).
+    #[arg(long, value_name = "C")]
+    pub clearance: Option<f64>,
+
+    /// Check reachability only, as the thesis does: links may pass through the object, the
+    /// palm and one another, and the fingertip point (not its surface) is on the contact.
+    #[arg(long, conflicts_with = "clearance")]
+    pub no_collisions: bool,
 }
 
 impl HandOptions {
@@ -307,10 +322,18 @@ impl HandOptions {
                 return Err(bad(format!("--palm-offset: {z} is not a finite length")));
             }
         }
+        if let Some(r) = self.tip_radius {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(bad(format!(
+                    "--tip-radius: {r} is not a non-negative length"
+                )));
+            }
+        }
         let options = HandLoadOptions {
             fingertips: self.fingertips.clone(),
             palm_offset: self.palm_offset,
             units,
+            tip_radius: self.tip_radius,
             ..HandLoadOptions::default()
         };
         Hand::load(spec, &options)
@@ -339,12 +362,40 @@ impl HandArgs {
             Some(spec) => self.options.load(spec).map(Some),
             None => {
                 let o = &self.options;
-                if !o.fingertips.is_empty() || o.palm_offset.is_some() || o.units.is_some() {
-                    return Err(bad("--fingertips, --palm-offset and --units need --hand"));
+                if !o.fingertips.is_empty()
+                    || o.palm_offset.is_some()
+                    || o.units.is_some()
+                    || o.tip_radius.is_some()
+                    || o.clearance.is_some()
+                    || o.no_collisions
+                {
+                    return Err(bad(
+                        "--fingertips, --palm-offset, --units, --tip-radius, --clearance and --no-collisions need --hand",
+                    ));
                 }
                 Ok(None)
             }
         }
+    }
+
+    /// The hand filter's options these flags ask for.
+    pub fn filter_options(&self) -> anyhow::Result<fcgrasp::kinematics::FilterOptions> {
+        use fcgrasp::kinematics::{CollisionOptions, FilterOptions};
+        let o = &self.options;
+        if let Some(c) = o.clearance {
+            if !(c.is_finite() && c >= 0.0) {
+                return Err(bad(format!(
+                    "--clearance: {c} is not a non-negative length"
+                )));
+            }
+        }
+        Ok(FilterOptions {
+            collision: (!o.no_collisions).then_some(CollisionOptions {
+                clearance: o.clearance,
+                ..CollisionOptions::default()
+            }),
+            ..FilterOptions::default()
+        })
     }
 }
 

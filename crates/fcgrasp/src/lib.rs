@@ -77,8 +77,8 @@ pub use planner::{
     DEFAULT_TRACE_CAP,
 };
 pub use report::{
-    BudgetKind, CheckReport, ConfidenceReport, ContactReport, ExhaustiveReport, ImprovementReport,
-    ImprovementStep, InspectReport, Plan, PlanStatus, TraceEntry,
+    BudgetKind, CheckReport, ConfidenceReport, ContactReport, ExhaustiveReport, HandReport,
+    ImprovementReport, ImprovementStep, InspectReport, Plan, PlanStatus, PoseReport, TraceEntry,
 };
 
 /// The examples of `docs/library.md`, run as doctests so the page stays true.

@@ -8,6 +8,8 @@ use fcgrasp_geometry::generators;
 use fcgrasp_geometry::math;
 use fcgrasp_geometry::{from_mesh, load, LoadOptions, Loaded, Mesh};
 
+use fcgrasp_kinematics::Solid;
+
 use crate::error::Error;
 
 /// The prefix that names a built-in object: `builtin:sphere`.
@@ -75,6 +77,42 @@ impl ObjectSource {
                 Ok(from_mesh(builtin_mesh(&g), options)?)
             }
         }
+    }
+}
+
+impl ObjectSource {
+    /// The object as a solid for a hand's collision checks, in the frame of `loaded.set`
+    /// (`loaded` as [`load`](Self::load) gave it, with the same `seed`):
+    ///
+    /// - a built-in object: its closed solid ([`generators::Generated::solid`]; the open
+    ///   patch has none, and gets its faces as a surface);
+    /// - a file with faces: its mesh, with an inside when it is closed;
+    /// - a point cloud: `None` (the filter then uses balls about the points).
+    pub fn collision_solid(&self, loaded: &Loaded, seed: u64) -> Result<Option<Solid>, Error> {
+        let com = loaded.set.center_of_mass();
+        let relative = |positions: &[math::Vec3], offset: math::Vec3| -> Vec<math::Vec3> {
+            positions
+                .iter()
+                .map(|&p| math::sub(math::add(p, offset), com))
+                .collect()
+        };
+        if let ObjectSource::Builtin(name) = self {
+            let g = generators::by_name(name, seed)?;
+            if let Some((positions, triangles)) = g.solid() {
+                let positions = relative(&positions, g.set.center_of_mass());
+                return Ok(Some(Solid::from_mesh(&positions, &triangles, true)?));
+            }
+        }
+        let triangles: Vec<[u32; 3]> = loaded.mesh.triangles().collect();
+        if triangles.is_empty() {
+            return Ok(None);
+        }
+        let positions = relative(&loaded.mesh.positions, [0.0; 3]);
+        Ok(Some(Solid::from_mesh(
+            &positions,
+            &triangles,
+            loaded.closed,
+        )?))
     }
 }
 

@@ -336,6 +336,9 @@ pub struct Plan {
     /// order) that put the fingertip on its contact.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub joint_angles: Option<Vec<Vec<f64>>>,
+    /// With a hand: where its palm is and where its links are (absent without a hand).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hand: Option<HandReport>,
     /// The quality of `grasp` (absent when there is no grasp).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub quality: Option<QualityReport>,
@@ -353,6 +356,48 @@ pub struct Plan {
     /// The grasp's full verdict, for library users (not serialised).
     #[serde(skip)]
     pub verdict: Option<Verdict>,
+}
+
+/// A pose in the object frame: `x_O = R x + t`, `R` the unit quaternion
+/// `(w, x, y, z)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseReport {
+    /// `t`.
+    pub translation: [f64; 3],
+    /// `R` as a unit quaternion, `[w, x, y, z]` with `w >= 0`.
+    pub quaternion: [f64; 4],
+}
+
+impl PoseReport {
+    /// The report of `pose`.
+    pub fn of(pose: &fcgrasp_kinematics::Pose) -> PoseReport {
+        PoseReport {
+            translation: pose.translation,
+            quaternion: fcgrasp_kinematics::transform::to_quaternion(&pose.rotation),
+        }
+    }
+}
+
+/// Where a plan puts the hand: its palm pose, and for each finger the positions of its
+/// joints in the chosen configuration ([`Plan::joint_angles`]), all in the object frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HandReport {
+    /// The palm frame's pose in the object frame.
+    pub palm: PoseReport,
+    /// True when the plan checked collisions (the default).
+    pub collisions: bool,
+    /// The clearance kept between the links and the object (absent without collision
+    /// checks).
+    pub clearance: Option<f64>,
+    /// False when the palm itself is too close to the object: then no finger could take
+    /// any point.
+    pub palm_clear: bool,
+    /// Each finger's fingertip radius: its fingertip point is the contact plus this along
+    /// the normal (0 without collision checks).
+    pub tip_radius: Vec<f64>,
+    /// For each finger of the grasp, the origin of its base, of every joint in chain
+    /// order, and its fingertip point (empty without a grasp).
+    pub link_points: Vec<Vec<[f64; 3]>>,
 }
 
 /// The result of [`Planner::exhaustive`]: the JSON of `fcgrasp exhaustive --json`.

@@ -116,10 +116,20 @@ fn thesis_objects_with_form_closure_grasps() {
     }
 }
 
-/// Plans on the bulb with the Yaskawa hand and checks the grasp is executable.
+/// The thesis's filter: the fingertip point reaches the contact within the joint limits;
+/// no collision checks (`tests/hand_collisions.rs` plans Examples 8 and 9 collision-free).
+fn reach_only() -> FilterOptions {
+    FilterOptions {
+        collision: None,
+        ..FilterOptions::default()
+    }
+}
+
+/// Plans on the bulb with the Yaskawa hand as the thesis does (reachability only) and
+/// checks the joint angles put the fingertips on the contacts.
 fn check_bulb(seed: u64, neighborhood: Neighborhood) {
     let bulb = by_name("bulb", 0).unwrap();
-    let filter = HandFilter::new(Hand::yaskawa(), &bulb.set, FilterOptions::default()).unwrap();
+    let filter = HandFilter::new(Hand::yaskawa(), &bulb.set, reach_only()).unwrap();
     let model = ContactModel::frictional(0.3, 20).unwrap();
     let (r, _) = thesis_run(&bulb.set, model, 5, &filter, neighborhood, seed);
     let Outcome::FormClosure { grasp, .. } = r.outcome else {
@@ -188,7 +198,7 @@ fn tree_agrees_with_exhaustive_under_the_hand() {
             [0.0; 3],
         )
         .unwrap();
-        let filter = HandFilter::new(Hand::yaskawa(), &sub, FilterOptions::default()).unwrap();
+        let filter = HandFilter::new(Hand::yaskawa(), &sub, reach_only()).unwrap();
         let table = WrenchTable::new(&sub, model, TorqueScale::Auto).unwrap();
         let fingers = 3;
         let ex = exhaustive(

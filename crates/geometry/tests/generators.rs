@@ -617,3 +617,58 @@ fn custom_grids_keep_degree_four() {
     .unwrap();
     check(&g, 180, (4, 4));
 }
+
+#[test]
+fn every_closed_generator_has_a_closed_outward_solid() {
+    use fcgrasp_geometry::generators::{by_name, NAMES};
+    use fcgrasp_geometry::Mesh;
+    for &name in NAMES {
+        for seed in [0, 3] {
+            let g = by_name(name, seed).unwrap();
+            let Some((positions, triangles)) = g.solid() else {
+                assert_eq!(name, "patch", "only the open patch has no solid");
+                continue;
+            };
+            let mesh = Mesh {
+                positions: positions.clone(),
+                normals: None,
+                faces: triangles.iter().map(|t| t.to_vec()).collect(),
+            };
+            assert!(
+                mesh.is_closed(),
+                "{name} seed {seed}: the solid is not closed"
+            );
+            // Outward: positive signed volume, close to the enclosed volume the points'
+            // own normals imply (divergence theorem over the triangles).
+            let volume: f64 = triangles
+                .iter()
+                .map(|t| {
+                    let [a, b, c] = t.map(|i| positions[i as usize]);
+                    fcgrasp_geometry::math::dot(a, fcgrasp_geometry::math::cross(b, c)) / 6.0
+                })
+                .sum();
+            assert!(volume > 0.0, "{name}: volume {volume}");
+            // Every triangle faces the way the points' normals do, on average.
+            let agree = triangles
+                .iter()
+                .filter(|t| t.iter().all(|&i| (i as usize) < g.set.len()))
+                .filter(|t| {
+                    let [a, b, c] = t.map(|i| positions[i as usize]);
+                    let n = fcgrasp_geometry::math::cross(
+                        fcgrasp_geometry::math::sub(b, a),
+                        fcgrasp_geometry::math::sub(c, a),
+                    );
+                    fcgrasp_geometry::math::dot(n, g.set.normal(t[0] as usize)) > 0.0
+                })
+                .count();
+            let grid = triangles
+                .iter()
+                .filter(|t| t.iter().all(|&i| (i as usize) < g.set.len()))
+                .count();
+            assert!(
+                agree * 100 >= 99 * grid,
+                "{name}: {agree} of {grid} faces agree"
+            );
+        }
+    }
+}

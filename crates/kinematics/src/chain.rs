@@ -24,6 +24,7 @@ use fcgrasp_geometry::math::{self, Vec3};
 use serde::Serialize;
 
 use crate::analytic::AbductionFlexion;
+use crate::collision::FingerBody;
 use crate::error::{joint_err, KinematicsError, KinematicsErrorKind, Result};
 use crate::joint::MovingAxis;
 use crate::transform::{self, Pose};
@@ -63,6 +64,7 @@ pub struct Finger {
     reach: f64,
     pivot: Vec3,
     analytic: Option<AbductionFlexion>,
+    body: FingerBody,
 }
 
 impl PartialEq for Finger {
@@ -72,6 +74,7 @@ impl PartialEq for Finger {
             && self.joints == other.joints
             && self.tip == other.tip
             && self.rest == other.rest
+            && self.body == other.body
     }
 }
 
@@ -354,6 +357,7 @@ impl Finger {
             reach,
             pivot,
             analytic: None,
+            body: FingerBody::default(),
         };
         finger.analytic = AbductionFlexion::detect(&finger);
         Ok(finger)
@@ -537,7 +541,29 @@ impl Finger {
         f.reach *= factor;
         f.pivot = math::scale(f.pivot, factor);
         f.analytic = AbductionFlexion::detect(&f);
+        f.body = f.body.scaled(factor);
         f
+    }
+
+    /// The finger's body: link shapes and fingertip ([`crate::collision`]).
+    pub fn body(&self) -> &FingerBody {
+        &self.body
+    }
+
+    /// The same finger with this body. Errors when a collider names a link the finger does
+    /// not have (links `0..=joints().len()`), a shape is invalid, or the fingertip radius is
+    /// negative or not finite.
+    pub fn with_body(mut self, body: FingerBody) -> Result<Finger> {
+        if !(body.tip_radius.is_finite() && body.tip_radius >= 0.0) {
+            return Err(finger_err(
+                &self.name,
+                "tip_radius",
+                format!("{} is not a non-negative length", body.tip_radius),
+            ));
+        }
+        crate::collision::parts(&self.name, &body.colliders, Some((&self, false)), 0.0)?;
+        self.body = body;
+        Ok(self)
     }
 
     /// The specs this finger was built from (mimic joints refer to their resolved actuated

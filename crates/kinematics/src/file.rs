@@ -44,6 +44,7 @@ use fcgrasp_geometry::math::Vec3;
 use serde::{Deserialize, Serialize};
 
 use crate::chain::Finger;
+use crate::collision::{Collider, FingerBody, Geometry};
 use crate::error::{invalid_hand, joint_err, KinematicsErrorKind, Result};
 use crate::hand::{read_hand_text, Hand, LengthUnit};
 use crate::joint::{JointSpec, JointSpecKind, Limits};
@@ -104,6 +105,135 @@ struct JointFile {
     upper: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     mimic: Option<MimicFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    radius: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct CollisionFile {
+    #[serde(default)]
+    link: usize,
+    #[serde(rename = "type")]
+    kind: String,
+    #[serde(default)]
+    origin: PoseFile,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    radius: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    size: Option<Vec3>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    a: Option<Vec3>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    b: Option<Vec3>,
+}
+
+impl CollisionFile {
+    fn collider(&self, owner: &str) -> Result<Collider> {
+        let need = |v: Option<f64>, what: &str| {
+            v.ok_or_else(|| {
+                invalid_hand(
+                    "collision",
+                    format!("{owner}: a {} shape needs `{what}`", self.kind),
+                )
+            })
+        };
+        let needv = |v: Option<Vec3>, what: &str| {
+            v.ok_or_else(|| {
+                invalid_hand(
+                    "collision",
+                    format!("{owner}: a {} shape needs `{what}`", self.kind),
+                )
+            })
+        };
+        let geometry = match self.kind.as_str() {
+            "sphere" => Geometry::Sphere {
+                radius: need(self.radius, "radius")?,
+            },
+            "box" => Geometry::Box {
+                size: needv(self.size, "size")?,
+            },
+            "cylinder" => Geometry::Cylinder {
+                radius: need(self.radius, "radius")?,
+                length: need(self.length, "length")?,
+            },
+            "capsule" => Geometry::Capsule {
+                radius: need(self.radius, "radius")?,
+                length: need(self.length, "length")?,
+            },
+            "segment" => Geometry::Segment {
+                a: needv(self.a, "a")?,
+                b: needv(self.b, "b")?,
+                radius: self.radius.unwrap_or(0.0),
+            },
+            other => {
+                return Err(invalid_hand(
+                    "collision",
+                    format!("{owner}: unknown shape type `{other}` (expected sphere, box, cylinder, capsule or segment)"),
+                ))
+            }
+        };
+        Ok(Collider {
+            link: self.link,
+            pose: self.origin.pose(),
+            geometry,
+        })
+    }
+
+    fn from_collider(c: &Collider) -> Result<CollisionFile> {
+        let mut f = CollisionFile {
+            link: c.link,
+            kind: String::new(),
+            origin: PoseFile::from_pose(&c.pose),
+            radius: None,
+            length: None,
+            size: None,
+            a: None,
+            b: None,
+        };
+        match &c.geometry {
+            Geometry::Sphere { radius } => {
+                f.kind = "sphere".into();
+                f.radius = Some(*radius);
+            }
+            Geometry::Box { size } => {
+                f.kind = "box".into();
+                f.size = Some(*size);
+            }
+            Geometry::Cylinder { radius, length } => {
+                f.kind = "cylinder".into();
+                (f.radius, f.length) = (Some(*radius), Some(*length));
+            }
+            Geometry::Capsule { radius, length } => {
+                f.kind = "capsule".into();
+                (f.radius, f.length) = (Some(*radius), Some(*length));
+            }
+            Geometry::Segment { a, b, radius } => {
+                f.kind = "segment".into();
+                (f.a, f.b, f.radius) = (Some(*a), Some(*b), Some(*radius));
+            }
+            Geometry::Hull { .. } => {
+                return Err(invalid_hand(
+                    "collision",
+                    "a mesh shape (from a URDF) cannot be written to a hand file",
+                ))
+            }
+        }
+        Ok(f)
+    }
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct PalmFile {
+    #[serde(default)]
+    translation: Vec3,
+    #[serde(default)]
+    rpy: Vec3,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    collision: Vec<CollisionFile>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -115,7 +245,13 @@ struct FingerFile {
     tip: Vec3,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     rest: Option<Vec<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    radius: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tip_radius: Option<f64>,
     joint: Vec<JointFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    collision: Vec<CollisionFile>,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -126,7 +262,7 @@ struct HandFile {
     name: String,
     units: String,
     #[serde(default)]
-    palm: PoseFile,
+    palm: PalmFile,
     finger: Vec<FingerFile>,
 }
 
@@ -282,7 +418,7 @@ fn parse(text: &str, path: &Path) -> Result<Hand> {
             format!("unknown unit `{}` (expected m, cm, mm or in)", file.units),
         )
     })?;
-    let palm = file.palm.pose();
+    let palm = Pose::from_xyz_rpy(file.palm.translation, file.palm.rpy);
     if !palm.is_finite() {
         return Err(invalid_hand("palm", "the palm pose is not finite"));
     }
@@ -293,15 +429,49 @@ fn parse(text: &str, path: &Path) -> Result<Hand> {
             .iter()
             .map(|j| joint_spec(&f.name, j))
             .collect::<Result<Vec<_>>>()?;
-        fingers.push(Finger::new(
-            f.name.clone(),
-            f.base.pose(),
-            joints,
-            f.tip,
-            f.rest.clone(),
-        )?);
+        let finger = Finger::new(f.name.clone(), f.base.pose(), joints, f.tip, f.rest.clone())?;
+        let tip_radius = f.tip_radius.unwrap_or(0.0);
+        let body = if f.collision.is_empty() {
+            let radius = f.radius.unwrap_or(0.0);
+            FingerBody::chain(
+                &finger,
+                |link| {
+                    link.checked_sub(1)
+                        .and_then(|k| f.joint.get(k))
+                        .and_then(|j| j.radius)
+                        .unwrap_or(radius)
+                },
+                tip_radius,
+            )
+        } else {
+            if f.radius.is_some() || f.joint.iter().any(|j| j.radius.is_some()) {
+                return Err(invalid_hand(
+                    "collision",
+                    format!(
+                        "finger `{}`: give link radii or collision shapes, not both",
+                        f.name
+                    ),
+                ));
+            }
+            FingerBody {
+                colliders: f
+                    .collision
+                    .iter()
+                    .map(|c| c.collider(&f.name))
+                    .collect::<Result<_>>()?,
+                tip_radius,
+                tip_link_is_patch: false,
+            }
+        };
+        fingers.push(finger.with_body(body)?);
     }
-    Hand::new(file.name, units, palm, fingers)
+    let palm_body = file
+        .palm
+        .collision
+        .iter()
+        .map(|c| c.collider("palm"))
+        .collect::<Result<Vec<_>>>()?;
+    Hand::new(file.name, units, palm, fingers)?.with_palm_body(palm_body)
 }
 
 /// Writes a hand as a version-1 hand file.
@@ -310,81 +480,105 @@ fn write(hand: &Hand) -> Result<String> {
         version: VERSION,
         name: hand.name().to_owned(),
         units: hand.units().symbol().to_owned(),
-        palm: PoseFile::from_pose(hand.palm()),
+        palm: {
+            let p = PoseFile::from_pose(hand.palm());
+            PalmFile {
+                translation: p.translation,
+                rpy: p.rpy,
+                collision: hand
+                    .palm_body()
+                    .iter()
+                    .map(CollisionFile::from_collider)
+                    .collect::<Result<_>>()?,
+            }
+        },
         finger: hand
             .fingers()
             .iter()
-            .map(|f| FingerFile {
-                name: f.name().to_owned(),
-                base: PoseFile::from_pose(f.base()),
-                tip: f.tip(),
-                rest: Some(f.rest().to_vec()),
-                joint: f
-                    .joint_specs()
-                    .into_iter()
-                    .map(|s| {
-                        let origin = PoseFile::from_pose(&s.origin);
-                        let bound = |l: Limits| {
-                            if l == Limits::UNLIMITED {
-                                (None, None)
-                            } else {
-                                (Some(l.lower()), Some(l.upper()))
-                            }
-                        };
-                        match s.kind {
-                            JointSpecKind::Fixed => JointFile {
-                                name: s.name,
-                                kind: "fixed".into(),
-                                origin,
-                                axis: None,
-                                lower: None,
-                                upper: None,
-                                mimic: None,
-                            },
-                            JointSpecKind::Revolute { axis, limits } => {
-                                let (lower, upper) = bound(limits);
-                                JointFile {
+            .map(|f| -> Result<FingerFile> {
+                Ok(FingerFile {
+                    name: f.name().to_owned(),
+                    base: PoseFile::from_pose(f.base()),
+                    tip: f.tip(),
+                    rest: Some(f.rest().to_vec()),
+                    radius: None,
+                    tip_radius: (f.body().tip_radius > 0.0).then_some(f.body().tip_radius),
+                    collision: f
+                        .body()
+                        .colliders
+                        .iter()
+                        .map(CollisionFile::from_collider)
+                        .collect::<Result<_>>()?,
+                    joint: f
+                        .joint_specs()
+                        .into_iter()
+                        .map(|s| {
+                            let origin = PoseFile::from_pose(&s.origin);
+                            let bound = |l: Limits| {
+                                if l == Limits::UNLIMITED {
+                                    (None, None)
+                                } else {
+                                    (Some(l.lower()), Some(l.upper()))
+                                }
+                            };
+                            match s.kind {
+                                JointSpecKind::Fixed => JointFile {
                                     name: s.name,
-                                    kind: if lower.is_some() {
-                                        "revolute"
-                                    } else {
-                                        "continuous"
-                                    }
-                                    .into(),
+                                    kind: "fixed".into(),
                                     origin,
-                                    axis: Some(axis),
-                                    lower,
-                                    upper,
+                                    axis: None,
+                                    lower: None,
+                                    upper: None,
                                     mimic: None,
+                                    radius: None,
+                                },
+                                JointSpecKind::Revolute { axis, limits } => {
+                                    let (lower, upper) = bound(limits);
+                                    JointFile {
+                                        name: s.name,
+                                        kind: if lower.is_some() {
+                                            "revolute"
+                                        } else {
+                                            "continuous"
+                                        }
+                                        .into(),
+                                        origin,
+                                        axis: Some(axis),
+                                        lower,
+                                        upper,
+                                        mimic: None,
+                                        radius: None,
+                                    }
+                                }
+                                JointSpecKind::Mimic {
+                                    axis,
+                                    limits,
+                                    joint,
+                                    multiplier,
+                                    offset,
+                                } => {
+                                    let (lower, upper) = bound(limits);
+                                    JointFile {
+                                        name: s.name,
+                                        kind: "revolute".into(),
+                                        origin,
+                                        axis: Some(axis),
+                                        lower,
+                                        upper,
+                                        mimic: Some(MimicFile {
+                                            joint,
+                                            multiplier,
+                                            offset,
+                                        }),
+                                        radius: None,
+                                    }
                                 }
                             }
-                            JointSpecKind::Mimic {
-                                axis,
-                                limits,
-                                joint,
-                                multiplier,
-                                offset,
-                            } => {
-                                let (lower, upper) = bound(limits);
-                                JointFile {
-                                    name: s.name,
-                                    kind: "revolute".into(),
-                                    origin,
-                                    axis: Some(axis),
-                                    lower,
-                                    upper,
-                                    mimic: Some(MimicFile {
-                                        joint,
-                                        multiplier,
-                                        offset,
-                                    }),
-                                }
-                            }
-                        }
-                    })
-                    .collect(),
+                        })
+                        .collect(),
+                })
             })
-            .collect(),
+            .collect::<Result<_>>()?,
     };
     toml::to_string(&file).map_err(|e| {
         KinematicsErrorKind::InvalidParameter {

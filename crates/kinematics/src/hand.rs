@@ -18,6 +18,7 @@ use fcgrasp_geometry::math::Vec3;
 use serde::{Deserialize, Serialize};
 
 use crate::chain::Finger;
+use crate::collision::Collider;
 use crate::error::{invalid_hand, KinematicsError, KinematicsErrorKind, Result};
 use crate::ik::IkOptions;
 use crate::transform::{self, Pose};
@@ -86,6 +87,7 @@ pub struct Hand {
     units: LengthUnit,
     palm: Pose,
     fingers: Vec<Finger>,
+    palm_body: Vec<Collider>,
 }
 
 /// How [`Hand::load`] finds a hand.
@@ -97,6 +99,9 @@ pub struct LoadOptions {
     pub tip_offset: Vec3,
     /// For URDF: the palm link, root of every finger chain (default the URDF's root link).
     pub palm_link: Option<String>,
+    /// For URDF: the fingertip radius (metres) instead of the one derived from the
+    /// fingertip link's collision shapes.
+    pub tip_radius: Option<f64>,
     /// Converts the hand to these units (those of the object).
     pub units: Option<LengthUnit>,
     /// Replaces the palm pose by `R = I, t = (0, 0, -offset)` (the thesis's palm: the
@@ -159,6 +164,7 @@ impl Hand {
             units,
             palm,
             fingers,
+            palm_body: Vec::new(),
         })
     }
 
@@ -187,6 +193,24 @@ impl Hand {
             }
             .into()
         })
+    }
+
+    /// The palm's shapes, in the palm frame ([`crate::collision`]).
+    pub fn palm_body(&self) -> &[Collider] {
+        &self.palm_body
+    }
+
+    /// The same hand with these palm shapes (in the palm frame). Errors on an invalid
+    /// shape.
+    pub fn with_palm_body(mut self, body: Vec<Collider>) -> Result<Hand> {
+        crate::collision::parts("palm", &body, None, 0.0)?;
+        self.palm_body = body;
+        Ok(self)
+    }
+
+    /// True when no finger and not the palm has a shape: collisions cannot be checked.
+    pub fn has_geometry(&self) -> bool {
+        !self.palm_body.is_empty() || self.fingers.iter().any(|f| !f.body().is_empty())
     }
 
     /// The same hand with another palm pose.
@@ -221,6 +245,7 @@ impl Hand {
             units,
             palm: self.palm.scaled(factor),
             fingers: self.fingers.iter().map(|f| f.scaled(factor)).collect(),
+            palm_body: self.palm_body.iter().map(|c| c.scaled(factor)).collect(),
         }
     }
 

@@ -36,6 +36,7 @@
 
 pub mod analytic;
 pub mod chain;
+pub mod collision;
 pub mod error;
 pub mod file;
 pub mod filter;
@@ -52,6 +53,7 @@ pub mod yaskawa;
 pub use chain::{
     Finger, FingerFrames, Joint, JointSpec, JointSpecKind, Limits, Motion, MAX_FINGER_JOINTS,
 };
+pub use collision::{Collider, CollisionOptions, FingerBody, Geometry, Solid, SolidKind};
 pub use error::{KinematicsError, KinematicsErrorKind};
 pub use filter::{FilterOptions, HandFilter};
 pub use hand::{Hand, LengthUnit, LoadOptions, MAX_HAND_FILE_BYTES};

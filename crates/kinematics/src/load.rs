@@ -14,6 +14,7 @@ impl From<&LoadOptions> for UrdfOptions {
             fingertips: o.fingertips.clone(),
             tip_offset: o.tip_offset,
             palm_link: o.palm_link.clone(),
+            tip_radius: o.tip_radius,
         }
     }
 }

@@ -63,6 +63,76 @@ pub fn axis_angle(axis: Vec3, angle: f64) -> Mat3 {
     ]
 }
 
+/// The unit quaternion `[w, x, y, z]` (with `w >= 0`) of a rotation matrix (Shepperd's
+/// method: the largest of the four squared components decides the formula).
+pub fn to_quaternion(m: &Mat3) -> [f64; 4] {
+    let trace = m[0][0] + m[1][1] + m[2][2];
+    let q = if trace > 0.0 {
+        let s = (trace + 1.0).sqrt() * 2.0;
+        [
+            0.25 * s,
+            (m[2][1] - m[1][2]) / s,
+            (m[0][2] - m[2][0]) / s,
+            (m[1][0] - m[0][1]) / s,
+        ]
+    } else if m[0][0] > m[1][1] && m[0][0] > m[2][2] {
+        let s = (1.0 + m[0][0] - m[1][1] - m[2][2]).sqrt() * 2.0;
+        [
+            (m[2][1] - m[1][2]) / s,
+            0.25 * s,
+            (m[0][1] + m[1][0]) / s,
+            (m[0][2] + m[2][0]) / s,
+        ]
+    } else if m[1][1] > m[2][2] {
+        let s = (1.0 + m[1][1] - m[0][0] - m[2][2]).sqrt() * 2.0;
+        [
+            (m[0][2] - m[2][0]) / s,
+            (m[0][1] + m[1][0]) / s,
+            0.25 * s,
+            (m[1][2] + m[2][1]) / s,
+        ]
+    } else {
+        let s = (1.0 + m[2][2] - m[0][0] - m[1][1]).sqrt() * 2.0;
+        [
+            (m[1][0] - m[0][1]) / s,
+            (m[0][2] + m[2][0]) / s,
+            (m[1][2] + m[2][1]) / s,
+            0.25 * s,
+        ]
+    };
+    let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let sign = if q[0] < 0.0 { -1.0 } else { 1.0 };
+    // `+ 0.0` turns -0.0 into 0.0.
+    q.map(|x| sign * x / norm + 0.0)
+}
+
+/// The rotation matrix of a unit quaternion `[w, x, y, z]` (normalised first); `None` for
+/// a zero or non-finite quaternion.
+pub fn from_quaternion(q: [f64; 4]) -> Option<Mat3> {
+    let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if !(norm.is_finite() && norm > 0.0) {
+        return None;
+    }
+    let [w, x, y, z] = q.map(|c| c / norm);
+    Some([
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ])
+}
+
 /// The rotation `Rz(yaw) Ry(pitch) Rx(roll)` of URDF's `rpy = "roll pitch yaw"`.
 pub fn from_rpy(rpy: Vec3) -> Mat3 {
     let (sr, cr) = rpy[0].sin_cos();

@@ -19,6 +19,7 @@ use fcgrasp_geometry::math::Vec3;
 use urdf_rs::JointType;
 
 use crate::chain::Finger;
+use crate::collision::{self, Collider, FingerBody, Geometry};
 use crate::error::{joint_err, KinematicsError, KinematicsErrorKind, Result};
 use crate::hand::{read_hand_text, Hand, LengthUnit};
 use crate::joint::{JointSpec, JointSpecKind, Limits};
@@ -33,6 +34,55 @@ pub struct UrdfOptions {
     pub tip_offset: Vec3,
     /// The palm link (default: the URDF's root link).
     pub palm_link: Option<String>,
+    /// The fingertip radius (metres), replacing the one derived from the fingertip link's
+    /// collision shapes.
+    pub tip_radius: Option<f64>,
+}
+
+/// A URDF `<collision>` as a [`Collider`] on `link`; meshes are read relative to `dir`
+/// (`package://NAME/` and `file://` prefixes dropped) and used as their convex hull.
+fn collider(dir: &Path, link: usize, c: &urdf_rs::Collision) -> Result<Collider> {
+    let pose = Pose::from_xyz_rpy(c.origin.xyz.0, c.origin.rpy.0);
+    let geometry = match &c.geometry {
+        urdf_rs::Geometry::Box { size } => Geometry::Box { size: size.0 },
+        urdf_rs::Geometry::Cylinder { radius, length } => Geometry::Cylinder {
+            radius: *radius,
+            length: *length,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Geometry::Capsule {
+            radius: *radius,
+            length: *length,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere { radius: *radius },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let rel = filename
+                .strip_prefix("package://")
+                .map(|r| r.split_once('/').map_or(r, |(_, rest)| rest))
+                .or_else(|| filename.strip_prefix("file://"))
+                .unwrap_or(filename);
+            let path = dir.join(rel);
+            let file = fcgrasp_geometry::io::read_mesh(&path).map_err(|e| {
+                urdf_error(
+                    &path,
+                    format!("the collision mesh {filename:?} cannot be read: {e}"),
+                )
+            })?;
+            let k = scale.as_ref().map_or([1.0; 3], |s| s.0);
+            Geometry::Hull {
+                vertices: file
+                    .mesh
+                    .positions
+                    .iter()
+                    .map(|p| [p[0] * k[0], p[1] * k[1], p[2] * k[2]])
+                    .collect(),
+            }
+        }
+    };
+    Ok(Collider {
+        link,
+        pose,
+        geometry,
+    })
 }
 
 fn urdf_error(path: &Path, message: impl Into<String>) -> KinematicsError {
@@ -130,6 +180,7 @@ fn xml_depth(text: &str, limit: usize) -> usize {
 }
 
 fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Hand> {
+    let dir = path.parent().unwrap_or(Path::new("."));
     if xml_depth(text, MAX_URDF_DEPTH) > MAX_URDF_DEPTH {
         return Err(urdf_error(
             path,
@@ -146,6 +197,8 @@ fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Hand> {
     }
     let links: std::collections::HashSet<&str> =
         robot.links.iter().map(|l| l.name.as_str()).collect();
+    let links_by_name: HashMap<&str, &urdf_rs::Link> =
+        robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
     let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
     for j in &robot.joints {
         for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
@@ -240,15 +293,51 @@ fn parse(text: &str, path: &Path, options: &UrdfOptions) -> Result<Hand> {
                 }
             }
         }
-        fingers.push(Finger::new(
-            tip.clone(),
-            Pose::IDENTITY,
-            specs,
-            options.tip_offset,
-            None,
-        )?);
+        let finger = Finger::new(tip.clone(), Pose::IDENTITY, specs, options.tip_offset, None)?;
+        // Link k + 1 is joint k's child; links without <collision> get a segment to the
+        // next joint (a line: zero radius).
+        let bare = FingerBody::chain(&finger, |_| 0.0, 0.0);
+        let mut colliders = Vec::new();
+        for (k, j) in chain.iter().enumerate() {
+            let shapes = links_by_name
+                .get(j.child.link.as_str())
+                .map_or(&[][..], |l| &l.collision[..]);
+            if shapes.is_empty() {
+                colliders.extend(bare.colliders.iter().filter(|c| c.link == k + 1).cloned());
+            }
+            for c in shapes {
+                colliders.push(collider(dir, k + 1, c)?);
+            }
+        }
+        let tip_link = chain.len();
+        let tip_link_is_patch = chain
+            .last()
+            .and_then(|j| links_by_name.get(j.child.link.as_str()))
+            .is_some_and(|l| !l.collision.is_empty());
+        let tip_radius = match options.tip_radius {
+            Some(r) => r,
+            None => collision::inscribed_radius(
+                colliders.iter().filter(|c| c.link == tip_link),
+                options.tip_offset,
+            ),
+        };
+        fingers.push(finger.with_body(FingerBody {
+            colliders,
+            tip_radius,
+            tip_link_is_patch,
+        })?);
     }
-    Hand::new(robot.name, LengthUnit::Metre, Pose::IDENTITY, fingers)
+    let palm_body = links_by_name
+        .get(palm.as_str())
+        .map(|l| {
+            l.collision
+                .iter()
+                .map(|c| collider(dir, 0, c))
+                .collect::<Result<Vec<_>>>()
+        })
+        .transpose()?
+        .unwrap_or_default();
+    Hand::new(robot.name, LengthUnit::Metre, Pose::IDENTITY, fingers)?.with_palm_body(palm_body)
 }
 
 impl Hand {

@@ -18,6 +18,7 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use crate::chain::Finger;
+use crate::collision::{Collider, FingerBody, Geometry};
 use crate::hand::{Hand, LengthUnit};
 use crate::joint::{JointSpec, JointSpecKind, Limits};
 use crate::transform::Pose;
@@ -44,6 +45,18 @@ pub const BASE_RADIUS: f64 = 35.0;
 /// The default palm offset: the palm frame sits this far below the object's centre of mass
 /// (mm). An assumption, chosen by measurement on `bulb` (see `docs/kinematics.md`).
 pub const PALM_OFFSET: f64 = 80.0;
+
+/// The radius of every link's capsule (mm). An assumption: the thesis gives no thickness.
+pub const LINK_RADIUS: f64 = 5.0;
+
+/// The fingertip's radius (mm): the distal capsule's rounded end. An assumption.
+pub const TIP_RADIUS: f64 = 5.0;
+
+/// The palm: a disc of this radius (mm) under the finger bases. An assumption.
+pub const PALM_RADIUS: f64 = BASE_RADIUS + 10.0;
+
+/// The palm disc's thickness (mm), below the plane of the finger bases. An assumption.
+pub const PALM_THICKNESS: f64 = 10.0;
 
 /// The number of fingers.
 pub const FINGERS: usize = 5;
@@ -78,7 +91,22 @@ pub fn finger(f: usize) -> Option<Finger> {
         revolute("theta2", L2, flex, THETA2),
         revolute("theta3", L3, flex, THETA3),
     ];
-    Finger::new(*name, base, joints, [0.0, 0.0, L4], None).ok()
+    let finger = Finger::new(*name, base, joints, [0.0, 0.0, L4], None).ok()?;
+    let body = FingerBody::chain(&finger, |_| LINK_RADIUS, TIP_RADIUS);
+    finger.with_body(body).ok()
+}
+
+/// The palm's shape: a disc of [`PALM_RADIUS`] and [`PALM_THICKNESS`] whose top face is
+/// the plane of the finger bases (`z = 0` of the palm frame).
+pub fn palm_body() -> Vec<Collider> {
+    vec![Collider {
+        link: 0,
+        pose: Pose::from_translation([0.0, 0.0, -PALM_THICKNESS / 2.0]),
+        geometry: Geometry::Cylinder {
+            radius: PALM_RADIUS,
+            length: PALM_THICKNESS,
+        },
+    }]
 }
 
 impl Hand {
@@ -93,6 +121,7 @@ impl Hand {
             Pose::from_translation([0.0, 0.0, -PALM_OFFSET]),
             fingers,
         )
+        .and_then(|h| h.with_palm_body(palm_body()))
         .unwrap_or_else(|_| unreachable!("the built-in Yaskawa hand is valid (tested)"))
     }
 }

@@ -23,6 +23,14 @@ fn sphere(n: usize, r: f64, z: f64) -> PointSet {
     PointSet::new(positions, normals, Neighbors::empty(n).unwrap()).unwrap()
 }
 
+/// The thesis's filter: reachability alone, no collision checks.
+fn reach_only() -> FilterOptions {
+    FilterOptions {
+        collision: None,
+        ..FilterOptions::default()
+    }
+}
+
 fn truth(hand: &Hand, set: &PointSet) -> Vec<Vec<bool>> {
     hand.fingers()
         .iter()
@@ -45,7 +53,7 @@ fn answers_are_cached_and_agree_across_threads() {
         yes > 200 && yes < 5 * 400 - 200,
         "both answers must be common: {yes} of 2000"
     );
-    let filter = HandFilter::new(hand.clone(), &set, FilterOptions::default()).unwrap();
+    let filter = HandFilter::new(hand.clone(), &set, reach_only()).unwrap();
     assert_eq!(filter.cached(0, 0), None);
     let pairs: Vec<(usize, usize)> = (0..5)
         .flat_map(|f| (0..set.len()).map(move |p| (f, p)))
@@ -67,7 +75,7 @@ fn answers_are_cached_and_agree_across_threads() {
         assert_eq!(filter.cached(f, p), Some(expected[f][p]));
     }
     // A fresh filter that precomputes gives the same counts.
-    let fresh = HandFilter::new(hand, &set, FilterOptions::default()).unwrap();
+    let fresh = HandFilter::new(hand, &set, reach_only()).unwrap();
     fresh.precompute();
     let counts: Vec<usize> = expected
         .iter()
@@ -85,7 +93,7 @@ fn answers_are_cached_and_agree_across_threads() {
 fn joint_angles_put_the_fingertips_on_the_contacts() {
     let set = sphere(300, 30.0, 0.0);
     let hand = Hand::yaskawa();
-    let filter = HandFilter::new(hand.clone(), &set, FilterOptions::default()).unwrap();
+    let filter = HandFilter::new(hand.clone(), &set, reach_only()).unwrap();
     // For every finger, some allowed point; and a grasp of them.
     let grasp: Vec<usize> = (0..5)
         .map(|f| {
@@ -134,14 +142,14 @@ fn joint_angles_put_the_fingertips_on_the_contacts() {
 fn the_approach_cone_only_removes_points() {
     let set = sphere(300, 30.0, 0.0);
     let hand = Hand::yaskawa();
-    let plain = HandFilter::new(hand.clone(), &set, FilterOptions::default()).unwrap();
+    let plain = HandFilter::new(hand.clone(), &set, reach_only()).unwrap();
     let cone = |deg: f64| {
         HandFilter::new(
             hand.clone(),
             &set,
             FilterOptions {
                 approach: Some(deg.to_radians()),
-                ..FilterOptions::default()
+                ..reach_only()
             },
         )
         .unwrap()
@@ -168,7 +176,7 @@ fn the_approach_cone_only_removes_points() {
         &set,
         FilterOptions {
             approach: Some(-1.0),
-            ..FilterOptions::default()
+            ..reach_only()
         },
     )
     .unwrap_err();
@@ -185,7 +193,7 @@ fn the_approach_cone_only_removes_points() {
 fn the_numeric_filter_allows_only_what_the_closed_form_allows() {
     let set = sphere(150, 30.0, 0.0);
     let hand = Hand::yaskawa().with_palm_offset(110.0).unwrap();
-    let exact = HandFilter::new(hand.clone(), &set, FilterOptions::default()).unwrap();
+    let exact = HandFilter::new(hand.clone(), &set, reach_only()).unwrap();
     let numeric = HandFilter::new(
         hand,
         &set,
@@ -194,7 +202,7 @@ fn the_numeric_filter_allows_only_what_the_closed_form_allows() {
                 method: IkMethod::Numeric,
                 ..IkOptions::default()
             },
-            ..FilterOptions::default()
+            ..reach_only()
         },
     )
     .unwrap();
@@ -220,7 +228,7 @@ fn the_yaskawa_hand_reaches_the_bulb_at_its_default_palm_offset() {
     use fcgrasp_geometry::generators::{bulb, BulbParams};
     let set = bulb(&BulbParams::default(), 0).unwrap().set;
     let n = set.len();
-    let filter = HandFilter::new(Hand::yaskawa(), &set, FilterOptions::default()).unwrap();
+    let filter = HandFilter::new(Hand::yaskawa(), &set, reach_only()).unwrap();
     // Each finger reaches most of the bulb but not all of it (measured: 86 %), so the filter
     // constrains which finger goes where ...
     for (f, c) in filter.reachable_counts().into_iter().enumerate() {

@@ -45,7 +45,9 @@ fn assert_same_hand(a: &Hand, b: &Hand) {
             assert!(close3(j.axis(), k.axis()));
             assert!(close_pose(j.origin(), k.origin()), "joint {}", j.name());
         }
+        assert_eq!(f.body(), g.body(), "finger {} body", f.name());
     }
+    assert_eq!(a.palm_body(), b.palm_body(), "palm body");
 }
 
 fn repo_root() -> PathBuf {
@@ -313,6 +315,7 @@ fn small_options() -> UrdfOptions {
         fingertips: vec!["a_tip".into(), "b_tip".into()],
         tip_offset: [0.0, 0.0, 0.005],
         palm_link: None,
+        tip_radius: None,
     }
 }
 

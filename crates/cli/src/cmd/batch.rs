@@ -241,10 +241,19 @@ fn plan_entry(entry: &Entry, cache: &MeshCache) -> Result<String, String> {
     let args = EntryArgs::try_parse_from(words).map_err(|e| usage_message(&e))?;
     let a = args.plan;
     let run = || -> anyhow::Result<String> {
-        let loaded = cache.point_set(&a.object)?;
+        // A hand's collision checks need the object's solid: such entries load the object
+        // themselves (the cache keeps point sets only).
+        let (set, solid) = if a.hand.hand.is_some() && !a.hand.options.no_collisions {
+            let (source, loaded) = a.object.load()?;
+            let solid = plan::collision_solid(&a.hand, &source, &loaded, a.object.seed)?;
+            (loaded.set, solid)
+        } else {
+            (cache.point_set(&a.object)?.set, None)
+        };
         // SIGINT ends the search too, even without a time limit (three SIGINTs were
         // ignored by an entry with `"time_limit": 0`); such a result is not written.
-        let p = plan::planner(&a, loaded.set)?
+        let p = plan::planner(&a, set)?
+            .collision_solid(solid)
             .cancel(Some(&INTERRUPTED))
             .plan()?;
         Ok(serde_json::to_string(&p)?)

@@ -248,10 +248,27 @@ fn build(
     if let Some(n) = s.neighborhood {
         p = p.neighborhood(n);
     }
-    if let Some(hand) = hand.load()? {
-        p = p.hand(hand);
+    if let Some(h) = hand.load()? {
+        p = p.hand_with(h, hand.filter_options()?);
     }
     Ok(p)
+}
+
+/// The object's solid for the hand's collision checks, when a hand is given and
+/// collisions are checked ([`fcgrasp::ObjectSource::collision_solid`]).
+pub fn collision_solid(
+    hand: &HandArgs,
+    source: &fcgrasp::ObjectSource,
+    loaded: &fcgrasp::geometry::Loaded,
+    seed: u64,
+) -> anyhow::Result<Option<std::sync::Arc<fcgrasp::kinematics::Solid>>> {
+    if hand.hand.is_none() || hand.options.no_collisions {
+        return Ok(None);
+    }
+    Ok(source
+        .collision_solid(loaded, seed)
+        .map_err(|e| bad(format!("cannot use {source} for collision checks: {e}")))?
+        .map(std::sync::Arc::new))
 }
 
 /// The exit code of a plan: 3 when the budget ran out, else 0.
@@ -305,7 +322,8 @@ pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
     check_outputs(a)?;
     let (source, loaded) = a.object.load()?;
     let set = loaded.set.clone();
-    let planner = planner(a, loaded.set)?;
+    let solid = collision_solid(&a.hand, &source, &loaded, a.object.seed)?;
+    let planner = planner(a, loaded.set)?.collision_solid(solid);
     let spinner = Spinner::start("planning", a.run.quiet);
     let plan = planner.plan();
     spinner.finish();
@@ -403,21 +421,11 @@ fn pictures(
             }
         }
     }
-    let mut fingers = Vec::new();
-    if let (Some(hand), Some(angles)) = (a.hand.load()?, &plan.joint_angles) {
-        for (finger, q) in hand.fingers().iter().zip(angles) {
-            let frames = finger.frames(q)?;
-            let mut line = vec![hand.palm().apply(frames.base.translation)];
-            line.extend(
-                frames
-                    .joints
-                    .iter()
-                    .map(|j| hand.palm().apply(j.translation)),
-            );
-            line.push(hand.palm().apply(frames.tip));
-            fingers.push(line);
-        }
-    }
+    let fingers: Vec<Vec<[f64; 3]>> = plan
+        .hand
+        .as_ref()
+        .map(|h| h.link_points.clone())
+        .unwrap_or_default();
     let mut local_minima: Vec<usize> = plan
         .trace
         .iter()
@@ -488,6 +496,26 @@ pub fn text(p: &Plan) -> String {
         for (f, q) in angles.iter().enumerate() {
             let _ = writeln!(s, "  finger {f} joints (rad): {}", output::nums(q));
         }
+    }
+    if let Some(h) = &p.hand {
+        let checks = match h.clearance {
+            Some(c) if h.palm_clear => format!(
+                "collision-free, clearance {}, fingertip radius {}",
+                num(c),
+                output::nums(&h.tip_radius)
+            ),
+            Some(c) => format!(
+                "the palm is within the clearance {} of the object: no finger may touch it",
+                num(c)
+            ),
+            None => "collisions not checked".to_owned(),
+        };
+        let _ = writeln!(
+            s,
+            "hand            palm at {} quaternion {}; {checks}",
+            v3(h.palm.translation),
+            output::nums(&h.palm.quaternion)
+        );
     }
     let _ = writeln!(s, "center of mass  {}", v3(p.center_of_mass));
     let _ = writeln!(

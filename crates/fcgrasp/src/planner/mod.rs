@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use fcgrasp_closure::ClosureOptions;
 use fcgrasp_geometry::PointSet;
-use fcgrasp_kinematics::{FilterOptions, Hand};
+use fcgrasp_kinematics::{FilterOptions, Hand, Solid};
 use fcgrasp_lp::AnySolver;
 use fcgrasp_search::{
     Cancel, FeasibilityFilter, HeuristicKind, Neighborhood, Objective, Par, SearchOptions,
@@ -156,6 +156,8 @@ pub struct Planner {
     min_epsilon: Option<f64>,
     /// Restarts of the search and the epsilon search from other seeds.
     improve_restarts: usize,
+    /// The object for a hand's collision checks.
+    solid: Option<Arc<Solid>>,
 }
 
 impl Planner {
@@ -191,6 +193,7 @@ impl Planner {
             improve_neighborhood: Neighborhood::Auto,
             min_epsilon: None,
             improve_restarts: 0,
+            solid: None,
         }
     }
 
@@ -289,6 +292,15 @@ impl Planner {
     /// [`hand`](Self::hand) with the filter's options.
     pub fn hand_with(mut self, hand: Hand, options: FilterOptions) -> Self {
         self.filter = FilterChoice::Hand(Box::new(hand), options);
+        self
+    }
+
+    /// The object as a solid for a hand's collision checks, in the object frame (the point
+    /// set's: origin at the centre of mass). Without one, the hand's links are checked
+    /// against balls about the points ([`Solid::from_points`]). See
+    /// [`ObjectSource::collision_solid`](crate::ObjectSource::collision_solid).
+    pub fn collision_solid(mut self, solid: Option<Arc<Solid>>) -> Self {
+        self.solid = solid;
         self
     }
 

@@ -23,7 +23,8 @@ use super::{ExhaustiveSettings, FilterChoice, Method, Planner};
 use crate::error::{Error, ErrorKind};
 use crate::measure::{grasp_quality, QualityReport};
 use crate::report::{
-    cap, local_trace, tree_trace, BudgetKind, ContactReport, ExhaustiveReport, Plan, PlanStatus,
+    cap, local_trace, tree_trace, BudgetKind, ContactReport, ExhaustiveReport, HandReport, Plan,
+    PlanStatus, PoseReport,
 };
 
 /// The filter of one run.
@@ -51,6 +52,36 @@ impl ActiveFilter {
             (ActiveFilter::Hand(_), None) => Ok(Some(Vec::new())),
             _ => Ok(None),
         }
+    }
+
+    /// The hand's placement for the plan's grasp (`None` without a hand).
+    pub(super) fn hand_report(&self, grasp: Option<&[usize]>) -> Result<Option<HandReport>, Error> {
+        let ActiveFilter::Hand(h) = self else {
+            return Ok(None);
+        };
+        let hand = h.hand();
+        let collision = h.options().collision;
+        Ok(Some(HandReport {
+            palm: PoseReport::of(hand.palm()),
+            collisions: collision.is_some(),
+            clearance: h.clearance(),
+            palm_clear: h.palm_is_clear(),
+            tip_radius: hand
+                .fingers()
+                .iter()
+                .map(|f| {
+                    if collision.is_some() {
+                        f.body().tip_radius
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+            link_points: match grasp {
+                Some(g) => h.link_points(g)?,
+                None => Vec::new(),
+            },
+        }))
     }
 }
 
@@ -95,11 +126,13 @@ impl Planner {
                         ),
                     ));
                 }
-                ActiveFilter::Hand(Box::new(HandFilter::new(
-                    (**hand).clone(),
-                    &self.set,
-                    *options,
-                )?))
+                let hand = (**hand).clone();
+                ActiveFilter::Hand(Box::new(match (&self.solid, options.collision) {
+                    (Some(solid), Some(_)) => {
+                        HandFilter::with_solid(hand, &self.set, Arc::clone(solid), *options)?
+                    }
+                    _ => HandFilter::new(hand, &self.set, *options)?,
+                }))
             }
         };
         let table = WrenchTable::new(&self.set, self.model, self.torque_scale)?;
@@ -174,6 +207,7 @@ impl Planner {
             trace_omitted: 0,
             certificate: None,
             joint_angles: None,
+            hand: None,
             quality: None,
             objective: self.objective.name(),
             min_epsilon: self.min_epsilon,
@@ -216,6 +250,7 @@ impl Planner {
                 Err(e) => return Err(e),
             }
         }
+        plan.hand = prepared.filter.hand_report(plan.grasp.as_deref())?;
         plan.elapsed_seconds = start.elapsed().as_secs_f64();
         Ok(plan)
     }

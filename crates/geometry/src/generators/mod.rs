@@ -108,6 +108,58 @@ pub struct Generated {
     pub model_center_of_mass: Vec3,
 }
 
+impl Generated {
+    /// The object as a closed solid for collision checks: vertices (object frame) and
+    /// triangles, oriented outward. The grid quads are split in two; a surface whose end
+    /// rows ring the poles ([`Caps::Poles`]) gets each pole's small hole closed by a fan to
+    /// the centroid of its end row (a flat cap at most a grid step across, appended as two
+    /// extra vertices), instead of the pole quads, which only carry neighbour edges. Ridge
+    /// caps are already closed. `None` for an open patch ([`Caps::Open`]).
+    pub fn solid(&self) -> Option<(Vec<Vec3>, Vec<[u32; 3]>)> {
+        let mut positions = self.set.positions().to_vec();
+        let split = |f: &Vec<u32>| -> Vec<[u32; 3]> {
+            (1..f.len().saturating_sub(1))
+                .map(|k| [f[0], f[k], f[k + 1]])
+                .collect()
+        };
+        let Layout {
+            columns,
+            rows,
+            caps,
+            ..
+        } = self.layout;
+        let triangles = match caps {
+            Caps::Open => return None,
+            Caps::Ridges { .. } => self.faces.iter().flat_map(split).collect(),
+            Caps::Poles => {
+                let mut t: Vec<[u32; 3]> = wrapped_grid_quads(columns, rows)
+                    .iter()
+                    .flat_map(split)
+                    .collect();
+                for (row, bottom) in [(0, true), (rows.checked_sub(1)?, false)] {
+                    let at = |i: usize| (row * columns + i % columns) as u32;
+                    let ring: Vec<Vec3> = (0..columns).map(|i| positions[at(i) as usize]).collect();
+                    let centre = math::scale(
+                        ring.iter().fold([0.0; 3], |a, &b| math::add(a, b)),
+                        1.0 / columns as f64,
+                    );
+                    let pole = positions.len() as u32;
+                    positions.push(centre);
+                    for i in 0..columns {
+                        t.push(if bottom {
+                            [at(i + 1), at(i), pole]
+                        } else {
+                            [at(i), at(i + 1), pole]
+                        });
+                    }
+                }
+                t
+            }
+        };
+        Some((positions, triangles))
+    }
+}
+
 /// The `(u, v)` grid layout of a [`Generated`] object.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Layout {
