@@ -300,6 +300,17 @@ pub struct HandOptions {
     #[arg(long, value_name = "C")]
     pub clearance: Option<f64>,
 
+    /// Put the palm at this pose in the object frame: position X,Y,Z (object's unit) and
+    /// unit quaternion QW,QX,QY,QZ (normalised).
+    #[arg(long, value_name = "X,Y,Z,QW,QX,QY,QZ", allow_hyphen_values = true, conflicts_with_all = ["palm_offset", "palm_poses"])]
+    pub palm_pose: Option<String>,
+
+    /// Plan at K palm poses, in parallel, and keep the plan with the largest epsilon_l1:
+    /// the hand's own pose and K-1 seeded approach poses around the object (directions on
+    /// a sphere, at a stand-off from the hand's reach, rolled about the approach axis).
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..=4096), conflicts_with = "palm_offset")]
+    pub palm_poses: Option<u64>,
+
     /// Check reachability only, as the thesis does: links may pass through the object, the
     /// palm and one another, and the fingertip point (not its surface) is on the contact.
     #[arg(long, conflicts_with = "clearance")]
@@ -368,14 +379,55 @@ impl HandArgs {
                     || o.tip_radius.is_some()
                     || o.clearance.is_some()
                     || o.no_collisions
+                    || o.palm_pose.is_some()
+                    || o.palm_poses.is_some()
                 {
                     return Err(bad(
-                        "--fingertips, --palm-offset, --units, --tip-radius, --clearance and --no-collisions need --hand",
+                        "--fingertips, --palm-offset, --palm-pose, --palm-poses, --units, --tip-radius, --clearance and --no-collisions need --hand",
                     ));
                 }
                 Ok(None)
             }
         }
+    }
+
+    /// Where the palm goes.
+    pub fn palm_placement(&self) -> anyhow::Result<fcgrasp::PalmPlacement> {
+        use fcgrasp::kinematics::{transform, Pose};
+        let o = &self.options;
+        if let Some(k) = o.palm_poses {
+            return Ok(fcgrasp::PalmPlacement::Sample(k as usize));
+        }
+        let Some(text) = &o.palm_pose else {
+            return Ok(fcgrasp::PalmPlacement::Hand);
+        };
+        let seven = || {
+            bad(format!(
+                "--palm-pose {text:?}: expected seven numbers X,Y,Z,QW,QX,QY,QZ"
+            ))
+        };
+        let v = text
+            .split(',')
+            .map(|w| w.trim().parse::<f64>())
+            .collect::<Result<Vec<f64>, _>>()
+            .map_err(|_| seven())?;
+        let [x, y, z, qw, qx, qy, qz] = v[..] else {
+            return Err(seven());
+        };
+        if ![x, y, z].iter().all(|c| c.is_finite()) {
+            return Err(bad(format!(
+                "--palm-pose: the position ({x}, {y}, {z}) is not finite"
+            )));
+        }
+        let rotation = transform::from_quaternion([qw, qx, qy, qz]).ok_or_else(|| {
+            bad(format!(
+                "--palm-pose: the quaternion ({qw}, {qx}, {qy}, {qz}) is not a finite non-zero one"
+            ))
+        })?;
+        Ok(fcgrasp::PalmPlacement::Pose(Pose {
+            rotation,
+            translation: [x, y, z],
+        }))
     }
 
     /// The hand filter's options these flags ask for.

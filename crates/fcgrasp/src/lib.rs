@@ -73,12 +73,13 @@ pub use error::{Error, ErrorKind};
 pub use measure::{grasp_quality, grasp_wrenches, QualityReport};
 pub use object::{builtin_mesh, ObjectSource, BUILTIN_PREFIX};
 pub use planner::{
-    ExhaustiveSettings, Method, Planner, DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS,
+    ExhaustiveSettings, Method, PalmPlacement, Planner, DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS,
     DEFAULT_TRACE_CAP,
 };
 pub use report::{
     BudgetKind, CheckReport, ConfidenceReport, ContactReport, ExhaustiveReport, HandReport,
-    ImprovementReport, ImprovementStep, InspectReport, Plan, PlanStatus, PoseReport, TraceEntry,
+    ImprovementReport, ImprovementStep, InspectReport, Plan, PlanStatus, PoseReport,
+    PoseSearchReport, TraceEntry,
 };
 
 /// The examples of `docs/library.md`, run as doctests so the page stays true.

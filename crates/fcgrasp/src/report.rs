@@ -339,6 +339,9 @@ pub struct Plan {
     /// With a hand: where its palm is and where its links are (absent without a hand).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hand: Option<HandReport>,
+    /// With several palm poses: how the pose was chosen (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub palm_poses: Option<PoseSearchReport>,
     /// The quality of `grasp` (absent when there is no grasp).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub quality: Option<QualityReport>,
@@ -376,6 +379,19 @@ impl PoseReport {
             quaternion: fcgrasp_kinematics::transform::to_quaternion(&pose.rotation),
         }
     }
+}
+
+/// How a plan over palm poses chose its pose ([`crate::PalmPlacement`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PoseSearchReport {
+    /// Poses planned.
+    pub tried: usize,
+    /// Of them, those with a form-closure grasp.
+    pub form_closure: usize,
+    /// The index of the pose kept (its plan is this plan).
+    pub chosen: usize,
+    /// Closure tests over all poses (the plan's own `fc_tests` are the kept pose's).
+    pub fc_tests: usize,
 }
 
 /// Where a plan puts the hand: its palm pose, and for each finger the positions of its

@@ -259,3 +259,21 @@ fn without_collision_checks_the_independent_check_finds_penetrations() {
         "only {found} of 3 unchecked plans pass through the bulb"
     );
 }
+
+#[test]
+fn a_palm_pose_with_an_unreachable_finger_is_answered() {
+    // Sampled pose 19 of 32 (seed 0) leaves finger 0 no feasible point and no extreme
+    // wrench in the union of the others': the portfolio's union test once failed there
+    // with "the grasp has no wrenches" instead of answering.
+    let (planner, _) = bulb(0);
+    let set = planner.object().clone();
+    let pose =
+        fcgrasp::kinematics::palm::sample_poses(&Hand::yaskawa(), set.positions(), 32, 0)[19];
+    let plan = planner
+        .hand(Hand::yaskawa())
+        .palm_placement(fcgrasp::PalmPlacement::Pose(pose))
+        .record_trace(false)
+        .plan()
+        .unwrap();
+    assert_eq!(plan.status, PlanStatus::NoSolution, "{:?}", plan.reason);
+}

@@ -561,7 +561,7 @@ impl Finger {
                 format!("{} is not a non-negative length", body.tip_radius),
             ));
         }
-        crate::collision::parts(&self.name, &body.colliders, Some((&self, false)), 0.0)?;
+        crate::collision::parts(&self.name, &body.colliders, Some((&self, false)), 0.0, 0.0)?;
         self.body = body;
         Ok(self)
     }

@@ -282,12 +282,13 @@ impl HandFilter {
                 .chain(frames.joints)
                 .map(|t| palm.compose(&t))
                 .collect();
-            let cut = collision::place(&body.object, &links);
-            if !collision::clear_of_object(&cut, &c.solid, c.clearance) {
-                continue;
-            }
+            // The cheap palm check first, then the object.
             let mut placed = collision::place(&body.full, &links);
             if !collision::clear_of_palm(&placed, &c.palm) {
+                continue;
+            }
+            let cut = collision::place(&body.object, &links);
+            if !collision::clear_of_object(&cut, &c.solid, c.clearance) {
                 continue;
             }
             if body.tip_radius > 0.0 {
@@ -521,13 +522,14 @@ impl Collisions {
                         &b.colliders,
                         with,
                         b.tip_radius + clearance,
+                        clearance,
                     )?,
-                    full: collision::parts(f.name(), &b.colliders, Some((f, false)), 0.0)?,
+                    full: collision::parts(f.name(), &b.colliders, Some((f, false)), 0.0, 0.0)?,
                     tip_radius: b.tip_radius,
                 })
             })
             .collect::<Result<Vec<_>>>()?;
-        let palm_parts = collision::parts("palm", hand.palm_body(), None, 0.0)?;
+        let palm_parts = collision::parts("palm", hand.palm_body(), None, 0.0, clearance)?;
         let palm = collision::place(&palm_parts, &[*hand.palm()]);
         let palm_clear = collision::clear_of_object(&palm, &solid, clearance);
         Ok(Collisions {

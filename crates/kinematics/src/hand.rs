@@ -203,7 +203,7 @@ impl Hand {
     /// The same hand with these palm shapes (in the palm frame). Errors on an invalid
     /// shape.
     pub fn with_palm_body(mut self, body: Vec<Collider>) -> Result<Hand> {
-        crate::collision::parts("palm", &body, None, 0.0)?;
+        crate::collision::parts("palm", &body, None, 0.0, 0.0)?;
         self.palm_body = body;
         Ok(self)
     }

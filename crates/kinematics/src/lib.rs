@@ -44,6 +44,7 @@ pub mod hand;
 pub mod ik;
 mod joint;
 mod load;
+pub mod palm;
 pub mod summary;
 pub mod transform;
 pub mod urdf;

@@ -137,6 +137,11 @@ impl<S: LpSolver + Clone> UnionTest<S> {
         self.points.clear();
         self.points
             .extend((0..n).filter(|&p| (0..asked).any(|f| filter.allows(f, p))));
+        if self.points.is_empty() {
+            // No finger may take any point (a hand out of reach, or a palm in the object):
+            // the empty set spans nothing.
+            return Ok((false, 0));
+        }
         let m = table.per_point();
         if self.points.len() * m <= UNION_DIRECT {
             return self.whole(table, 0);
@@ -148,6 +153,11 @@ impl<S: LpSolver + Clone> UnionTest<S> {
             if in_union && !self.chosen.contains(&i) {
                 self.chosen.push(i);
             }
+        }
+        if self.chosen.is_empty() {
+            // No extreme wrench lies in the union: seed the rounds with its first point's.
+            let first = self.points[0] * m;
+            self.chosen.extend(first..first + m);
         }
         self.rounds(table, tolerance)
     }

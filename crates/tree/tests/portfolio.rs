@@ -317,3 +317,43 @@ fn whole_grasp_filters_are_respected_and_qualify_the_proof() {
         none.outcome
     );
 }
+
+/// Allows no point to any finger (a hand out of reach, or a palm inside the object).
+struct Nothing;
+
+impl fcgrasp_search::FeasibilityFilter for Nothing {
+    fn allows(&self, _finger: usize, _point: usize) -> bool {
+        false
+    }
+}
+
+/// A filter that allows nothing is an answer, not an error: the empty union spans nothing
+/// (the union test once handed the closure test no wrenches at all).
+#[test]
+fn a_filter_that_allows_nothing_has_no_solution() {
+    let (set, table) = frictionless("sphere", 0);
+    let problem = TreeProblem {
+        set: &set,
+        table: &table,
+        fingers: 7,
+        filter: &Nothing,
+        heuristic: &HeuristicKind::Po,
+        min_epsilon: None,
+    };
+    let r = Portfolio::new(Builtin)
+        .run(&problem, &PortfolioOptions::default(), 0)
+        .unwrap();
+    assert!(
+        matches!(r.outcome, Outcome::NoSolution(_)),
+        "{:?}",
+        r.outcome
+    );
+    let t = TreeSearch::new(Builtin)
+        .run(&problem, &TreeOptions::default(), 0)
+        .unwrap();
+    assert!(
+        matches!(t.outcome, Outcome::NoSolution(_)),
+        "{:?}",
+        t.outcome
+    );
+}

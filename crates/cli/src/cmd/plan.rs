@@ -249,7 +249,9 @@ fn build(
         p = p.neighborhood(n);
     }
     if let Some(h) = hand.load()? {
-        p = p.hand_with(h, hand.filter_options()?);
+        p = p
+            .hand_with(h, hand.filter_options()?)
+            .palm_placement(hand.palm_placement()?);
     }
     Ok(p)
 }
@@ -516,6 +518,13 @@ pub fn text(p: &Plan) -> String {
             v3(h.palm.translation),
             output::nums(&h.palm.quaternion)
         );
+        if let Some(r) = &p.palm_poses {
+            let _ = writeln!(
+                s,
+                "palm poses      {} tried, {} with a form-closure grasp, pose {} kept ({} closure tests in all)",
+                r.tried, r.form_closure, r.chosen, r.fc_tests
+            );
+        }
     }
     let _ = writeln!(s, "center of mass  {}", v3(p.center_of_mass));
     let _ = writeln!(

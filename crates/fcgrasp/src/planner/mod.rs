@@ -20,6 +20,7 @@ use serde::Serialize;
 use crate::error::Error;
 
 mod improve;
+mod poses;
 mod run;
 
 /// The default of [`Planner::max_iterations`]: moves per local search (the search crate's
@@ -158,6 +159,22 @@ pub struct Planner {
     improve_restarts: usize,
     /// The object for a hand's collision checks.
     solid: Option<Arc<Solid>>,
+    /// Where the hand's palm goes.
+    palm: PalmPlacement,
+}
+
+/// Where [`Planner::palm_placement`] puts a hand's palm.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum PalmPlacement {
+    /// The hand's own palm pose ([`Hand::palm`]), as the thesis fixes it. The default.
+    #[default]
+    Hand,
+    /// This pose of the palm frame in the object frame.
+    Pose(fcgrasp_kinematics::Pose),
+    /// This many poses: the hand's own, then seeded approach poses around the object
+    /// ([`fcgrasp_kinematics::palm::sample_poses`], seeded by [`Planner::seed`]), planned in
+    /// parallel; the plan with the largest epsilon_l1 is kept (the hand's own on ties).
+    Sample(usize),
 }
 
 impl Planner {
@@ -194,6 +211,7 @@ impl Planner {
             min_epsilon: None,
             improve_restarts: 0,
             solid: None,
+            palm: PalmPlacement::Hand,
         }
     }
 
@@ -301,6 +319,14 @@ impl Planner {
     /// [`ObjectSource::collision_solid`](crate::ObjectSource::collision_solid).
     pub fn collision_solid(mut self, solid: Option<Arc<Solid>>) -> Self {
         self.solid = solid;
+        self
+    }
+
+    /// Where the hand's palm goes (needs a hand): its own pose (the default), a given pose,
+    /// or sampled approach poses planned in parallel, the best kept (the plan's
+    /// `palm_poses` then says how many were tried and which won).
+    pub fn palm_placement(mut self, palm: PalmPlacement) -> Self {
+        self.palm = palm;
         self
     }
 

@@ -208,6 +208,7 @@ impl Planner {
             certificate: None,
             joint_angles: None,
             hand: None,
+            palm_poses: None,
             quality: None,
             objective: self.objective.name(),
             min_epsilon: self.min_epsilon,
@@ -223,6 +224,9 @@ impl Planner {
     /// outcome of the search, including no solution and an exhausted budget, is a
     /// [`Plan`].
     pub fn plan(&self) -> Result<Plan, Error> {
+        if let Some(poses) = self.palm_pose_list()? {
+            return self.plan_poses(poses);
+        }
         let start = Instant::now();
         let prepared = self.prepare()?;
         let fingers = prepared.fingers;

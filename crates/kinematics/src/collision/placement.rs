@@ -66,15 +66,20 @@ pub(crate) struct Part {
     /// Rigid with the palm or moved only by the first moving joint: exempt from the palm
     /// check, which it touches by construction.
     attached: bool,
+    /// The shape grown by the clearance, when it has a radius to grow (balls, capsules):
+    /// then an intersection test decides the clearance, which is cheaper than a distance.
+    grown: Option<SharedShape>,
 }
 
 /// Builds the parts of colliders (all on links of `finger`, or of the palm when `finger` is
-/// `None`), with distal segments cut back by `cut` from the fingertip point.
+/// `None`), with distal segments cut back by `cut` from the fingertip point, and round
+/// shapes also grown by `grow` (the clearance).
 pub(crate) fn parts(
     owner: &str,
     colliders: &[Collider],
     finger: Option<(&Finger, bool)>,
     cut: f64,
+    grow: f64,
 ) -> Result<Vec<Part>> {
     let (tip_link, first_moving, tip, tip_link_is_patch) = match finger {
         Some((f, tip_link_is_patch)) => {
@@ -136,12 +141,23 @@ pub(crate) fn parts(
                 format!("{owner}: link {}: the mesh has no convex hull", c.link),
             ));
         };
+        let grown = match &geometry {
+            Geometry::Sphere { radius } => Some(SharedShape::ball(radius + grow)),
+            Geometry::Capsule { radius, length } => {
+                Some(SharedShape::capsule_z(length / 2.0, radius + grow))
+            }
+            Geometry::Segment { a, b, radius } => {
+                Some(SharedShape::capsule(v(*a), v(*b), radius + grow))
+            }
+            _ => None,
+        };
         out.push(Part {
             link: c.link,
             local: c.pose.compose(&inner),
             shape,
             patch: on_tip && tip_link_is_patch,
             attached: c.link <= first_moving,
+            grown,
         });
     }
     Ok(out)
@@ -152,6 +168,7 @@ pub(crate) fn parts(
 pub(crate) struct Placed {
     pose: PPose,
     shape: SharedShape,
+    grown: Option<SharedShape>,
     patch: bool,
     attached: bool,
     centre: Vec3,
@@ -179,6 +196,7 @@ pub(crate) fn place(parts: &[Part], links: &[Pose]) -> Vec<Placed> {
             Some(Placed {
                 pose,
                 shape: p.shape.clone(),
+                grown: p.grown.clone(),
                 patch: p.patch,
                 attached: p.attached,
                 centre: [centre.x, centre.y, centre.z],
@@ -193,6 +211,7 @@ pub(crate) fn ball(centre: Vec3, radius: f64) -> Placed {
     Placed {
         pose: PPose::from_translation(v(centre)),
         shape: SharedShape::ball(radius),
+        grown: None,
         patch: true,
         attached: false,
         centre,
@@ -211,10 +230,10 @@ fn overlap(a: &Placed, b: &Placed) -> bool {
 
 /// True when every part outside the contact patch keeps `clearance` from the object.
 pub(crate) fn clear_of_object(placed: &[Placed], solid: &Solid, clearance: f64) -> bool {
-    placed
-        .iter()
-        .filter(|p| !p.patch)
-        .all(|p| solid.keeps_clear(&p.pose, &*p.shape, clearance))
+    placed.iter().filter(|p| !p.patch).all(|p| match &p.grown {
+        Some(g) => solid.misses(&p.pose, &**g),
+        None => solid.keeps_clear(&p.pose, &*p.shape, clearance),
+    })
 }
 
 /// True when the fingertip ball about `centre` does not sink into the object by more than

@@ -192,6 +192,26 @@ impl Solid {
         }
     }
 
+    /// True when the shape at `pose` (object frame), already grown by the clearance, does
+    /// not meet the object's surface and does not lie inside it.
+    pub(crate) fn misses(&self, pose: &PPose, shape: &dyn Shape) -> bool {
+        let hit = query::intersection_test(&PPose::IDENTITY, &*self.shape, pose, shape)
+            .map_or(true, |i| i.intersecting);
+        !hit && !self.inside(pose, shape)
+    }
+
+    /// For a shape apart from the surface: true when it lies inside (closed meshes only).
+    fn inside(&self, pose: &PPose, shape: &dyn Shape) -> bool {
+        if self.kind != SolidKind::ClosedMesh {
+            return false;
+        }
+        // Apart from the surface, the shape is wholly inside or wholly outside: any of its
+        // points tells.
+        let local = shape.compute_local_aabb().center();
+        let inner = shape.project_local_point(local, true).point;
+        self.shape.contains_local_point(pose.transform_point(inner))
+    }
+
     /// True when the shape at `pose` (object frame) keeps at least `clearance` from the
     /// object and does not lie inside it. A distance of 0 (touching or overlapping) is a
     /// collision even for a clearance of 0.
@@ -202,13 +222,6 @@ impl Solid {
         if !(d.distance > 0.0 && d.distance >= clearance) {
             return false;
         }
-        // Apart from the surface, the shape is wholly inside or wholly outside: any of its
-        // points tells.
-        if self.kind == SolidKind::ClosedMesh {
-            let local = shape.compute_local_aabb().center();
-            let inner = shape.project_local_point(local, true).point;
-            return !self.shape.contains_local_point(pose.transform_point(inner));
-        }
-        true
+        !self.inside(pose, shape)
     }
 }
