@@ -292,12 +292,12 @@ pub struct HandOptions {
 
     /// URDF hands: the fingertip radius, in the URDF's metres (default: the largest ball
     /// about the fingertip point inside the fingertip link's collision shapes).
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
     pub tip_radius: Option<f64>,
 
     /// The least distance between a finger's links (outside its fingertip's contact
     /// patch) and the object, in the object's unit (default 1 mm in that unit).
-    #[arg(long, value_name = "C")]
+    #[arg(long, value_name = "C", allow_negative_numbers = true)]
     pub clearance: Option<f64>,
 
     /// Put the palm at this pose in the object frame: position X,Y,Z (object's unit) and

@@ -950,6 +950,104 @@ fn plan_with_the_yaskawa_hand_reports_joint_angles() {
     ]);
     assert_eq!(code, 0);
     assert!(out.contains("joints (rad)"), "{out}");
+    assert!(out.contains("collision-free, clearance 1"), "{out}");
+    // The hand's placement: the palm, and per finger its base, joints and fingertip point,
+    // the fingertip point the contact plus the 5 mm fingertip radius along the normal.
+    let hand = &v["hand"];
+    assert_eq!(hand["collisions"], true);
+    assert_eq!(hand["clearance"], 1.0);
+    assert_eq!(
+        hand["palm"]["translation"],
+        serde_json::json!([0.0, 0.0, -80.0])
+    );
+    assert_eq!(
+        hand["palm"]["quaternion"],
+        serde_json::json!([1.0, 0.0, 0.0, 0.0])
+    );
+    let lines = hand["link_points"].as_array().unwrap();
+    assert_eq!(lines.len(), 5);
+    for (line, c) in lines.iter().zip(v["contacts"].as_array().unwrap()) {
+        let line = line.as_array().unwrap();
+        assert_eq!(line.len(), 5, "base, three joints, fingertip");
+        let tip: Vec<f64> = line[4]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        for k in 0..3 {
+            let want = c["position"][k].as_f64().unwrap() + 5.0 * c["normal"][k].as_f64().unwrap();
+            assert!((tip[k] - want).abs() < 1e-6, "{tip:?}");
+        }
+    }
+}
+
+#[test]
+fn hand_collision_and_palm_flags() {
+    let base = [
+        "builtin:bulb",
+        "--friction",
+        "0.3",
+        "--hand",
+        "yaskawa",
+        "--no-trace",
+    ];
+    let with = |extra: &[&str]| {
+        let mut a: Vec<&str> = vec!["plan"];
+        a.extend(base);
+        a.extend(extra);
+        a.push("--json");
+        json(&a)
+    };
+    // The thesis's filter: the fingertip point on the contact, nothing else checked.
+    let v = with(&["--no-collisions"]);
+    assert_eq!(v["hand"]["collisions"], false);
+    assert!(v["hand"]["clearance"].is_null());
+    assert_eq!(v["status"], "form_closure");
+    // A given palm pose is the plan's palm.
+    let v = with(&["--palm-pose", "0,0,-80,1,0,0,0", "--clearance", "0.5"]);
+    assert_eq!(
+        v["hand"]["palm"]["translation"],
+        serde_json::json!([0.0, 0.0, -80.0])
+    );
+    assert_eq!(v["hand"]["clearance"], 0.5);
+    assert_eq!(v["palm_poses"]["tried"], 1);
+    // Two poses: the hand's own and one sampled; the better one is kept.
+    let v = with(&["--palm-poses", "2"]);
+    assert_eq!(v["palm_poses"]["tried"], 2);
+    assert!(v["palm_poses"]["chosen"].as_u64().unwrap() < 2);
+    // Bad values are usage errors.
+    for (extra, needle) in [
+        (&["--clearance", "-1"][..], "--clearance"),
+        (&["--palm-pose", "0,0,-80,0,0,0,0"][..], "quaternion"),
+        (&["--palm-pose", "0,0,-80"][..], "seven numbers"),
+        (&["--palm-poses", "0"][..], "--palm-poses"),
+        (
+            &["--no-collisions", "--clearance", "1"][..],
+            "cannot be used with",
+        ),
+        (
+            &["--palm-offset", "80", "--palm-poses", "2"][..],
+            "cannot be used with",
+        ),
+    ] {
+        let mut a: Vec<&str> = vec!["plan"];
+        a.extend(base);
+        a.extend(extra);
+        let (code, _, err) = fcgrasp(&a);
+        assert_eq!(code, 2, "{extra:?}: {err}");
+        assert!(err.contains(needle), "{extra:?}: {err}");
+    }
+    let (code, _, err) = fcgrasp(&[
+        "plan",
+        "builtin:bulb",
+        "--friction",
+        "0.3",
+        "--palm-poses",
+        "2",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("need --hand"), "{err}");
 }
 
 #[test]

@@ -2,92 +2,34 @@
 //! Hand plans are collision-free by default, checked independently of the planner's
 //! collision library: points sampled along every link's axis are tested against the
 //! object's closed triangle mesh with a winding-number point-in-solid test and a brute-force
-//! point-to-triangle distance, written here.
+//! point-to-triangle distance (`fcgrasp_geometry::triangles`, not parry).
 
 use std::sync::Arc;
 
 use fcgrasp::geometry::generators::by_name;
 use fcgrasp::geometry::math::{self, Vec3};
+use fcgrasp::geometry::triangles;
 use fcgrasp::geometry::LoadOptions;
 use fcgrasp::kinematics::{yaskawa, FilterOptions, Hand};
 use fcgrasp::search::Neighborhood;
 use fcgrasp::wrench::ContactModel;
 use fcgrasp::{Method, ObjectSource, Plan, PlanStatus, Planner};
 
-/// The object's closed mesh in the plan's object frame.
+/// The object's closed mesh in the plan's object frame, queried with the plain
+/// O(triangles) reference queries of `fcgrasp_geometry::triangles`, not parry.
 struct Mesh {
     vertices: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
 }
 
 impl Mesh {
-    fn corners(&self, t: &[u32; 3]) -> [Vec3; 3] {
-        t.map(|i| self.vertices[i as usize])
-    }
-
-    /// The generalised winding number of the mesh about `x` (1 inside, 0 outside): the sum
-    /// of the triangles' signed solid angles (Van Oosterom and Strackee) over 4 pi.
-    fn winding(&self, x: Vec3) -> f64 {
-        let mut total = 0.0;
-        for t in &self.triangles {
-            let [a, b, c] = self.corners(t).map(|p| math::sub(p, x));
-            let (la, lb, lc) = (math::norm(a), math::norm(b), math::norm(c));
-            let num = math::dot(a, math::cross(b, c));
-            let den =
-                la * lb * lc + math::dot(a, b) * lc + math::dot(b, c) * la + math::dot(c, a) * lb;
-            total += 2.0 * num.atan2(den);
-        }
-        total / (4.0 * std::f64::consts::PI)
-    }
-
     fn inside(&self, x: Vec3) -> bool {
-        self.winding(x) > 0.5
+        triangles::contains(&self.vertices, &self.triangles, x)
     }
 
-    /// The distance from `x` to the nearest triangle (closest point on a triangle, Ericson,
-    /// Real-Time Collision Detection 5.1.5).
     fn distance(&self, x: Vec3) -> f64 {
-        self.triangles
-            .iter()
-            .map(|t| {
-                let [a, b, c] = self.corners(t);
-                math::norm(math::sub(x, closest_on_triangle(x, a, b, c)))
-            })
-            .fold(f64::INFINITY, f64::min)
+        triangles::distance(&self.vertices, &self.triangles, x)
     }
-}
-
-fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
-    use math::{add, dot, scale, sub};
-    let (ab, ac, ap) = (sub(b, a), sub(c, a), sub(p, a));
-    let (d1, d2) = (dot(ab, ap), dot(ac, ap));
-    if d1 <= 0.0 && d2 <= 0.0 {
-        return a;
-    }
-    let bp = sub(p, b);
-    let (d3, d4) = (dot(ab, bp), dot(ac, bp));
-    if d3 >= 0.0 && d4 <= d3 {
-        return b;
-    }
-    let vc = d1 * d4 - d3 * d2;
-    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
-        return add(a, scale(ab, d1 / (d1 - d3)));
-    }
-    let cp = sub(p, c);
-    let (d5, d6) = (dot(ab, cp), dot(ac, cp));
-    if d6 >= 0.0 && d5 <= d6 {
-        return c;
-    }
-    let vb = d5 * d2 - d1 * d6;
-    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
-        return add(a, scale(ac, d2 / (d2 - d6)));
-    }
-    let va = d3 * d6 - d5 * d4;
-    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
-        return add(b, scale(sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6))));
-    }
-    let denom = 1.0 / (va + vb + vc);
-    add(a, add(scale(ab, vb * denom), scale(ac, vc * denom)))
 }
 
 /// Points every `step` along the polyline's segments, the last segment stopping `cut`

@@ -41,6 +41,7 @@ mod neighbors;
 pub mod orient;
 mod point_set;
 mod resample;
+pub mod triangles;
 
 pub use com::CenterOfMass;
 pub use error::{GeometryError, GeometryErrorKind};

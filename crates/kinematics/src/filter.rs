@@ -510,6 +510,12 @@ impl Collisions {
             Some(s) => s,
             None => Arc::new(Solid::from_points(positions, None)?),
         };
+        // A cloud's balls thicken the surface by their radius: the contact patch grows by
+        // as much, or the fingertip's own link would meet the ball of its contact point.
+        let inflation = match solid.kind() {
+            collision::SolidKind::Balls { radius } => radius,
+            _ => 0.0,
+        };
         let bodies = hand
             .fingers()
             .iter()
@@ -521,7 +527,7 @@ impl Collisions {
                         f.name(),
                         &b.colliders,
                         with,
-                        b.tip_radius + clearance,
+                        b.tip_radius + clearance + inflation,
                         clearance,
                     )?,
                     full: collision::parts(f.name(), &b.colliders, Some((f, false)), 0.0, 0.0)?,

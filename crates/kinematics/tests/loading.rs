@@ -573,6 +573,28 @@ fn the_allegro_hand_loads() {
         assert_eq!(f.dof(), 4, "{}", f.name());
         assert!(!f.has_analytic_ik());
     }
+    // Collision shapes come from the file: boxes on the links, the fingertip's mesh as a
+    // hull whose inscribed ball about the tip point (about 12 mm; its vertices lie 11.98 to
+    // 16.3 mm from it) is the fingertip, and three boxes on the palm.
+    for f in hand.fingers() {
+        let body = f.body();
+        assert!(body.tip_link_is_patch, "{}", f.name());
+        assert!(
+            body.tip_radius > 0.0105 && body.tip_radius < 0.012,
+            "{}: tip radius {}",
+            f.name(),
+            body.tip_radius
+        );
+        assert!(body
+            .colliders
+            .iter()
+            .any(|c| matches!(c.geometry, fcgrasp_kinematics::Geometry::Box { .. })));
+        assert!(body
+            .colliders
+            .iter()
+            .any(|c| matches!(c.geometry, fcgrasp_kinematics::Geometry::Hull { .. })));
+    }
+    assert_eq!(hand.palm_body().len(), 3);
     // Limits come from the file.
     let index = &hand.fingers()[0];
     let first = index.actuated_joints().next().unwrap();

@@ -266,10 +266,15 @@ pub fn inscribed_radius<'a>(colliders: impl Iterator<Item = &'a Collider>, point
             let (shape, inner) = shape(&c.geometry)?;
             let frame = pose(&c.pose.compose(&inner));
             let local = frame.inverse_transform_point(v(point));
-            let projection = shape.project_local_point(local, false);
-            projection
-                .is_inside
-                .then(|| (projection.point - local).length())
+            if !shape.contains_local_point(local) {
+                return None;
+            }
+            if let Geometry::Sphere { radius } = c.geometry {
+                // Analytic: the projection is undefined at the centre itself.
+                return Some(radius - local.length());
+            }
+            let d = (shape.project_local_point(local, false).point - local).length();
+            d.is_finite().then_some(d)
         })
         .fold(0.0, f64::max)
 }
