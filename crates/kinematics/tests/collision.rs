@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use fcgrasp_geometry::generators::fibonacci_sphere;
 use fcgrasp_geometry::math::{self, Vec3};
-use fcgrasp_geometry::{FeasibilityFilter, GraspFilter, Neighbors, PointSet};
+use fcgrasp_geometry::{FeasibilityFilter, Neighbors, PointSet};
 use fcgrasp_kinematics::{
     yaskawa, Collider, CollisionOptions, FilterOptions, Geometry, Hand, HandFilter,
     KinematicsErrorKind, Solid, SolidKind, UrdfOptions,
