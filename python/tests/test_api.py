@@ -47,6 +47,22 @@ def test_plan_settings_are_the_commands_flags(airfoil, cli_json):
     assert "trace" not in py or not py["trace"]
 
 
+def test_hand_plans_are_the_commands_collision_aware_plans(cli_json):
+    # The bulb's closed solid and a mesh file's faces are what the command checks the
+    # hand's links against; the plan carries the palm and the link points.
+    py = fcgrasp.builtin("bulb").plan(friction=0.3, hand="yaskawa", no_trace=True)
+    rust = cli_json("plan", "builtin:bulb", "--friction", 0.3, "--hand", "yaskawa", "--no-trace", "--json")
+    assert without_timing(py) == without_timing(rust)
+    assert py["hand"]["collisions"] is True and len(py["hand"]["link_points"]) == 5
+    # The written bulb is an open mesh (its poles' faces only carry neighbour edges).
+    py = fcgrasp.load(FIXTURES / "bulb.ply").plan(friction=0.3, hand="yaskawa", no_trace=True, seed=2)
+    rust = cli_json(
+        "plan", FIXTURES / "bulb.ply", "--friction", 0.3, "--hand", "yaskawa", "--no-trace", "--seed", 2, "--json",
+    )
+    assert without_timing(py) == without_timing(rust)
+    assert py["status"] == "form_closure"
+
+
 def test_load_options_are_the_commands_loading_flags(cli_json):
     obj = fcgrasp.load(FIXTURES / "airfoil.ply", resample=300, seed=5, com="points")
     assert len(obj) == 300

@@ -14,6 +14,7 @@
 mod cases;
 mod closure;
 mod common;
+mod hands;
 mod hard;
 mod peers;
 mod plot;
@@ -363,6 +364,9 @@ pub enum Topic {
     /// `docs/performance.md` and the tables of `docs/pointclouds.md`, spliced in; quick:
     /// printed only).
     PointClouds,
+    /// `bench hands`: hand plans with collision checks on and off, checked independently
+    /// (section 12 of `docs/performance.md`, spliced in; quick: printed only).
+    Hands,
 }
 
 impl Topic {
@@ -379,6 +383,7 @@ impl Topic {
             "quality" => Some(Topic::Quality),
             "robust" => Some(Topic::Robust),
             "pointclouds" => Some(Topic::PointClouds),
+            "hands" => Some(Topic::Hands),
             _ => None,
         }
     }
@@ -396,6 +401,7 @@ impl Topic {
             Topic::Quality => " quality",
             Topic::Robust => " robust",
             Topic::PointClouds => " pointclouds",
+            Topic::Hands => " hands",
         }
     }
 }
@@ -445,7 +451,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             "--quick" => mode.quick = true,
             "--no-peers" => mode.peers = false,
             other => bail!(
-                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling, hard, tail, quality, robust, pointclouds; \
+                "unknown bench option {other:?} (expected a topic: all, closure, examples, ycb, scaling, hard, tail, quality, robust, pointclouds, hands; \
                  or --quick, --no-peers)"
             ),
         }
@@ -519,6 +525,15 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             }
             return Ok(());
         }
+        Topic::Hands => {
+            let s = hands::hands(&root, &mode)?;
+            s.print();
+            if !mode.quick {
+                common::splice(&root, &s)?;
+                eprintln!("bench: wrote the hands section into docs/performance.md");
+            }
+            return Ok(());
+        }
         Topic::All => {}
         Topic::Ycb => return ycb::run(&root, &mode, &command),
         Topic::Scaling => return scaling::run(&root, &mode, &command),
@@ -569,6 +584,9 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
         pointclouds::write_doc(&root, &clouds)?;
     }
     sections.push(clouds);
+    let hands = hands::hands(&root, &mode)?;
+    hands.print();
+    sections.push(hands);
     write_performance_doc(&root, &command, &mode, &sections, started.elapsed())?;
     // Real objects and scaling: full mode writes docs/real-objects.md, docs/complexity.md
     // and the plots; quick mode runs tiny versions that print only, and skips them when

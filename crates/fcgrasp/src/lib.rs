@@ -71,7 +71,7 @@ pub mod report;
 pub use check::Checker;
 pub use error::{Error, ErrorKind};
 pub use measure::{grasp_quality, grasp_wrenches, QualityReport};
-pub use object::{builtin_mesh, ObjectSource, BUILTIN_PREFIX};
+pub use object::{builtin_mesh, builtin_solid, mesh_solid, ObjectSource, BUILTIN_PREFIX};
 pub use planner::{
     ExhaustiveSettings, Method, PalmPlacement, Planner, DEFAULT_MAX_GRASPS, DEFAULT_MAX_ITERATIONS,
     DEFAULT_TRACE_CAP,

@@ -90,30 +90,48 @@ impl ObjectSource {
     /// - a point cloud: `None` (the filter then uses balls about the points).
     pub fn collision_solid(&self, loaded: &Loaded, seed: u64) -> Result<Option<Solid>, Error> {
         let com = loaded.set.center_of_mass();
-        let relative = |positions: &[math::Vec3], offset: math::Vec3| -> Vec<math::Vec3> {
-            positions
-                .iter()
-                .map(|&p| math::sub(math::add(p, offset), com))
-                .collect()
-        };
         if let ObjectSource::Builtin(name) = self {
-            let g = generators::by_name(name, seed)?;
-            if let Some((positions, triangles)) = g.solid() {
-                let positions = relative(&positions, g.set.center_of_mass());
-                return Ok(Some(Solid::from_mesh(&positions, &triangles, true)?));
+            if let Some(solid) = builtin_solid(name, seed, com)? {
+                return Ok(Some(solid));
             }
         }
-        let triangles: Vec<[u32; 3]> = loaded.mesh.triangles().collect();
-        if triangles.is_empty() {
-            return Ok(None);
-        }
-        let positions = relative(&loaded.mesh.positions, [0.0; 3]);
-        Ok(Some(Solid::from_mesh(
-            &positions,
-            &triangles,
-            loaded.closed,
-        )?))
+        mesh_solid(&loaded.mesh, loaded.closed, com)
     }
+}
+
+/// The closed solid of the built-in object `name` generated with `seed`, in the frame whose
+/// origin is `center_of_mass` (input coordinates); `None` for the open patch.
+pub fn builtin_solid(
+    name: &str,
+    seed: u64,
+    center_of_mass: math::Vec3,
+) -> Result<Option<Solid>, Error> {
+    let g = generators::by_name(name, seed)?;
+    let Some((positions, triangles)) = g.solid() else {
+        return Ok(None);
+    };
+    let offset = math::sub(g.set.center_of_mass(), center_of_mass);
+    let positions: Vec<math::Vec3> = positions.iter().map(|&p| math::add(p, offset)).collect();
+    Ok(Some(Solid::from_mesh(&positions, &triangles, true)?))
+}
+
+/// A mesh's solid (its faces, with an inside when `closed`) in the frame whose origin is
+/// `center_of_mass` (input coordinates); `None` when it has no faces.
+pub fn mesh_solid(
+    mesh: &Mesh,
+    closed: bool,
+    center_of_mass: math::Vec3,
+) -> Result<Option<Solid>, Error> {
+    let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
+    if triangles.is_empty() {
+        return Ok(None);
+    }
+    let positions: Vec<math::Vec3> = mesh
+        .positions
+        .iter()
+        .map(|&p| math::sub(p, center_of_mass))
+        .collect();
+    Ok(Some(Solid::from_mesh(&positions, &triangles, closed)?))
 }
 
 /// The mesh of a generated object, in input coordinates (`r_i + center_of_mass`).

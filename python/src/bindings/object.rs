@@ -2,7 +2,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
-use std::sync::{LazyLock, Mutex};
+use std::sync::{Arc, LazyLock, Mutex, OnceLock};
 use std::time::Duration;
 
 use clap::Parser;
@@ -13,7 +13,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyFloat, PyList, PyString, PyType};
 
 use fcgrasp::geometry::{from_mesh, Mesh, PointSet};
-use fcgrasp::{CheckReport, Checker};
+use fcgrasp::kinematics::Solid;
+use fcgrasp::{builtin_solid, mesh_solid, CheckReport, Checker, ObjectSource};
 use fcgrasp_cli::args::{ModelArgs, ObjectWords};
 use fcgrasp_cli::cmd::batch::MeshCache;
 use fcgrasp_cli::cmd::plan::Settings;
@@ -99,16 +100,57 @@ pub struct Object {
     closed: bool,
     /// Most recently used last.
     checkers: Mutex<Vec<(CheckKey, Checker)>>,
+    /// What a hand's collision checks use as the object.
+    solid_from: SolidFrom,
+    /// The solid, built on the first plan with a hand.
+    solid: OnceLock<Result<Option<Arc<Solid>>, String>>,
+}
+
+/// Where an object's solid comes from.
+#[derive(Debug)]
+enum SolidFrom {
+    /// A mesh given as arrays (input coordinates), and whether it is closed.
+    Mesh(Mesh, bool),
+    /// A built-in object or a mesh file, as the command loads it.
+    Source(ObjectSource, u64),
+    /// A point cloud (or merged views): the filter's balls about the points.
+    Points,
 }
 
 impl Object {
-    fn new(set: PointSet, source: String, closed: bool) -> Self {
+    fn new(set: PointSet, source: String, closed: bool, solid_from: SolidFrom) -> Self {
         Object {
             set,
             source,
             closed,
             checkers: Mutex::new(Vec::new()),
+            solid_from,
+            solid: OnceLock::new(),
         }
+    }
+
+    /// The object's solid for a hand's collision checks (`fcgrasp plan`'s), built once.
+    fn solid(&self) -> PyResult<Option<Arc<Solid>>> {
+        let com = self.set.center_of_mass();
+        let built = self.solid.get_or_init(|| {
+            let solid = match &self.solid_from {
+                SolidFrom::Points => Ok(None),
+                SolidFrom::Mesh(mesh, closed) => mesh_solid(mesh, *closed, com),
+                SolidFrom::Source(ObjectSource::Builtin(name), seed) => {
+                    builtin_solid(name, *seed, com)
+                }
+                SolidFrom::Source(ObjectSource::File(path), _) => {
+                    match fcgrasp::geometry::io::read_mesh(path) {
+                        Ok(file) => mesh_solid(&file.mesh, file.mesh.is_closed(), com),
+                        Err(e) => Err(fcgrasp::Error::from(e)),
+                    }
+                }
+            };
+            solid
+                .map(|s| s.map(Arc::new))
+                .map_err(|e| format!("cannot use the object for collision checks: {e}"))
+        });
+        built.clone().map_err(PyValueError::new_err)
     }
 
     /// A checker for `key`: the cached one (taken out of the cache: the caller puts it
@@ -255,9 +297,15 @@ fn from_arrays(
     let a = ObjectWords::try_parse_from(words)
         .map_err(|e| usage_error(&e))?
         .object;
+    let keep = (!mesh.faces.is_empty()).then(|| Mesh {
+        positions: mesh.positions.clone(),
+        normals: None,
+        faces: mesh.faces.clone(),
+    });
     let loaded = from_mesh(mesh, &a.load_options())
         .map_err(|e| to_py(&anyhow::Error::from(fcgrasp::Error::from(e))))?;
-    Ok(Object::new(loaded.set, source, loaded.closed))
+    let solid_from = keep.map_or(SolidFrom::Points, |m| SolidFrom::Mesh(m, loaded.closed));
+    Ok(Object::new(loaded.set, source, loaded.closed, solid_from))
 }
 
 /// Loads a file or a built-in object by the command's rules.
@@ -266,7 +314,16 @@ fn load_words(words: Vec<String>) -> PyResult<Object> {
         .map_err(|e| usage_error(&e))?
         .object;
     let loaded = FILES.point_set(&a).map_err(|e| to_py(&e))?;
-    Ok(Object::new(loaded.set, a.object.clone(), loaded.closed))
+    let solid_from = match a.object.parse::<ObjectSource>() {
+        Ok(source) if a.view.is_empty() => SolidFrom::Source(source, a.seed),
+        _ => SolidFrom::Points,
+    };
+    Ok(Object::new(
+        loaded.set,
+        a.object.clone(),
+        loaded.closed,
+        solid_from,
+    ))
 }
 
 /// The cancellation flag of the calling thread: one flag per Python thread, leaked once (a plan's
@@ -635,9 +692,15 @@ impl Object {
         let s = Settings::try_parse_from(words).map_err(|e| usage_error(&e))?;
         let flag = cancel_flag();
         flag.store(false, Ordering::SeqCst);
+        let solid = if s.hand.hand.is_some() && !s.hand.options.no_collisions {
+            self.solid()?
+        } else {
+            None
+        };
         let planner = s
             .planner(self.set.clone())
             .map_err(|e| to_py(&e))?
+            .collision_solid(solid)
             .cancel(Some(flag));
         let (tx, rx) = mpsc::channel();
         std::thread::spawn(move || {
