@@ -62,6 +62,7 @@ fn scene(cone: Option<(f64, usize)>, hand: bool) -> Scene {
         normals,
         contacts,
         trajectories,
+        finger_radius: vec![0.08; fingers.len()],
         fingers,
         title: "Sphere & <friends>".into(),
     }
@@ -380,7 +381,7 @@ fn views_draw_points_contacts_cones_trajectories_and_the_hand() {
         // On a sphere about half the points face any viewer.
         assert!(front.abs_diff(back) < POINTS / 10, "{front} / {back}");
         let mut expected: Vec<Expect> = vec![
-            ("polyline", vec![("stroke", HAND), ("stroke-width", "3")], 3),
+            ("polyline", vec![("stroke", HAND)], 3),
             ("circle", vec![("fill", HAND)], 12),
             ("circle", vec![("r", "6")], 6),
         ];
@@ -403,6 +404,15 @@ fn views_draw_points_contacts_cones_trajectories_and_the_hand() {
         }
         check(&svg, &expected);
         assert!(svg.contains(&format!("({} view)", view.name)));
+        // The links are capsules of their radius (0.08 on a unit sphere): strokes wider
+        // than the 3 px of a bare line.
+        for e in elements
+            .iter()
+            .filter(|e| e.name == "polyline" && e.attr("stroke") == Some(HAND))
+        {
+            let w: f64 = e.attr("stroke-width").unwrap().parse().unwrap();
+            assert!(w > 3.0, "{w}");
+        }
     }
 }
 

@@ -219,6 +219,11 @@ fn scene(title: &str, contacts: usize, cone: Option<(f64, usize)>, hand: bool) -
         } else {
             Vec::new()
         },
+        finger_radius: if hand {
+            vec![0.05; contacts]
+        } else {
+            Vec::new()
+        },
         points,
         title: title.into(),
     }

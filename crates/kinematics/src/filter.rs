@@ -274,6 +274,11 @@ impl HandFilter {
         if !collision::tip_touches(&c.solid, centre, body.tip_radius) {
             return None;
         }
+        // The cheap "no": a numeric solver's reachability test stops at its first solution,
+        // where all the solutions are wanted below.
+        if self.options.approach.is_none() && !finger.reaches(target, &self.options.ik) {
+            return None;
+        }
         for q in self.solutions(f, p) {
             let Ok(frames) = finger.frames(&q) else {
                 continue;

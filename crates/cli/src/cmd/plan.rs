@@ -273,6 +273,23 @@ pub fn collision_solid(
         .map(std::sync::Arc::new))
 }
 
+/// The radius a finger's links are drawn with (see [`render::Scene::finger_radius`]).
+fn drawing_radius(f: &fcgrasp::kinematics::Finger) -> f64 {
+    use fcgrasp::kinematics::Geometry;
+    f.body()
+        .colliders
+        .iter()
+        .map(|c| match c.geometry {
+            Geometry::Segment { radius, .. }
+            | Geometry::Capsule { radius, .. }
+            | Geometry::Cylinder { radius, .. }
+            | Geometry::Sphere { radius } => radius,
+            Geometry::Box { size } => size.iter().copied().fold(f64::INFINITY, f64::min) / 2.0,
+            Geometry::Hull { .. } => 0.0,
+        })
+        .fold(0.0, f64::max)
+}
+
 /// The exit code of a plan: 3 when the budget ran out, else 0.
 pub fn exit_code(plan: &Plan) -> ExitCode {
     if plan.status == PlanStatus::BudgetExhausted {
@@ -428,6 +445,24 @@ fn pictures(
         .as_ref()
         .map(|h| h.link_points.clone())
         .unwrap_or_default();
+    // Each finger drawn as capsules of its links' radius (the largest round shape's, else
+    // half a box's smallest side), in the object's units.
+    let finger_radius: Vec<f64> = match a.hand.load()? {
+        Some(h) => {
+            let h = match a
+                .hand
+                .options
+                .units
+                .as_deref()
+                .and_then(fcgrasp::kinematics::LengthUnit::from_symbol)
+            {
+                Some(u) => h.in_units(u),
+                None => h,
+            };
+            h.fingers().iter().map(drawing_radius).collect()
+        }
+        None => Vec::new(),
+    };
     let mut local_minima: Vec<usize> = plan
         .trace
         .iter()
@@ -456,6 +491,7 @@ fn pictures(
         contacts,
         trajectories,
         fingers,
+        finger_radius,
         title: name.to_string(),
     };
     Ok((scene, convergence))

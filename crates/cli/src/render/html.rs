@@ -117,6 +117,7 @@ fn scene_json(scene: &Scene) -> Value {
         "contacts": contacts,
         "trajectories": trajectories,
         "fingers": scene.fingers,
+        "fingerRadius": scene.finger_radius,
         "views": views,
     })
 }

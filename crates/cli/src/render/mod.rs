@@ -68,6 +68,9 @@ pub struct Scene {
     pub trajectories: Vec<Trajectory>,
     /// A hand, optional: per finger its joint positions from base to tip (object frame).
     pub fingers: Vec<Vec<[f64; 3]>>,
+    /// Per finger, the radius its links are drawn with: capsules of it through the joint
+    /// positions (0 or absent: a thin line).
+    pub finger_radius: Vec<f64>,
     /// The pictures' title.
     pub title: String,
 }

@@ -399,14 +399,19 @@ fn draw_overlays(
                 .map_err(plot_err)?;
         }
     }
-    for finger in &scene.fingers {
+    for (f, finger) in scene.fingers.iter().enumerate() {
         let path: Vec<(i32, i32)> = finger.iter().map(|&p| proj.px(p)).collect();
+        // Capsules of the link radius: a stroke as wide as the capsule, round joints.
+        let radius = scene.finger_radius.get(f).copied().unwrap_or(0.0) * proj.scale;
+        let width = (2.0 * radius).round().max(3.0) as u32;
+        let style = HAND_COLOUR.mix(if radius > 1.5 { 0.45 } else { 1.0 });
         if path.len() > 1 {
-            area.draw(&PathElement::new(path.clone(), HAND_COLOUR.stroke_width(3)))
+            area.draw(&PathElement::new(path.clone(), style.stroke_width(width)))
                 .map_err(plot_err)?;
         }
         for &q in &path {
-            area.draw(&Circle::new(q, 3, HAND_COLOUR.filled()))
+            let r = (radius.round() as i32).max(3);
+            area.draw(&Circle::new(q, r, style.filled()))
                 .map_err(plot_err)?;
         }
     }

@@ -66,6 +66,7 @@
     var c = data.centre;
     return {
       cam: cam,
+      s: s,
       at: function (x, y, z) {
         var d = [x - c[0], y - c[1], z - c[2]];
         return [w / 2 + s * dot(d, cam.right), h / 2 - s * dot(d, cam.up)];
@@ -194,16 +195,23 @@
       });
     }
     if (layers.hand) {
-      data.fingers.forEach(function (f) {
+      data.fingers.forEach(function (f, i) {
+        // Capsules of the link radius: a round-capped stroke as wide as the capsule.
+        var r = (data.fingerRadius && data.fingerRadius[i]) ? data.fingerRadius[i] * pr.s : 0;
+        ctx.save();
+        if (r > 1.5 * unit) ctx.globalAlpha = 0.45;
         ctx.strokeStyle = HAND;
         ctx.fillStyle = HAND;
-        ctx.lineWidth = 3 * unit;
+        ctx.lineWidth = Math.max(3 * unit, 2 * r);
+        ctx.lineCap = 'round';
+        ctx.lineJoin = 'round';
         polyline(pr, f, false);
         f.forEach(function (j) {
           var q = pr.p(j);
-          circle(q[0], q[1], 3 * unit);
+          circle(q[0], q[1], Math.max(3 * unit, r));
           ctx.fill();
         });
+        ctx.restore();
       });
     }
     if (layers.forces) drawForces(pr, unit);

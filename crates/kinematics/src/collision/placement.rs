@@ -66,8 +66,8 @@ pub(crate) struct Part {
     /// Rigid with the palm or moved only by the first moving joint: exempt from the palm
     /// check, which it touches by construction.
     attached: bool,
-    /// The shape grown by the clearance, when it has a radius to grow (balls, capsules):
-    /// then an intersection test decides the clearance, which is cheaper than a distance.
+    /// The shape grown by the clearance (round shapes by their radius, others with a round
+    /// border): an intersection test then decides the clearance, cheaper than a distance.
     grown: Option<SharedShape>,
 }
 
@@ -141,6 +141,8 @@ pub(crate) fn parts(
                 format!("{owner}: link {}: the mesh has no convex hull", c.link),
             ));
         };
+        // Every shape grown by the clearance (a round border for boxes, cylinders and
+        // hulls): the clearance is then an intersection test.
         let grown = match &geometry {
             Geometry::Sphere { radius } => Some(SharedShape::ball(radius + grow)),
             Geometry::Capsule { radius, length } => {
@@ -149,7 +151,20 @@ pub(crate) fn parts(
             Geometry::Segment { a, b, radius } => {
                 Some(SharedShape::capsule(v(*a), v(*b), radius + grow))
             }
-            _ => None,
+            _ if grow == 0.0 => None,
+            Geometry::Box { size } => Some(SharedShape::round_cuboid(
+                size[0] / 2.0,
+                size[1] / 2.0,
+                size[2] / 2.0,
+                grow,
+            )),
+            Geometry::Cylinder { radius, length } => {
+                Some(SharedShape::round_cylinder(length / 2.0, *radius, grow))
+            }
+            Geometry::Hull { vertices } => {
+                let points: Vec<_> = vertices.iter().map(|&p| v(p)).collect();
+                SharedShape::round_convex_hull(&points, grow)
+            }
         };
         out.push(Part {
             link: c.link,
