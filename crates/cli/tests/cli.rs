@@ -1048,6 +1048,19 @@ fn hand_collision_and_palm_flags() {
     ]);
     assert_eq!(code, 2);
     assert!(err.contains("need --hand"), "{err}");
+    // exhaustive tests one palm pose.
+    let (code, _, err) = fcgrasp(&[
+        "exhaustive",
+        "builtin:bulb",
+        "--friction",
+        "0.3",
+        "--hand",
+        "yaskawa",
+        "--palm-poses",
+        "2",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("exhaustive tests one palm pose"), "{err}");
 }
 
 #[test]

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use fcgrasp::{ExhaustiveReport, ExhaustiveSettings};
 
 use crate::args::{HandArgs, ModelArgs, ObjectArgs, RunArgs};
-use crate::exit;
+use crate::exit::{self, bad};
 use crate::output::{self, num, v3, Spinner};
 
 /// The help's examples.
@@ -50,14 +50,26 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(a: &Args) -> anyhow::Result<ExitCode> {
-    let (_, loaded) = a.object.load()?;
+    let (source, loaded) = a.object.load()?;
+    let solid = super::plan::collision_solid(&a.hand, &source, &loaded, a.object.seed)?;
     let mut planner = a
         .model
         .planner(loaded.set)?
         .fingers(a.fingers)
         .threads(a.run.threads());
-    if let Some(hand) = a.hand.load()? {
-        planner = planner.hand(hand);
+    if let Some(mut hand) = a.hand.load()? {
+        match a.hand.palm_placement()? {
+            fcgrasp::PalmPlacement::Hand => {}
+            fcgrasp::PalmPlacement::Pose(pose) => hand = hand.with_palm(pose)?,
+            fcgrasp::PalmPlacement::Sample(_) => {
+                return Err(bad(
+                    "--palm-poses: exhaustive tests one palm pose; give it with --palm-pose",
+                ))
+            }
+        }
+        planner = planner
+            .hand_with(hand, a.hand.filter_options()?)
+            .collision_solid(solid);
     }
     let settings = ExhaustiveSettings {
         count_all: a.count_all,
