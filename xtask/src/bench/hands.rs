@@ -180,37 +180,18 @@ pub fn hands(root: &Path, mode: &Mode) -> anyhow::Result<Section> {
             if let Some(n) = neighborhood {
                 p = p.neighborhood(*n);
             }
-            p = if on {
-                p.collision_solid(solid.clone()).hand(Hand::yaskawa())
-            } else {
-                p.hand_with(
-                    Hand::yaskawa(),
-                    FilterOptions {
-                        collision: None,
-                        ..FilterOptions::default()
-                    },
-                )
-            };
+            p = with_hand(p, Hand::yaskawa(), &solid, on);
             let plan = p.plan()?;
             let found = check(&plan, &bulb);
             rows[k].push((plan, found));
         }
         let (on, off) = (&rows[0][rows[0].len() - 1], &rows[1][rows[1].len() - 1]);
-        let through = off
-            .0
-            .hand
-            .as_ref()
-            .map(|h| {
-                h.link_points
-                    .iter()
-                    .filter(|line| {
-                        samples(line, 0.5, yaskawa::TIP_RADIUS + CLEARANCE)
-                            .iter()
-                            .any(|&x| triangles::contains(&bulb.vertices, &bulb.triangles, x))
-                    })
-                    .count()
-            })
-            .unwrap_or(0);
+        let through = fingers_through(
+            &off.0,
+            &bulb.vertices,
+            &bulb.triangles,
+            yaskawa::TIP_RADIUS + CLEARANCE,
+        );
         per_case.row(vec![
             name.clone(),
             status(&on.0),
@@ -466,33 +447,14 @@ fn allegro(root: &Path, mode: &Mode) -> anyhow::Result<(String, Table)> {
                 .seed(seed)
                 .record_trace(false)
                 .palm_placement(PalmPlacement::Pose(palm));
-            p = if on {
-                p.collision_solid(solid.clone()).hand(hand.clone())
-            } else {
-                p.hand_with(
-                    hand.clone(),
-                    FilterOptions {
-                        collision: None,
-                        ..FilterOptions::default()
-                    },
-                )
-            };
+            p = with_hand(p, hand.clone(), &solid, on);
             let plan = p.plan()?;
             times.push(plan.elapsed_seconds);
             if plan.status == PlanStatus::FormClosure {
                 found += 1;
                 eps.extend(plan.quality.as_ref().map(|q| q.epsilon_l1));
             }
-            through += plan.hand.as_ref().map_or(0, |h| {
-                h.link_points
-                    .iter()
-                    .filter(|line| {
-                        samples(line, 0.5, 12.0)
-                            .iter()
-                            .any(|&x| triangles::contains(&bulb_vertices, &bulb_tris, x))
-                    })
-                    .count()
-            });
+            through += fingers_through(&plan, &bulb_vertices, &bulb_tris, 12.0);
         }
         times.sort_by(f64::total_cmp);
         eps.sort_by(f64::total_cmp);
@@ -538,29 +500,10 @@ fn allegro(root: &Path, mode: &Mode) -> anyhow::Result<(String, Table)> {
                 .record_trace(false)
                 .time_limit(Some(std::time::Duration::from_secs(10)))
                 .palm_placement(PalmPlacement::Sample(POSES));
-            p = if on {
-                p.collision_solid(solid.clone()).hand(hand.clone())
-            } else {
-                p.hand_with(
-                    hand.clone(),
-                    FilterOptions {
-                        collision: None,
-                        ..FilterOptions::default()
-                    },
-                )
-            };
+            p = with_hand(p, hand.clone(), &solid, on);
             let plan = p.plan()?;
-            let through = plan.hand.as_ref().map_or(0, |h| {
-                h.link_points
-                    .iter()
-                    .filter(|line| {
-                        // Leave out the fingertip ball (the last 12 mm).
-                        samples(line, 0.5, 12.0)
-                            .iter()
-                            .any(|&x| triangles::contains(&vertices, &tris, x))
-                    })
-                    .count()
-            });
+            // Leave out the fingertip ball (the last 12 mm).
+            let through = fingers_through(&plan, &vertices, &tris, 12.0);
             let r = plan.palm_poses.as_ref();
             t.row(vec![
                 (*name).to_string(),
@@ -597,4 +540,40 @@ fn allegro(root: &Path, mode: &Mode) -> anyhow::Result<(String, Table)> {
          of its triangles."
     );
     Ok((prose, t))
+}
+
+/// `p` with `hand`: collision-checked against `solid` when `on`, else the thesis's
+/// reach-only filter.
+fn with_hand(
+    p: Planner,
+    hand: Hand,
+    solid: &Option<Arc<fcgrasp::kinematics::Solid>>,
+    on: bool,
+) -> Planner {
+    if on {
+        p.collision_solid(solid.clone()).hand(hand)
+    } else {
+        p.hand_with(
+            hand,
+            FilterOptions {
+                collision: None,
+                ..FilterOptions::default()
+            },
+        )
+    }
+}
+
+/// The fingers of the plan with a point of their joint polyline (the last `cut` left out)
+/// inside the closed mesh, by winding number.
+fn fingers_through(plan: &Plan, vertices: &[Vec3], tris: &[[u32; 3]], cut: f64) -> usize {
+    plan.hand.as_ref().map_or(0, |h| {
+        h.link_points
+            .iter()
+            .filter(|line| {
+                samples(line, 0.5, cut)
+                    .iter()
+                    .any(|&x| triangles::contains(vertices, tris, x))
+            })
+            .count()
+    })
 }
