@@ -75,6 +75,8 @@ pub struct ClosureTester<S: LpSolver> {
     y: Vec<f64>,
     /// The scale `s` and scaled centroid `s P` of the last LP, for [`ClosureTester::lp_start`].
     last_frame: (f64, Wrench),
+    /// The unit normal of the last LP's optimal facet ([`ClosureTester::facet_normal`]).
+    facet_normal: Option<Wrench>,
 }
 
 /// Where a grasp's ray-shooting LP ended, to start a neighbouring grasp's LP from
@@ -287,6 +289,7 @@ impl<S: LpSolver> ClosureTester<S> {
             active_idx: Vec::new(),
             y: Vec::new(),
             last_frame: (1.0, [0.0; 6]),
+            facet_normal: None,
         }
     }
 
@@ -303,6 +306,7 @@ impl<S: LpSolver> ClosureTester<S> {
     /// Tests the wrenches `w_1 .. w_k` and returns the certified [`Verdict`].
     pub fn test(&mut self, wrenches: &[Wrench]) -> Result<Verdict, ClosureError> {
         self.sol.basis.clear();
+        self.facet_normal = None;
         let tol = self.options.tolerances;
         let prep = prepare(wrenches, &tol)?;
         if prep.p == [0.0; 6] {
@@ -336,6 +340,7 @@ impl<S: LpSolver> ClosureTester<S> {
         start: &LpStart,
     ) -> Result<Summary, ClosureError> {
         self.sol.basis.clear();
+        self.facet_normal = None;
         let tol = self.options.tolerances;
         let prep = prepare(wrenches, &tol)?;
         if prep.p == [0.0; 6] {
@@ -358,6 +363,19 @@ impl<S: LpSolver> ClosureTester<S> {
     /// ([`LpSolver::warm_starts`]).
     pub fn basis(&self) -> &[usize] {
         &self.sol.basis
+    }
+
+    /// The unit normal `e = x / ||x||` of the facet through which the last test's ray left
+    /// the hull, `x` the ray-shooting LP's optimum (in the wrenches' own units too: the
+    /// scale is a positive factor). Every wrench then has `e.(w_i - P) <= 1 / ||x||`, with
+    /// equality on the facet. `None` when the last test ([`test`](Self::test),
+    /// [`summary`](Self::summary) and their variants) solved no LP (the 7-wrench fast path,
+    /// `P = O`, an input error) or the LP was unbounded.
+    ///
+    /// A search uses it as a direction in which to bound the `||PQ||` of similar grasps
+    /// without a test (`fcgrasp-search`, module `bound`).
+    pub fn facet_normal(&self) -> Option<Wrench> {
+        self.facet_normal
     }
 
     /// Where the last LP ended, as a start for a neighbour's ([`summary_from`](Self::summary_from)):
@@ -387,6 +405,7 @@ impl<S: LpSolver> ClosureTester<S> {
         wrenches: &[Wrench],
     ) -> Result<(Summary, Option<Verdict>), ClosureError> {
         self.sol.basis.clear();
+        self.facet_normal = None;
         let tol = self.options.tolerances;
         let prep = prepare(wrenches, &tol)?;
         if prep.p == [0.0; 6] {
@@ -504,6 +523,7 @@ impl<S: LpSolver> ClosureTester<S> {
                             what: "the optimum does not have 6 entries",
                         })?;
                 let z = dot(&t, x);
+                self.facet_normal = unit(x);
                 if !(z >= -Z_NEGATIVE_TOL) {
                     return Err(ClosureError::LpInconsistent {
                         backend,

@@ -1,8 +1,6 @@
 //! The performance indices the local search minimises (thesis section 3.2).
 
 use fcgrasp_closure::Summary;
-use fcgrasp_math::vec6::dot;
-use fcgrasp_wrench::Wrench;
 
 /// The width of a tie: indices whose [`tie_key`]s are equal are ties, broken by the lowest
 /// finger, then the lowest point (or the earliest start or child).
@@ -52,23 +50,17 @@ pub trait Heuristic: Sync + Send {
         false
     }
 
-    /// A lower bound on the index of a candidate, from its wrenches alone (no closure
-    /// test): `po = ||P||`, `centroid = P`, `wrenches` the candidate's primitive wrenches,
-    /// `directions` unit vectors the bound may use (the search passes the facet normals of
-    /// its recent grasps, which nearby candidates' rays tend to exit through). A search
-    /// with closure tests uses it to skip the tests of candidates that cannot win (branch
-    /// and bound). It must never exceed [`index`](Self::index) of the same candidate
-    /// (`-inf` is always allowed). The default, `None`, says the heuristic has no bound:
-    /// the search then tests every candidate. A heuristic returns `None` for every
+    /// A lower bound on the index of every candidate with `||PO|| = po` whose `||PQ||` is at
+    /// most `pq_max`, without a closure test. The search bounds `||PQ||` from supporting
+    /// half-spaces of the candidate's wrenches ([`crate::bound`]) and uses this to skip the
+    /// tests of candidates that cannot win (branch and bound). It must never exceed
+    /// [`index`](Self::index) of such a candidate, including when its closure test's
+    /// `||PO||` and `||PQ||` differ from `po` and the bound by rounding, or its `pq` is
+    /// `None` (`-inf` is always allowed). The default, `None`, says the heuristic has no
+    /// bound: the search then tests every candidate. A heuristic returns `None` for every
     /// candidate or for none.
-    fn lower_bound(
-        &self,
-        po: f64,
-        centroid: &Wrench,
-        wrenches: &[Wrench],
-        directions: &[Wrench],
-    ) -> Option<f64> {
-        let _ = (po, centroid, wrenches, directions);
+    fn lower_bound(&self, po: f64, pq_max: f64) -> Option<f64> {
+        let _ = (po, pq_max);
         None
     }
 }
@@ -117,39 +109,14 @@ impl Heuristic for PoMinusPq {
         }
     }
 
-    /// `Q = P + ||PQ|| u` (`u = -P / ||P||`, the ray towards the origin) lies in the hull
-    /// of the wrenches, so for every unit `a` with `a.u > 0`, `a.Q <= max_i a.w_i` and
-    /// `||PQ|| <= (max_i a.w_i - a.P) / (a.u)`. The bound takes the smallest of these over
-    /// `a = u` (then it is `max_i u.w_i + ||P||`) and the given directions, and returns
-    /// `||PO||` minus it (also valid when `||PQ||` counts as 0: every such quotient is
-    /// `>= 0` because `P` is the wrenches' centroid), less [`BOUND_SLACK`] for rounding in
-    /// the LP. `-inf` when `P = O`.
-    fn lower_bound(
-        &self,
-        po: f64,
-        centroid: &Wrench,
-        wrenches: &[Wrench],
-        directions: &[Wrench],
-    ) -> Option<f64> {
-        if po.is_nan() || po <= 0.0 || po.is_infinite() || wrenches.is_empty() {
+    /// `||PO|| - pq_max`, less [`BOUND_SLACK`] for rounding in the closure test (also valid
+    /// when `||PQ||` counts as 0, since the bounds are `>= 0`); `-inf` when `po` is not
+    /// positive and finite (`P = O`) or `pq_max` is not a number.
+    fn lower_bound(&self, po: f64, pq_max: f64) -> Option<f64> {
+        if !(po > 0.0 && po.is_finite() && pq_max >= 0.0) {
             return Some(f64::NEG_INFINITY);
         }
-        let u = centroid.map(|v| -v / po);
-        let support = |a: &Wrench| {
-            let mut h = f64::NEG_INFINITY;
-            for w in wrenches {
-                h = h.max(dot(a, w));
-            }
-            h
-        };
-        let mut reach = support(&u) + po;
-        for a in directions {
-            let au = dot(a, &u);
-            if au > MIN_DIRECTION_COSINE {
-                reach = reach.min((support(a) - dot(a, centroid)) / au);
-            }
-        }
-        Some(po - reach - BOUND_SLACK * (1.0 + reach.abs() + po))
+        Some(po - pq_max - BOUND_SLACK * (1.0 + pq_max + po))
     }
 }
 
@@ -157,10 +124,6 @@ impl Heuristic for PoMinusPq {
 /// [`PoMinusPq`]'s lower bound so that rounding in the closure test's `||PQ||` can never
 /// make the bound exceed the index it bounds.
 pub const BOUND_SLACK: f64 = 1e-9;
-
-/// [`PoMinusPq::lower_bound`] uses a direction `a` only when `a.u` exceeds this (nearly
-/// orthogonal directions bound nothing and divide by almost zero).
-pub const MIN_DIRECTION_COSINE: f64 = 1e-3;
 
 /// The heuristics by name, for the CLI and for a search that picks one at run time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -188,16 +151,10 @@ impl Heuristic for HeuristicKind {
             HeuristicKind::PoMinusPq => PoMinusPq.increasing_in_po(),
         }
     }
-    fn lower_bound(
-        &self,
-        po: f64,
-        centroid: &Wrench,
-        wrenches: &[Wrench],
-        directions: &[Wrench],
-    ) -> Option<f64> {
+    fn lower_bound(&self, po: f64, pq_max: f64) -> Option<f64> {
         match self {
-            HeuristicKind::Po => Po.lower_bound(po, centroid, wrenches, directions),
-            HeuristicKind::PoMinusPq => PoMinusPq.lower_bound(po, centroid, wrenches, directions),
+            HeuristicKind::Po => Po.lower_bound(po, pq_max),
+            HeuristicKind::PoMinusPq => PoMinusPq.lower_bound(po, pq_max),
         }
     }
     fn index(&self, po: f64, summary: Option<&Summary>) -> f64 {

@@ -41,6 +41,7 @@
 #![deny(missing_docs)]
 
 pub mod allowed;
+pub mod bound;
 mod cell;
 pub mod heuristic;
 mod initial;

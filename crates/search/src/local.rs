@@ -13,12 +13,14 @@ use fcgrasp_math::vec6::{add_into, squared_norm_paired, sub_into};
 use fcgrasp_wrench::{Wrench, WrenchTable};
 use rayon::prelude::*;
 
+use crate::bound::{Ranked, StepBounds};
 use crate::cell::best_cell_move;
 use crate::filter::FeasibilityFilter;
 use crate::heuristic::{tie_key, Heuristic};
 use crate::initial::check_problem;
 use crate::seed::start_seed;
 
+pub use crate::bound::{BOUND_BATCH, BOUND_DIRECTIONS, LEARNED_PER_BATCH};
 pub use crate::initial::{check_grasp, check_points, initial_grasp, DRAWS_PER_FINGER};
 pub use crate::options::{
     Cancel, Move, Neighborhood, Par, Problem, SearchError, SearchOptions, SearchResult, Status,
@@ -42,7 +44,7 @@ pub struct LocalSearch<S: LpSolver + Clone> {
     scratch: Vec<Mutex<Scratch<S>>>,
     candidates: Vec<(u32, u32)>,
     /// The facet normals of the last [`BOUND_DIRECTIONS`] grasps of the current search,
-    /// newest last: the directions [`Heuristic::lower_bound`] may use.
+    /// newest last: the directions a step's bounds start from ([`crate::bound`]).
     hints: Vec<Wrench>,
 }
 
@@ -59,11 +61,14 @@ impl Scored {
     /// The strict total order: smaller index on the [`TIE_GRID`](crate::heuristic::TIE_GRID),
     /// then lower finger, then lower point.
     fn better_than(&self, other: &Scored) -> bool {
-        match tie_key(self.index).total_cmp(&tie_key(other.index)) {
-            std::cmp::Ordering::Less => true,
-            std::cmp::Ordering::Greater => false,
-            std::cmp::Ordering::Equal => (self.finger, self.point) < (other.finger, other.point),
-        }
+        self.order(other) == std::cmp::Ordering::Less
+    }
+
+    /// [`better_than`](Self::better_than) as an ordering (`Less` is better).
+    fn order(&self, other: &Scored) -> std::cmp::Ordering {
+        tie_key(self.index)
+            .total_cmp(&tie_key(other.index))
+            .then((self.finger, self.point).cmp(&(other.finger, other.point)))
     }
 }
 
@@ -359,10 +364,11 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
     ///
     /// With a heuristic that bounds its index from below without a closure test
     /// ([`Heuristic::lower_bound`]), the closure tests run in order of the bound, in
-    /// batches of [`BOUND_BATCH`], doubling, and stop when no remaining candidate's bound
-    /// can beat the best index found: branch and bound, with the same answer as testing
-    /// every candidate. The batches do not depend on the thread count, so neither do the
-    /// answer and the test count.
+    /// batches of [`BOUND_BATCH`], each batch's best teaching the bounds of the rest a
+    /// direction, and stop when no remaining candidate's bound can beat the best index
+    /// found: branch and bound ([`crate::bound`]), with the same answer as testing every
+    /// candidate. The batches do not depend on the thread count, so neither do the answer
+    /// and the test count.
     #[allow(clippy::too_many_arguments)]
     fn best_candidate<H: Heuristic, F: FeasibilityFilter + ?Sized>(
         &mut self,
@@ -379,10 +385,11 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
         let table = problem.table;
         let needs_lp = heuristic.needs_closure_test();
         let scratch = &self.scratch;
-        let eval = |&(f, p): &(u32, u32)| -> Result<Option<Scored>, SearchError> {
+        // A candidate's score, whether `accept` takes it, and its LP's facet normal.
+        let eval = |&(f, p): &(u32, u32)| -> Result<Evaluated, SearchError> {
             let (fu, pu) = (f as usize, p as usize);
             let po = po_after_move(table, grasp, sum, k, fu, pu);
-            let (index, form_closure) = if needs_lp {
+            let (index, form_closure, facet) = if needs_lp {
                 let slot = rayon::current_thread_index()
                     .map_or(scratch.len() - 1, |i| i.min(scratch.len() - 1));
                 let mut guard = scratch[slot].lock().unwrap_or_else(|e| e.into_inner());
@@ -395,9 +402,10 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 (
                     heuristic.index(po, Some(&summary)),
                     Some(summary.form_closure),
+                    sc.tester.facet_normal(),
                 )
             } else {
-                (heuristic.index(po, None), None)
+                (heuristic.index(po, None), None, None)
             };
             let c = Scored {
                 index,
@@ -405,97 +413,104 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 point: p,
                 form_closure,
             };
-            Ok(accept(&c).then_some(c))
+            Ok((c, accept(&c), facet))
         };
+        let taken = |e: Evaluated| e.1.then_some(e.0);
         let parallel = Self::go_parallel(options, heuristic, self.candidates.len());
-        // Each batch of the branch and bound decides for itself.
-        let run = |cands: &[(u32, u32)]| -> Result<Option<Scored>, SearchError> {
-            if Self::go_parallel(options, heuristic, cands.len()) {
-                cands
+        if !needs_lp || heuristic.lower_bound(1.0, 0.0).is_none() {
+            // No bound: every candidate.
+            let best = if parallel {
+                self.candidates
                     .par_iter()
-                    .map(eval)
-                    .try_reduce(|| None, |a, b| Ok(pick(a, b)))
+                    .map(|c| eval(c).map(taken))
+                    .try_reduce(|| None, |a, b| Ok(pick(a, b)))?
             } else {
                 let mut best = None;
-                for c in cands {
-                    best = pick(best, eval(c)?);
+                for c in &self.candidates {
+                    best = pick(best, taken(eval(c)?));
                 }
-                Ok(best)
-            }
-        };
-        // Branch and bound: each candidate's bound from its wrenches, without a test (None
-        // when the heuristic has no bound, or none is needed).
-        // The bounds are as costly as a fifth of the tests on 5 x 20, so they are computed
-        // in parallel too when the step is (in candidate order either way).
-        let ranked: Option<Vec<(f64, u32, u32)>> = if needs_lp {
-            let hints = &self.hints;
-            let bound = |(trial, wrenches): &mut (Vec<usize>, Vec<Wrench>),
-                         &(f, p): &(u32, u32)|
-             -> Option<Option<(f64, u32, u32)>> {
-                let (fu, pu) = (f as usize, p as usize);
-                let mut s = *sum;
-                sub_into(&mut s, table.sum(grasp[fu]));
-                add_into(&mut s, table.sum(pu));
-                let centroid = s.map(|v| v / k);
-                trial[fu] = pu;
-                table.gather(trial, wrenches);
-                trial[fu] = grasp[fu];
-                let po = centroid_norm(&s, k);
-                let lb = heuristic.lower_bound(po, &centroid, wrenches, hints)?;
-                Some(improves(lb, cutoff).then_some((lb, f, p)))
+                best
             };
-            let bounds: Option<Vec<Option<(f64, u32, u32)>>> = if parallel {
-                self.candidates
-                    .par_iter()
-                    .map_init(|| (grasp.to_vec(), Vec::new()), bound)
-                    .collect()
-            } else {
-                let mut buffers = (grasp.to_vec(), Vec::new());
-                self.candidates
-                    .iter()
-                    .map(|c| bound(&mut buffers, c))
-                    .collect()
-            };
-            bounds.map(|b| b.into_iter().flatten().collect())
-        } else {
-            None
-        };
-        let Some(mut ranked) = ranked else {
-            let best = run(&self.candidates)?;
             if needs_lp {
                 *fc_tests += self.candidates.len();
             }
             return Ok(best);
+        }
+        // Branch and bound.
+        let mut bounds = StepBounds::new(table, grasp, sum, k, &self.hints);
+        let rank = |&(f, p): &(u32, u32)| {
+            bounds
+                .rank(heuristic, f, p)
+                .filter(|r| improves(r.lb, cutoff))
         };
-        ranked.sort_by(|a, b| {
-            tie_key(a.0)
-                .total_cmp(&tie_key(b.0))
-                .then((a.1, a.2).cmp(&(b.1, b.2)))
-        });
+        let mut ranked: Vec<Ranked> = if parallel {
+            self.candidates.par_iter().filter_map(rank).collect()
+        } else {
+            self.candidates.iter().filter_map(rank).collect()
+        };
+        let order = |a: &Ranked, b: &Ranked| {
+            tie_key(a.lb)
+                .total_cmp(&tie_key(b.lb))
+                .then((a.finger, a.point).cmp(&(b.finger, b.point)))
+        };
         let mut best: Option<Scored> = None;
-        let mut start = 0;
-        let mut batch = BOUND_BATCH;
-        let mut cands = Vec::with_capacity(ranked.len());
-        while start < ranked.len() {
-            // Candidates whose bound cannot beat the best in the total order are done.
-            let (lb, f, p) = ranked[start];
-            if let Some(b) = &best {
-                let beaten = match tie_key(lb).total_cmp(&tie_key(b.index)) {
-                    std::cmp::Ordering::Greater => true,
-                    std::cmp::Ordering::Equal => (f, p) > (b.finger, b.point),
-                    std::cmp::Ordering::Less => false,
-                };
-                if beaten {
-                    break;
+        let mut batch = Vec::with_capacity(BOUND_BATCH);
+        let mut tested = 0;
+        loop {
+            // Candidates whose bound cannot beat the best in the total order, or the cutoff,
+            // are done.
+            ranked.retain(|r| {
+                improves(r.lb, cutoff)
+                    && best.is_none_or(|b| match tie_key(r.lb).total_cmp(&tie_key(b.index)) {
+                        std::cmp::Ordering::Greater => false,
+                        std::cmp::Ordering::Equal => (r.finger, r.point) < (b.finger, b.point),
+                        std::cmp::Ordering::Less => true,
+                    })
+            });
+            if ranked.is_empty() {
+                break;
+            }
+            let take = BOUND_BATCH.min(ranked.len());
+            if take < ranked.len() {
+                ranked.select_nth_unstable_by(take - 1, order);
+            }
+            ranked[..take].sort_unstable_by(order);
+            batch.clear();
+            batch.extend(ranked.drain(..take).map(|r| (r.finger, r.point)));
+            // A batch runs on the calling thread: split, its few tests ran slower on 2 cores.
+            let mut results: Vec<Evaluated> = batch.iter().map(eval).collect::<Result<_, _>>()?;
+            *fc_tests += take;
+            tested += take;
+            for e in &results {
+                best = pick(best, taken(*e));
+            }
+            // The facets of the batch's best teach the rest's bounds.
+            results.sort_by(|a, b| a.0.order(&b.0));
+            // The first update also brings the starting directions' exact supports.
+            let first = if tested == take {
+                0
+            } else {
+                bounds.directions()
+            };
+            for (_, _, facet) in results.iter().take(LEARNED_PER_BATCH) {
+                if let Some(a) = facet {
+                    bounds.learn(a);
                 }
             }
-            let end = (start + batch).min(ranked.len());
-            cands.clear();
-            cands.extend(ranked[start..end].iter().map(|&(_, f, p)| (f, p)));
-            best = pick(best, run(&cands)?);
-            *fc_tests += end - start;
-            start = end;
-            batch = batch.saturating_mul(2);
+            if bounds.directions() > first && !ranked.is_empty() {
+                let bounds = &bounds;
+                let enough = best.map_or(f64::INFINITY, |b| b.index);
+                let update = |r: &mut Ranked| bounds.update(heuristic, r, first, enough);
+                let new = bounds.directions() - first;
+                if options.par == Par::Rayon && ranked.len() * new >= PAR_MIN_UPDATES {
+                    ranked
+                        .par_iter_mut()
+                        .with_min_len((PAR_MIN_UPDATES / 2).div_ceil(new))
+                        .for_each(update);
+                } else {
+                    ranked.iter_mut().for_each(update);
+                }
+            }
         }
         Ok(best)
     }
@@ -572,12 +587,16 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
     }
 }
 
-/// How many recent facet normals [`Heuristic::lower_bound`] is given.
-pub const BOUND_DIRECTIONS: usize = 4;
+/// A candidate's evaluation: its score, whether the step's `accept` takes it, and the unit
+/// normal of its LP's optimal facet (with a closure test).
+type Evaluated = (Scored, bool, Option<Wrench>);
 
-/// The first batch of closure tests in a branch-and-bound step (see
-/// [`Heuristic::lower_bound`]); later batches double.
-pub const BOUND_BATCH: usize = 8;
+/// The fewest bound updates (candidates times new directions) of a branch-and-bound round
+/// that [`Par::Rayon`] splits, in chunks of half as many. Measured on the `cell` step of
+/// 5 x 20 contacts on `airfoil` on 2 cores: split at 2048 the step ran 1.15 times slower
+/// than on one thread; at 16384 (only the first rounds, over most of the candidates) as
+/// fast.
+const PAR_MIN_UPDATES: usize = 1024;
 
 /// Does a move to index `new` improve on `current`? Only by a whole
 /// [`TIE_GRID`](crate::heuristic::TIE_GRID) cell: a move within the tie of the current index

@@ -5,6 +5,7 @@ mod common;
 
 use fcgrasp_closure::{verify, ClosureOptions};
 use fcgrasp_lp::builtin::Builtin;
+use fcgrasp_search::bound::pq_bound;
 use fcgrasp_search::*;
 use fcgrasp_wrench::{ContactModel, TorqueScale, WrenchTable};
 use proptest::prelude::*;
@@ -341,7 +342,8 @@ proptest! {
         let mut tester = fcgrasp_closure::ClosureTester::new(Builtin);
         let summary = tester.summary(&w).unwrap();
         let index = PoMinusPq.index(po, Some(&summary));
-        // Any unit directions are valid hints: random ones and the grasp's own facet normal.
+        let own = tester.facet_normal();
+        // Any unit directions are valid hints: random ones and the grasp's separating normal.
         let mut dirs: Vec<[f64; 6]> = (0..3)
             .map(|_| {
                 let v: [f64; 6] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
@@ -350,10 +352,19 @@ proptest! {
             })
             .collect();
         dirs.push(tester.test(&w).unwrap().separating_hyperplane);
-        let plain = PoMinusPq.lower_bound(po, &centroid, &w, &[]).unwrap();
-        let bound = PoMinusPq.lower_bound(po, &centroid, &w, &dirs).unwrap();
-        prop_assert!(Po.lower_bound(po, &centroid, &w, &dirs).is_none());
+        let plain = PoMinusPq.lower_bound(po, pq_bound(po, &centroid, &w, &[])).unwrap();
+        let bound = PoMinusPq.lower_bound(po, pq_bound(po, &centroid, &w, &dirs)).unwrap();
+        prop_assert!(Po.lower_bound(po, 0.0).is_none());
         prop_assert!(bound >= plain - 1e-12, "directions made the bound weaker");
+        // The LP's own facet makes the bound tight (the ray leaves through it).
+        if let (Some(e), Some(_)) = (own, summary.pq) {
+            let u = centroid.map(|v| -v / po);
+            if e.iter().zip(&u).map(|(a, b)| a * b).sum::<f64>() > 1e-3 {
+                let tight = PoMinusPq.lower_bound(po, pq_bound(po, &centroid, &w, &[e])).unwrap();
+                prop_assert!(tight <= index, "bound {tight} above index {index}");
+                prop_assert!(tight >= index - 1e-7 * (1.0 + index.abs()), "{tight} far below {index}");
+            }
+        }
         prop_assert!(bound <= index, "bound {bound} above index {index}");
     }
 }

@@ -35,6 +35,16 @@ const PAR_TARGET: f64 = 1.5;
 /// Issue 20's target for the same case.
 const PAR_TARGET_WARM: f64 = 1.7;
 
+/// The sequential time per step of case (b) with the cell neighbourhood when issue 20 was
+/// filed (its text), in seconds.
+const CELL_STEP_BEFORE: f64 = 33.8e-3;
+
+/// Issue 20's target for that step: at least this many times faster.
+const CELL_STEP_SPEEDUP: f64 = 5.0;
+
+/// Issue 20's target for Example 7 revised with the cell neighbourhood, in seconds.
+const EXAMPLE7_CELL_TARGET: f64 = 5e-3;
+
 /// Random sampling gives up after this many grasps.
 const SAMPLING_CAP: u64 = 2_000_000;
 
@@ -196,12 +206,20 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
         let (seq, par, moves) = step_time(m, set, table, fingers, h, &options, seeds, &pool)?;
         if h == HeuristicKind::PoMinusPq && hood == Neighborhood::Cell {
             let r = seq.median / par.median;
+            let step_target = CELL_STEP_BEFORE / CELL_STEP_SPEEDUP;
             par_note = format!(
                 "Targets for (b) with the cell neighbourhood, parallel against sequential on \
                  2 cores: at least {PAR_TARGET} times faster (issue 4; {}), at least \
-                 {PAR_TARGET_WARM} (issue 20; {}); measured {r:.3}.",
+                 {PAR_TARGET_WARM} (issue 20; {}); measured {r:.3}. Sequential, at least \
+                 {CELL_STEP_SPEEDUP} times faster than the {} per step issue 20 measured, \
+                 so at most {}: measured {}, {:.1} times faster ({}).",
                 met(r >= PAR_TARGET),
-                met(r >= PAR_TARGET_WARM)
+                met(r >= PAR_TARGET_WARM),
+                fmt_time(CELL_STEP_BEFORE),
+                fmt_time(step_target),
+                fmt_time(seq.median),
+                CELL_STEP_BEFORE / seq.median,
+                met(seq.median <= step_target)
             );
         }
         tbl.row(vec![
@@ -220,12 +238,14 @@ pub fn local_search(mode: &Mode) -> anyhow::Result<Section> {
          initial grasps (`LocalSearch::run`, no trace); the rayon runs use `Par::Rayon` \
          inside a 2-thread pool, their batches alternating with the sequential ones. \
          `Par::Rayon` only splits a step of at least \
-         `PAR_MIN_WORK` = {} `||PO||` evaluations, or with closure tests a step (and each \
-         batch of its branch and bound) of at least `PAR_MIN_TESTS` = {} tests, so small \
-         steps run sequentially either way. The cell-neighbourhood po-pq case stops after \
+         `PAR_MIN_WORK` = {} `||PO||` evaluations, or with closure tests a step of at \
+         least `PAR_MIN_TESTS` = {} tests (the bounds that rank them; the branch and \
+         bound's batches of {} tests run on one thread, and its rounds of bound updates \
+         split from 1024 updates), so small steps run sequentially either way. The cell-neighbourhood po-pq case stops after \
          {b_cap} moves per search. Speed-up = sequential / rayon.",
         fcgrasp_search::local::PAR_MIN_WORK,
         fcgrasp_search::local::PAR_MIN_TESTS,
+        fcgrasp_search::local::BOUND_BATCH,
     ));
     s.table(&tbl);
     s.para(&par_note);
@@ -335,6 +355,7 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
     ]);
     let mut over = Vec::new();
     let mut over_other = Vec::new();
+    let mut example7_cell = None;
     for ex in thesis_examples()? {
         let set = object(ex.object)?;
         let t = table(&set, ex.model)?;
@@ -377,6 +398,9 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
             } else {
                 EXAMPLE_TARGET
             };
+            if ex.label == "7 revised" && hood == Neighborhood::Cell {
+                example7_cell = Some(d.median);
+            }
             if d.median > target {
                 let item = format!("{} ({}, {})", ex.label, hood.name(), fmt_time(d.median));
                 if is_default {
@@ -452,6 +476,15 @@ pub fn examples(mode: &Mode) -> anyhow::Result<Section> {
         met(over.is_empty()),
         list(&over_other)
     ));
+    if let Some(t) = example7_cell {
+        s.para(&format!(
+            "Issue 20's target for Example 7 revised with the cell neighbourhood: at most {}; \
+             measured {} ({}).",
+            fmt_time(EXAMPLE7_CELL_TARGET),
+            fmt_time(t),
+            met(t <= EXAMPLE7_CELL_TARGET)
+        ));
+    }
     Ok(s)
 }
 
