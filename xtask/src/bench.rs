@@ -475,9 +475,12 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             });
         }
         Topic::Examples => {
-            let examples = cases::examples(&mode)?;
-            examples.print();
-            return write_examples_doc(&root, &command, &examples);
+            // docs/examples.md, and section 3 of docs/performance.md.
+            return splice_alone(&root, &mode, "examples", "thesis-examples", || {
+                let examples = cases::examples(&mode)?;
+                write_examples_doc(&root, &command, &examples)?;
+                Ok(examples)
+            });
         }
         Topic::Hard => {
             hard::hard_instances(&mode)?.print();
