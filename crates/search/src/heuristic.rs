@@ -110,12 +110,14 @@ impl Heuristic for PoMinusPq {
     }
 
     /// `||PO|| - pq_max`, less [`BOUND_SLACK`] for rounding in the closure test (also valid
-    /// when `||PQ||` counts as 0, since the bounds are `>= 0`); `-inf` when `po` is not
-    /// positive and finite (`P = O`) or `pq_max` is not a number.
+    /// when `||PQ||` counts as 0, since `||PQ||` and its bounds are `>= 0` in exact
+    /// arithmetic: a bound rounded below 0 counts as 0); `-inf` when `po` is not positive
+    /// and finite (`P = O`) or `pq_max` is not a number.
     fn lower_bound(&self, po: f64, pq_max: f64) -> Option<f64> {
-        if !(po > 0.0 && po.is_finite() && pq_max >= 0.0) {
+        if !(po > 0.0 && po.is_finite()) || pq_max.is_nan() {
             return Some(f64::NEG_INFINITY);
         }
+        let pq_max = pq_max.max(0.0);
         Some(po - pq_max - BOUND_SLACK * (1.0 + pq_max + po))
     }
 }
