@@ -477,8 +477,12 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             ranked[..take].sort_unstable_by(order);
             batch.clear();
             batch.extend(ranked.drain(..take).map(|r| (r.finger, r.point)));
-            // A batch runs on the calling thread: split, its few tests ran slower on 2 cores.
-            let mut results: Vec<Evaluated> = batch.iter().map(eval).collect::<Result<_, _>>()?;
+            // Split even at 4 tests: 1.15 times faster on 2 cores (see PAR_MIN_UPDATES).
+            let mut results: Vec<Evaluated> = if options.par == Par::Rayon {
+                batch.par_iter().map(eval).collect::<Result<_, _>>()?
+            } else {
+                batch.iter().map(eval).collect::<Result<_, _>>()?
+            };
             *fc_tests += take;
             tested += take;
             for e in &results {
@@ -592,10 +596,10 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
 type Evaluated = (Scored, bool, Option<Wrench>);
 
 /// The fewest bound updates (candidates times new directions) of a branch-and-bound round
-/// that [`Par::Rayon`] splits, in chunks of half as many. Measured on the `cell` step of
-/// 5 x 20 contacts on `airfoil` on 2 cores: split at 2048 the step ran 1.15 times slower
-/// than on one thread; at 16384 (only the first rounds, over most of the candidates) as
-/// fast.
+/// that [`Par::Rayon`] splits, in chunks of half as many. Measured on one `cell` step of
+/// 5 x 20 contacts on `airfoil` (7705 candidates, 61 tests in 15 batches) on 2 cores: with
+/// this grain the updates ran 1.85 times faster split (1.3 ms against 0.70 ms), the
+/// ranking 1.6 times and the batches of 4 tests 1.15 times, the step 1.5 times.
 const PAR_MIN_UPDATES: usize = 1024;
 
 /// Does a move to index `new` improve on `current`? Only by a whole
