@@ -14,6 +14,10 @@ use super::{
 struct Violations {
     /// Per lane, the largest violation so far.
     vmax: [f64; LANES],
+    /// Per lane, the first block where it was attained.
+    at: [usize; LANES],
+    /// The block being visited.
+    blk: usize,
 }
 
 impl BlockPass for Violations {
@@ -38,14 +42,17 @@ impl BlockPass for Violations {
         bl: &mut Block,
         slack: &[f64; LANES],
     ) {
-        let vmax = &mut self.vmax;
+        let (vmax, at, blk) = (&mut self.vmax, &mut self.at, self.blk);
         for l in 0..LANES {
             // Active and padding rows have a zero scale: a violation of 0 never
             // counts (the caller's tolerance is positive).
             let v = -slack[l] * bl.dual_scale[l];
             bl.ratio[l] = v;
-            vmax[l] = if v > vmax[l] { v } else { vmax[l] };
+            let better = v > vmax[l];
+            vmax[l] = if better { v } else { vmax[l] };
+            at[l] = if better { blk } else { at[l] };
         }
+        self.blk += 1;
     }
 }
 
@@ -132,7 +139,7 @@ impl Core {
             }
         }
         reset_vec(&mut self.dual_ratio, n, f64::INFINITY);
-        reset_vec(&mut self.dual_cos, n, 0.0);
+        reset_vec(&mut self.dual_norm2, n, 0.0);
         true
     }
 
@@ -146,20 +153,16 @@ impl Core {
     fn violation_pass<const N: usize>(&mut self) -> (f64, usize) {
         let mut pass = Violations {
             vmax: [f64::NEG_INFINITY; LANES],
+            at: [usize::MAX; LANES],
+            blk: 0,
         };
         self.block_pass::<N, _>(&mut pass);
         let vmax = pass.vmax.iter().fold(f64::NEG_INFINITY, |a, &v| a.max(v));
-        // The first row that attains the maximum (one branch per block).
-        let row = self
-            .blocks
-            .iter()
-            .position(|bl| bl.ratio.iter().fold(false, |hit, &v| hit | (v == vmax)))
-            .and_then(|blk| {
-                let bl = &self.blocks[blk];
-                (0..LANES)
-                    .find(|&l| bl.ratio[l] == vmax)
-                    .map(|l| blk * LANES + l)
-            })
+        // The first row that attains the maximum: each lane kept its first block.
+        let row = (0..LANES)
+            .filter(|&l| pass.vmax[l] == vmax && pass.at[l] != usize::MAX)
+            .map(|l| pass.at[l] * LANES + l)
+            .min()
             .unwrap_or(usize::MAX);
         (vmax, row)
     }
@@ -249,16 +252,21 @@ impl Core {
                 .chunks_exact(dim::<N>(n))
                 .zip(&self.pos_sign)
                 .zip(&self.y)
-                .zip(self.dual_ratio.iter_mut().zip(self.dual_cos.iter_mut()));
-            for ((((col, &sgn), &y), (ratio, cos)), beta) in cols.zip(self.beta.iter_mut()) {
+                .zip(self.dual_ratio.iter_mut().zip(self.dual_norm2.iter_mut()));
+            for ((((col, &sgn), &y), (ratio, norm2)), beta) in cols.zip(self.beta.iter_mut()) {
                 // A box row s_k x_k <= R is the pseudo row e_k with multiplier s_k y_p.
                 let mult = sgn * y;
                 *beta = dot_n::<N>(col, aq);
                 let dir = sgn * *beta;
-                let cn = dot_n::<N>(col, col).sqrt();
+                // The position can leave when dir > gate ||col||, tested squared (gate >= 0):
+                // no square root on the per-pivot path.
+                *norm2 = dot_n::<N>(col, col);
                 let r = mult.max(0.0) / dir;
-                *ratio = select(dir > gate * cn, r, f64::INFINITY);
-                *cos = dir / cn;
+                *ratio = select(
+                    dir > 0.0 && dir * dir > gate * gate * *norm2,
+                    r,
+                    f64::INFINITY,
+                );
                 rmin = rmin.min(*ratio);
             }
             if rmin == f64::INFINITY {
@@ -275,15 +283,17 @@ impl Core {
                     }
                 }
             } else {
-                // The cosines of the tied positions (-inf elsewhere), then their argmax.
-                for (c, &r) in self.dual_cos.iter_mut().zip(&self.dual_ratio) {
-                    *c = select(r <= lim, *c, f64::NEG_INFINITY);
-                }
+                // The largest cosine beta_p / ||M^-1 e_p|| among the tied positions (usually
+                // one), the first on ties.
                 let mut best_cos = f64::NEG_INFINITY;
-                for (k, &c) in self.dual_cos.iter().enumerate() {
-                    let better = c > best_cos;
-                    best_cos = best_cos.max(c);
-                    pos = if better { k } else { pos };
+                for k in 0..n {
+                    if self.dual_ratio[k] <= lim {
+                        let c = self.pos_sign[k] * self.beta[k] / self.dual_norm2[k].sqrt();
+                        if c > best_cos {
+                            best_cos = c;
+                            pos = k;
+                        }
+                    }
                 }
             }
             if pos >= n {

@@ -313,9 +313,10 @@ struct Core {
     /// when every `b_i` is 0).
     row_dist: f64,
     /// Dual simplex: per basis position, the ratio `y_p / beta_p` of the ratio test (`inf`
-    /// when the position cannot leave) and the pivot's cosine `beta_p / ||M^-1 e_p||`.
+    /// when the position cannot leave) and the squared column norm `||M^-1 e_p||^2` (the
+    /// cosine `beta_p / ||M^-1 e_p||` breaks ratio ties).
     dual_ratio: Vec<f64>,
-    dual_cos: Vec<f64>,
+    dual_norm2: Vec<f64>,
     /// Per basis position, `beta_p = a_q . M^-1 e_p` of the entering row `q`.
     beta: Vec<f64>,
     /// Dual simplex: the box half-width `R` of the last start.
