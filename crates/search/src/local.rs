@@ -477,8 +477,9 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             ranked[..take].sort_unstable_by(order);
             batch.clear();
             batch.extend(ranked.drain(..take).map(|r| (r.finger, r.point)));
-            // Split even at 4 tests: 1.15 times faster on 2 cores (see PAR_MIN_UPDATES).
-            let mut results: Vec<Evaluated> = if options.par == Par::Rayon {
+            // In a parallel step split even at 4 tests: 1.15 times faster on 2 cores (see
+            // PAR_MIN_UPDATES); a step of fewer candidates stays on this thread.
+            let mut results: Vec<Evaluated> = if parallel {
                 batch.par_iter().map(eval).collect::<Result<_, _>>()?
             } else {
                 batch.iter().map(eval).collect::<Result<_, _>>()?
