@@ -45,6 +45,8 @@
 use fcgrasp_math::vec6::{add_into, dot, squared_norm_paired, sub_into};
 use fcgrasp_wrench::{Wrench, WrenchTable};
 
+use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
+
 use crate::heuristic::Heuristic;
 
 /// Closure tests per batch of the branch and bound (the first [`LEARNED_PER_BATCH`] of
@@ -56,6 +58,10 @@ pub const LEARNED_PER_BATCH: usize = 2;
 
 /// How many recent facet normals of the search's own grasps seed a step's directions.
 pub const BOUND_DIRECTIONS: usize = 4;
+
+/// [`StepBounds::start_pass`] remembers point supports when a pass has at least this many
+/// candidates per point of the object.
+pub const MEMO_MIN_SHARE: f64 = 1.0;
 
 /// A direction `a` is used only when `a.u` exceeds this (nearly orthogonal directions
 /// bound nothing and divide by almost zero).
@@ -128,6 +134,12 @@ pub(crate) struct StepBounds<'a> {
     /// `1 / (m k)`: `c_q . S' / (m k) = s_q . S' / (m k)`.
     inv_mk: f64,
     directions: Vec<Direction>,
+    /// The exact supports `h_p(a)` of the directions of the pass in progress from
+    /// `memo_first` on, per point (as f64 bits; NaN: not computed yet), shared by the
+    /// candidates that move different fingers to one point. Empty when the pass covers too
+    /// few candidates per point to pay for it ([`StepBounds::start_pass`]).
+    memo: Vec<AtomicU64>,
+    memo_first: usize,
 }
 
 impl<'a> StepBounds<'a> {
@@ -147,6 +159,8 @@ impl<'a> StepBounds<'a> {
             k,
             inv_mk: 1.0 / (table.per_point() as f64 * k),
             directions: Vec::new(),
+            memo: Vec::new(),
+            memo_first: 0,
         };
         for a in directions {
             b.learn(a);
@@ -262,10 +276,9 @@ impl<'a> StepBounds<'a> {
         }
         let cheap = heuristic.lower_bound(r.po, reach);
         if doubt > 0 && !cheap.is_some_and(|lb| lb > enough) {
-            let wp = self.table.point(pu);
             for &(i, ap, au) in &exact[..doubt] {
                 let d = &self.directions[i];
-                let h = d.others[fu].max(support(wp, &d.a));
+                let h = d.others[fu].max(self.point_support(i, pu));
                 reach = reach.min((h - ap) / au);
             }
         }
@@ -278,8 +291,43 @@ impl<'a> StepBounds<'a> {
     /// `(h(a) - a.P) / (a.u)` of direction `i` for candidate `r` with the exact support.
     fn exact_term(&self, r: &Ranked, i: usize, ap: f64, au: f64) -> f64 {
         let d = &self.directions[i];
-        let h = d.others[r.finger as usize].max(support(self.table.point(r.point as usize), &d.a));
+        let h = d.others[r.finger as usize].max(self.point_support(i, r.point as usize));
         (h - ap) / au
+    }
+
+    /// Prepares a pass of [`update`](Self::update)s over `candidates` candidates with the
+    /// directions from `first` on: point supports are remembered when the candidates are at
+    /// least [`MEMO_MIN_SHARE`] of the points (a `cell` step's first passes, where each point
+    /// is a candidate for several fingers).
+    pub(crate) fn start_pass(&mut self, first: usize, candidates: usize) {
+        let points = self.table.len();
+        let dirs = self.directions.len().saturating_sub(first);
+        self.memo.clear();
+        self.memo_first = first;
+        if candidates as f64 >= MEMO_MIN_SHARE * points as f64 {
+            let unknown = f64::NAN.to_bits();
+            self.memo
+                .extend((0..points * dirs).map(|_| AtomicU64::new(unknown)));
+        }
+    }
+
+    /// `h_p(a)` of direction `i` at point `p`, remembered for the pass when it can be.
+    fn point_support(&self, i: usize, p: usize) -> f64 {
+        let compute = || support(self.table.point(p), &self.directions[i].a);
+        let Some(slot) = i
+            .checked_sub(self.memo_first)
+            .and_then(|j| self.memo.get(j * self.table.len() + p))
+        else {
+            return compute();
+        };
+        // Racing threads store the same value, so relaxed order suffices.
+        let known = f64::from_bits(slot.load(AtomicOrdering::Relaxed));
+        if !known.is_nan() {
+            return known;
+        }
+        let h = compute();
+        slot.store(h.to_bits(), AtomicOrdering::Relaxed);
+        h
     }
 }
 
@@ -301,9 +349,9 @@ mod tests {
     }
 
     /// Every candidate's bound, from the balls, the starting directions, directions
-    /// learned from other candidates' facets and (with its exact supports or only its
-    /// ball, as `enough` decides) never exceeds its index from a closure test; and a
-    /// candidate's own facet makes the bound tight.
+    /// learned from other candidates' facets and (with its exact supports, remembered
+    /// across fingers, or only its ball, as `enough` decides) never exceeds its index from
+    /// a closure test; and a candidate's own facet makes the bound tight.
     #[test]
     fn step_bounds_never_exceed_the_index_and_own_facets_are_tight() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
@@ -341,6 +389,8 @@ mod tests {
                     bounds.learn(&e);
                 }
             }
+            // Remember point supports (the candidates below share points across fingers).
+            bounds.start_pass(0, usize::MAX);
             for f in 0..fingers {
                 for p in fingers..n {
                     let (truth, own, s) = index(f, p);

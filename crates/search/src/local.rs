@@ -503,6 +503,7 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
                 }
             }
             if bounds.directions() > first && !ranked.is_empty() {
+                bounds.start_pass(first, ranked.len());
                 let bounds = &bounds;
                 let enough = best.map_or(f64::INFINITY, |b| b.index);
                 let update = |r: &mut Ranked| bounds.update(heuristic, r, first, enough);
