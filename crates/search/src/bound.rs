@@ -17,7 +17,7 @@
 //! ([`Heuristic::lower_bound`]). The bound is tight for the direction of the facet that the
 //! ray leaves through: the closure test's LP optimum `x` gives `a = x / ||x||` with equality.
 //!
-//! # One step's branch and bound ([`StepBounds`])
+//! # One step's branch and bound
 //!
 //! A candidate moves finger `f` of the current grasp (points `g_1 .. g_n`, wrench sum `S`)
 //! to point `p`. Its supports split by point: `h(a) = max(max_{j != f} h_{g_j}(a), h_p(a))`,
@@ -59,8 +59,9 @@ pub const LEARNED_PER_BATCH: usize = 2;
 /// How many recent facet normals of the search's own grasps seed a step's directions.
 pub const BOUND_DIRECTIONS: usize = 4;
 
-/// [`StepBounds::start_pass`] remembers point supports when a pass has at least this many
-/// candidates per point of the object.
+/// A round of bound updates remembers each point's exact support per direction, shared by
+/// the fingers that move there, when it updates at least this many candidates per point of
+/// the object.
 pub const MEMO_MIN_SHARE: f64 = 1.0;
 
 /// A direction `a` is used only when `a.u` exceeds this (nearly orthogonal directions
