@@ -42,12 +42,13 @@
 //! the learned directions cut the tests of a step from about 3000 to about 60
 //! (docs/search.md).
 
-use fcgrasp_math::vec6::{add_into, dot, squared_norm_paired, sub_into};
+use fcgrasp_math::vec6::{dot, squared_norm_paired};
 use fcgrasp_wrench::{Wrench, WrenchTable};
 
 use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
 
 use crate::heuristic::Heuristic;
+use crate::local::sum_after_move;
 
 /// Closure tests per batch of the branch and bound (the first [`LEARNED_PER_BATCH`] of
 /// each batch's best teach the bounds a direction).
@@ -205,9 +206,7 @@ impl<'a> StepBounds<'a> {
         let (fu, pu) = (f as usize, p as usize);
         let t = self.table;
         // The same arithmetic as `po_after_move`.
-        let mut s = *self.sum;
-        sub_into(&mut s, t.sum(self.grasp[fu]));
-        add_into(&mut s, t.sum(pu));
+        let s = sum_after_move(t, self.grasp, self.sum, fu, pu);
         let po = squared_norm_paired(&s).sqrt() / self.k;
         let mut r = Ranked {
             lb: f64::NEG_INFINITY,
@@ -338,6 +337,7 @@ mod tests {
     use crate::heuristic::PoMinusPq;
     use fcgrasp_closure::ClosureTester;
     use fcgrasp_lp::builtin::Builtin;
+    use fcgrasp_math::vec6::add_into;
     use fcgrasp_wrench::{ContactModel, TorqueScale};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -408,7 +408,8 @@ mod tests {
                         bounds.learn(&e);
                         bounds.update(&PoMinusPq, &mut r, first, f64::INFINITY);
                         assert!(r.lb <= truth, "bound {} above index {truth}", r.lb);
-                        let u_dot_e = -dot(&e, &r_centroid(&table, &grasp, &sum, k, f, p));
+                        let centroid = sum_after_move(&table, &grasp, &sum, f, p).map(|x| x / k);
+                        let u_dot_e = -dot(&e, &centroid);
                         if u_dot_e > MIN_DIRECTION_COSINE * r.po {
                             assert!(
                                 r.lb >= truth - 1e-7 * (1.0 + truth.abs()),
@@ -423,20 +424,5 @@ mod tests {
             }
         }
         assert!(tested > 50, "only {tested} tight cases");
-    }
-
-    /// The centroid of the grasp with finger `f` moved to `p`.
-    fn r_centroid(
-        table: &WrenchTable,
-        grasp: &[usize],
-        sum: &Wrench,
-        k: f64,
-        f: usize,
-        p: usize,
-    ) -> Wrench {
-        let mut s = *sum;
-        sub_into(&mut s, table.sum(grasp[f]));
-        add_into(&mut s, table.sum(p));
-        s.map(|x| x / k)
     }
 }

@@ -624,8 +624,21 @@ pub(crate) fn po_after_move(
     f: usize,
     p: usize,
 ) -> f64 {
+    centroid_norm(&sum_after_move(table, grasp, sum, f, p), k)
+}
+
+/// The wrench sum of `grasp` (whose wrenches sum to `sum`) after finger `f` moves to point
+/// `p`, in the order every caller uses: `sum - s(g_f) + s(p)`.
+#[inline]
+pub(crate) fn sum_after_move(
+    table: &WrenchTable,
+    grasp: &[usize],
+    sum: &Wrench,
+    f: usize,
+    p: usize,
+) -> Wrench {
     let mut s = *sum;
     sub_into(&mut s, table.sum(grasp[f]));
     add_into(&mut s, table.sum(p));
-    centroid_norm(&s, k)
+    s
 }
