@@ -427,9 +427,19 @@ fn splice_alone(
         provenance::load_average(),
         started.elapsed().as_secs_f64()
     ));
+    print_and_splice(root, mode, &s, what)
+}
+
+/// Prints the section and, in full mode, writes it into docs/performance.md.
+fn print_and_splice(
+    root: &std::path::Path,
+    mode: &Mode,
+    s: &Section,
+    what: &str,
+) -> anyhow::Result<()> {
     s.print();
     if !mode.quick {
-        common::splice(root, &s)?;
+        common::splice(root, s)?;
         eprintln!("bench: wrote the {what} section into docs/performance.md");
     }
     Ok(())
@@ -487,22 +497,15 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             return Ok(());
         }
         Topic::Tail => {
-            let s = tail::tail(&root, &mode)?;
-            s.print();
-            if !mode.quick {
-                common::splice(&root, &s)?;
-                eprintln!("bench: wrote the tail section into docs/performance.md");
-            }
-            return Ok(());
+            return print_and_splice(&root, &mode, &tail::tail(&root, &mode)?, "tail");
         }
         Topic::Quality => {
-            let s = quality::quality(&root, &mode)?;
-            s.print();
-            if !mode.quick {
-                common::splice(&root, &s)?;
-                eprintln!("bench: wrote the grasp-quality section into docs/performance.md");
-            }
-            return Ok(());
+            return print_and_splice(
+                &root,
+                &mode,
+                &quality::quality(&root, &mode)?,
+                "grasp-quality",
+            );
         }
         Topic::Robust => {
             let s = robust::robust(&root, &mode)?;
@@ -529,13 +532,7 @@ pub fn run_inner(args: &[String]) -> anyhow::Result<()> {
             return Ok(());
         }
         Topic::Hands => {
-            let s = hands::hands(&root, &mode)?;
-            s.print();
-            if !mode.quick {
-                common::splice(&root, &s)?;
-                eprintln!("bench: wrote the hands section into docs/performance.md");
-            }
-            return Ok(());
+            return print_and_splice(&root, &mode, &hands::hands(&root, &mode)?, "hands");
         }
         Topic::All => {}
         Topic::Ycb => return ycb::run(&root, &mode, &command),

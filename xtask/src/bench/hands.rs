@@ -18,7 +18,8 @@ use std::time::Instant;
 
 use fcgrasp::geometry::generators::by_name;
 use fcgrasp::geometry::math::{self, Vec3};
-use fcgrasp::geometry::{triangles, LoadOptions};
+use fcgrasp::geometry::{triangles, LoadOptions, Loaded};
+use fcgrasp::kinematics::Solid;
 use fcgrasp::kinematics::{transform, yaskawa, FilterOptions, Hand, LengthUnit, UrdfOptions};
 use fcgrasp::search::Neighborhood;
 use fcgrasp::wrench::ContactModel;
@@ -38,6 +39,24 @@ const CLEARANCE: f64 = 1.0;
 struct Bulb {
     vertices: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
+}
+
+/// The built-in bulb as the plans see it (seed 0), its collision solid, and its closed
+/// solid in the plans' object frame for the independent check.
+fn load_bulb() -> anyhow::Result<(Loaded, Option<Arc<Solid>>, Bulb)> {
+    let source: ObjectSource = "builtin:bulb".parse()?;
+    let loaded = source.load(&LoadOptions::default(), 0)?;
+    let solid = source.collision_solid(&loaded, 0)?.map(Arc::new);
+    let g = by_name("bulb", 0)?;
+    let (vertices, triangles) = g
+        .solid()
+        .ok_or_else(|| anyhow::anyhow!("the bulb has no solid"))?;
+    let offset = math::sub(g.set.center_of_mass(), loaded.set.center_of_mass());
+    let bulb = Bulb {
+        vertices: vertices.iter().map(|&v| math::add(v, offset)).collect(),
+        triangles,
+    };
+    Ok((loaded, solid, bulb))
 }
 
 /// What the independent check found in one plan.
@@ -117,18 +136,7 @@ fn check(plan: &Plan, bulb: &Bulb) -> Found {
 pub fn hands(root: &Path, mode: &Mode) -> anyhow::Result<Section> {
     let started = Instant::now();
     let load_before = load_average();
-    let source: ObjectSource = "builtin:bulb".parse()?;
-    let loaded = source.load(&LoadOptions::default(), 0)?;
-    let solid = source.collision_solid(&loaded, 0)?.map(Arc::new);
-    let g = by_name("bulb", 0)?;
-    let (vertices, tris) = g
-        .solid()
-        .ok_or_else(|| anyhow::anyhow!("the bulb has no solid"))?;
-    let offset = math::sub(g.set.center_of_mass(), loaded.set.center_of_mass());
-    let bulb = Bulb {
-        vertices: vertices.iter().map(|&v| math::add(v, offset)).collect(),
-        triangles: tris,
-    };
+    let (loaded, solid, bulb) = load_bulb()?;
     let model = ContactModel::frictional(0.3, 20)?;
     let seeds = if mode.quick { 4 } else { 20 };
     let mut cases: Vec<(String, Method, Option<Neighborhood>, u64)> = vec![
@@ -424,18 +432,7 @@ fn allegro(root: &Path, mode: &Mode) -> anyhow::Result<(String, Table)> {
     ]);
     // The bulb with the palm placed by hand 60 mm to the side and 40 mm up (the placement
     // issue 21 measured the unchecked Allegro plans at), seeds 0-4.
-    let source: ObjectSource = "builtin:bulb".parse()?;
-    let loaded = source.load(&LoadOptions::default(), 0)?;
-    let solid = source.collision_solid(&loaded, 0)?.map(Arc::new);
-    let g = by_name("bulb", 0)?;
-    let (bulb_vertices, bulb_tris) = g
-        .solid()
-        .ok_or_else(|| anyhow::anyhow!("the bulb has no solid"))?;
-    let offset = math::sub(g.set.center_of_mass(), loaded.set.center_of_mass());
-    let bulb_vertices: Vec<Vec3> = bulb_vertices
-        .iter()
-        .map(|&v| math::add(v, offset))
-        .collect();
+    let (loaded, solid, bulb) = load_bulb()?;
     let palm = fcgrasp::kinematics::Pose::from_translation([-60.0, 0.0, 40.0]);
     let seeds = if mode.quick { 2 } else { 5 };
     for on in [true, false] {
@@ -454,7 +451,7 @@ fn allegro(root: &Path, mode: &Mode) -> anyhow::Result<(String, Table)> {
                 found += 1;
                 eps.extend(plan.quality.as_ref().map(|q| q.epsilon_l1));
             }
-            through += fingers_through(&plan, &bulb_vertices, &bulb_tris, 12.0);
+            through += fingers_through(&plan, &bulb.vertices, &bulb.triangles, 12.0);
         }
         times.sort_by(f64::total_cmp);
         eps.sort_by(f64::total_cmp);
