@@ -38,9 +38,9 @@
 //! directions depend only on the candidates' bounds and indices, so neither the answer nor
 //! the test count depends on the thread count.
 //!
-//! On the cell neighbourhood of 5 contacts x 20 cone edges on `airfoil` (7705 candidates)
-//! the learned directions cut the tests of a step from about 3000 to about 60
-//! (docs/search.md).
+//! On the cell neighbourhood of 5 contacts x 20 cone edges on `airfoil` (about 7700
+//! candidates a step) they cut the closure tests of the `popq_step` example's two searches
+//! from 5,110 to 105 (docs/search.md).
 
 use fcgrasp_math::vec6::{dot, squared_norm_paired};
 use fcgrasp_wrench::{Wrench, WrenchTable};

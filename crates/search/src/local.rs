@@ -477,8 +477,8 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
             ranked[..take].sort_unstable_by(order);
             batch.clear();
             batch.extend(ranked.drain(..take).map(|r| (r.finger, r.point)));
-            // In a parallel step split even at 4 tests: 1.15 times faster on 2 cores (see
-            // PAR_MIN_UPDATES); a step of fewer candidates stays on this thread.
+            // In a parallel step split even at 4 tests; in a step of fewer candidates
+            // (`graph`) splitting them made the step slower, so they stay on this thread.
             let mut results: Vec<Evaluated> = if parallel {
                 batch.par_iter().map(eval).collect::<Result<_, _>>()?
             } else {
@@ -598,10 +598,9 @@ impl<S: LpSolver + Clone> LocalSearch<S> {
 type Evaluated = (Scored, bool, Option<Wrench>);
 
 /// The fewest bound updates (candidates times new directions) of a branch-and-bound round
-/// that [`Par::Rayon`] splits, in chunks of half as many. Measured on one `cell` step of
-/// 5 x 20 contacts on `airfoil` (7705 candidates, 61 tests in 15 batches) on 2 cores: with
-/// this grain the updates ran 1.85 times faster split (1.3 ms against 0.70 ms), the
-/// ranking 1.6 times and the batches of 4 tests 1.15 times, the step 1.5 times.
+/// that [`Par::Rayon`] splits, in chunks of half as many: a `cell` step's first rounds
+/// (thousands of candidates), not its last ones. `cargo xtask bench search` times the
+/// `cell` step with it on 2 cores (docs/search.md).
 const PAR_MIN_UPDATES: usize = 1024;
 
 /// Does a move to index `new` improve on `current`? Only by a whole
